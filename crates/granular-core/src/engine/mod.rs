@@ -1,0 +1,270 @@
+//! Exact event-driven dynamics on the ring.
+//!
+//! Every engine follows the same two steps per event, and shares the code for them:
+//! [`predict`] computes when one gap closes, [`execute`] carries out the collision with
+//! the kernel of [`crate::collision`]. What differs between engines is only how the next
+//! event is found:
+//!
+//! - [`reference::ReferenceEngine`]: a binary heap with lazy invalidation. Obvious, and
+//!   the oracle the others are tested against.
+//! - [`fast::FastEngine`]: one event slot per gap in a tournament tree; the three gaps a
+//!   collision changes are updated together.
+//! - [`sticky::StickyEngine`]: ballistic aggregation (merging aggregates).
+//!
+//! Events are ordered by `(time, gap)`, so engines that share the arithmetic agree event
+//! by event, bit for bit. Numerical robustness: a gap that rounding drove to zero or
+//! below and is closing collides at once (at the current time, never earlier); a gap
+//! that is opening is never scheduled.
+
+pub mod fast;
+pub mod reference;
+pub mod sticky;
+
+use crate::restitution::Restitution;
+use crate::ring::{Particle, Snapshot};
+use serde::{Deserialize, Serialize};
+
+/// One executed collision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collision {
+    /// Time of the collision.
+    pub time: f64,
+    /// The gap that closed: between particle `gap` and particle `(gap + 1) % N`.
+    pub gap: u32,
+    /// Approach speed `g > 0`.
+    pub g: f64,
+    /// Coefficient of restitution used.
+    pub r: f64,
+}
+
+/// Receives every collision an engine executes (for tests and event logs). The unit type
+/// ignores them at no cost.
+pub trait EventSink {
+    /// Called after each collision.
+    fn collision(&mut self, event: &Collision);
+}
+
+impl EventSink for () {
+    #[inline(always)]
+    fn collision(&mut self, _event: &Collision) {}
+}
+
+impl EventSink for Vec<Collision> {
+    fn collision(&mut self, event: &Collision) {
+        self.push(*event);
+    }
+}
+
+/// Cumulative collision counts of one realization.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counters {
+    /// All collisions (for the sticky gas: merges).
+    pub collisions: u64,
+    /// Collisions with `r = 1`.
+    pub elastic: u64,
+    /// Collisions with `r < 1`.
+    pub inelastic: u64,
+}
+
+impl Counters {
+    #[inline(always)]
+    fn count(&mut self, r: f64) {
+        self.collisions += 1;
+        if r == 1.0 {
+            self.elastic += 1;
+        } else {
+            self.inelastic += 1;
+        }
+    }
+}
+
+/// An engine that cannot go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// Inelastic collapse: collisions pile up while time stands still.
+    #[error(
+        "inelastic collapse at t = {time}: {events} collisions without time advancing \
+         (use a restitution law that becomes elastic at small approach speed, e.g. step with delta > 0)"
+    )]
+    Collapse {
+        /// Time at which the dynamics stalled.
+        time: f64,
+        /// Number of collisions executed while stalled.
+        events: u64,
+    },
+    /// An engine was asked to go back in time.
+    #[error("cannot advance from t = {now} back to t = {target}")]
+    Backwards {
+        /// Current time.
+        now: f64,
+        /// Requested time.
+        target: f64,
+    },
+}
+
+/// An event-driven engine for the gas on a ring.
+pub trait Engine {
+    /// Short name (`reference`, `fast`, `sticky`).
+    fn name(&self) -> &'static str;
+    /// Time up to which all events have been executed.
+    fn now(&self) -> f64;
+    /// Executes every event with time `<= until`, reporting each to `sink`.
+    fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError>;
+    /// Executes every event with time `<= until`.
+    fn advance(&mut self, until: f64) -> Result<(), EngineError> {
+        self.advance_with(until, &mut ())
+    }
+    /// Positions and velocities at the current time [`Engine::now`]; changes nothing.
+    fn snapshot(&self) -> Snapshot;
+    /// Collision counts so far.
+    fn counters(&self) -> Counters;
+    /// Kinetic energy per particle.
+    fn energy(&self) -> f64 {
+        self.snapshot().energy()
+    }
+}
+
+/// Which engine to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EngineKind {
+    /// The binary-heap reference engine.
+    Reference,
+    /// The tournament-tree engine.
+    #[default]
+    Fast,
+}
+
+impl EngineKind {
+    /// The name used on the command line and in files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Reference => "reference",
+            EngineKind::Fast => "fast",
+        }
+    }
+}
+
+impl std::str::FromStr for EngineKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "reference" => Ok(EngineKind::Reference),
+            "fast" => Ok(EngineKind::Fast),
+            _ => Err(format!("unknown engine '{s}' (expected reference or fast)")),
+        }
+    }
+}
+
+/// Time at which the gap between `left` and `right` closes, computed at time `now` (no
+/// particle is stamped later than `now`). `offset` is `L` for the gap that wraps around
+/// the ring and 0 otherwise. Returns `f64::INFINITY` if the gap is not closing, and `now`
+/// if it is closing but rounding has already made it zero or negative.
+#[inline(always)]
+#[must_use]
+pub fn predict(left: &Particle, right: &Particle, offset: f64, now: f64) -> f64 {
+    let g = left.u - right.u;
+    if !(g > 0.0) {
+        return f64::INFINITY;
+    }
+    let gap = (right.at(now) + offset) - left.at(now);
+    if gap <= 0.0 { now } else { now + gap / g }
+}
+
+/// Executes the collision of `left` and `right` at time `time`: both are advanced to
+/// the meeting point (the midpoint of their computed positions, so the gap is exactly
+/// zero afterwards) and their velocities set by [`crate::collision::collide`] with the
+/// law's coefficient. Returns the event (with `gap` left for the caller to fill).
+#[inline(always)]
+pub fn execute<R: Restitution>(
+    left: &mut Particle,
+    right: &mut Particle,
+    offset: f64,
+    time: f64,
+    law: &R,
+) -> Collision {
+    let meet = 0.5 * (left.at(time) + (right.at(time) + offset));
+    let g = left.u - right.u;
+    let r = law.coefficient(g);
+    let (ul, ur) = crate::collision::collide(left.u, right.u, r);
+    *left = Particle {
+        x: meet,
+        u: ul,
+        t: time,
+    };
+    *right = Particle {
+        x: meet - offset,
+        u: ur,
+        t: time,
+    };
+    Collision { time, gap: 0, g, r }
+}
+
+/// The gaps whose prediction changes when gap `k` collides: `k-1, k, k+1` modulo `n`,
+/// without repeats (for `n = 2` the two gaps).
+#[inline(always)]
+#[must_use]
+pub fn touched_gaps(k: usize, n: usize) -> ([usize; 3], usize) {
+    let prev = if k == 0 { n - 1 } else { k - 1 };
+    let next = if k + 1 == n { 0 } else { k + 1 };
+    if n == 2 {
+        ([k, next, next], 2)
+    } else {
+        ([prev, k, next], 3)
+    }
+}
+
+/// The two particles of gap `k` and the offset to add to the right one's position.
+#[inline(always)]
+#[must_use]
+pub fn gap_particles(k: usize, n: usize, length: f64) -> (usize, usize, f64) {
+    if k + 1 == n {
+        (k, 0, length)
+    } else {
+        (k, k + 1, 0.0)
+    }
+}
+
+/// Detects inelastic collapse: too many consecutive collisions at which time does not
+/// advance (in floating point). A healthy gas sees at most a handful in a row; a
+/// collapsing cluster sees an unbounded number, so the engine stops after `limit`.
+#[derive(Debug, Clone, Copy)]
+pub struct CollapseGuard {
+    last: f64,
+    stalled: u64,
+    limit: u64,
+}
+
+impl CollapseGuard {
+    /// A guard for `n` particles: at most `max(10_000, 10 n)` collisions in a row without
+    /// time advancing.
+    #[must_use]
+    pub fn new(n: usize) -> Self {
+        CollapseGuard {
+            last: 0.0,
+            stalled: 0,
+            limit: (10 * n as u64).max(10_000),
+        }
+    }
+
+    /// Records an event at `time`.
+    #[inline(always)]
+    pub fn check(&mut self, time: f64) -> Result<(), EngineError> {
+        if time > self.last {
+            self.last = time;
+            self.stalled = 0;
+            Ok(())
+        } else {
+            self.stalled += 1;
+            if self.stalled > self.limit {
+                Err(EngineError::Collapse {
+                    time,
+                    events: self.stalled,
+                })
+            } else {
+                Ok(())
+            }
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! Coefficients of restitution as functions of the approach speed `g`.
+//!
+//! A law is anything that implements [`Restitution`]; engines are generic over it, so a
+//! new law costs nothing at run time. [`Law`] is the closed set a configuration file can
+//! name, and dispatches to the concrete laws.
+//!
+//! ```
+//! use granular_core::restitution::{Restitution, Step, Smooth};
+//! let step = Step { r0: 0.1, delta: 0.004 };
+//! assert_eq!(step.coefficient(0.005), 0.1);
+//! assert_eq!(step.coefficient(0.004), 1.0); // g <= delta is elastic (paper eq. 2)
+//! let smooth = Smooth { r0: 0.1, delta: 0.004, chi: 1.0 };
+//! assert!((smooth.coefficient(0.002) - 0.55).abs() < 1e-15);
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// A coefficient of restitution `r(g)` for approach speed `g > 0`, with `0 <= r <= 1`.
+pub trait Restitution: Copy + Send + Sync + std::fmt::Debug + 'static {
+    /// The coefficient of restitution for a collision with approach speed `g`.
+    fn coefficient(&self, g: f64) -> f64;
+}
+
+/// The paper's eq. 2: `r = r0` if `g > delta`, `r = 1` (elastic) if `g <= delta`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Restitution above the velocity scale.
+    pub r0: f64,
+    /// Velocity scale below which collisions are elastic.
+    pub delta: f64,
+}
+
+impl Restitution for Step {
+    #[inline(always)]
+    fn coefficient(&self, g: f64) -> f64 {
+        if g > self.delta { self.r0 } else { 1.0 }
+    }
+}
+
+/// A constant coefficient of restitution (Haff's-law tests). For `r < 1` a long run ends
+/// in inelastic collapse, which the engines detect and report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constant {
+    /// The coefficient of restitution.
+    pub r: f64,
+}
+
+impl Restitution for Constant {
+    #[inline(always)]
+    fn coefficient(&self, _g: f64) -> f64 {
+        self.r
+    }
+}
+
+/// A smooth law with `r -> 1` as `g -> 0`:
+/// `r(g) = 1 - (1 - r0) * min(1, (g/delta)^chi)`, `chi >= 1`, `delta > 0`.
+///
+/// At `g = delta` it reaches `r0` and stays there; near `g = 0` it behaves like
+/// `1 - (1 - r0)(g/delta)^chi`, the form the paper's discussion quotes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Smooth {
+    /// Restitution for `g >= delta`.
+    pub r0: f64,
+    /// Velocity scale.
+    pub delta: f64,
+    /// Exponent of the approach to elasticity.
+    pub chi: f64,
+}
+
+impl Restitution for Smooth {
+    #[inline(always)]
+    fn coefficient(&self, g: f64) -> f64 {
+        let s = g / self.delta;
+        if s >= 1.0 {
+            self.r0
+        } else {
+            1.0 - (1.0 - self.r0) * s.powf(self.chi)
+        }
+    }
+}
+
+/// The laws a configuration can name. `Sticky` is ballistic aggregation (`r0 = 0`,
+/// `delta = 0`); it has no coefficient of its own because it needs its own engine.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Law {
+    /// See [`Step`].
+    Step {
+        /// Restitution above `delta`.
+        r0: f64,
+        /// Velocity scale.
+        delta: f64,
+    },
+    /// See [`Constant`].
+    Constant {
+        /// The coefficient.
+        r: f64,
+    },
+    /// See [`Smooth`].
+    Smooth {
+        /// Restitution for `g >= delta`.
+        r0: f64,
+        /// Velocity scale.
+        delta: f64,
+        /// Exponent, `>= 1`.
+        chi: f64,
+    },
+    /// Ballistic aggregation: particles that meet merge.
+    Sticky,
+}
+
+/// Why a set of law parameters is not acceptable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key} = {value} is out of range: {allowed}")]
+pub struct LawError {
+    /// The parameter's name.
+    pub key: &'static str,
+    /// The rejected value.
+    pub value: f64,
+    /// The allowed range, in words.
+    pub allowed: &'static str,
+}
+
+impl Law {
+    /// Checks every parameter and names the first one out of range.
+    pub fn validate(&self) -> Result<(), LawError> {
+        let check = |key, value: f64, ok: bool, allowed| {
+            if ok {
+                Ok(())
+            } else {
+                Err(LawError {
+                    key,
+                    value,
+                    allowed,
+                })
+            }
+        };
+        match *self {
+            Law::Step { r0, delta } => {
+                check("r0", r0, (0.0..=1.0).contains(&r0), "0 <= r0 <= 1")?;
+                check(
+                    "delta",
+                    delta,
+                    delta.is_finite() && delta >= 0.0,
+                    "delta >= 0, finite",
+                )
+            }
+            Law::Constant { r } => check("r", r, (0.0..=1.0).contains(&r), "0 <= r <= 1"),
+            Law::Smooth { r0, delta, chi } => {
+                check("r0", r0, (0.0..=1.0).contains(&r0), "0 <= r0 <= 1")?;
+                check(
+                    "delta",
+                    delta,
+                    delta.is_finite() && delta > 0.0,
+                    "delta > 0, finite",
+                )?;
+                check(
+                    "chi",
+                    chi,
+                    chi.is_finite() && chi >= 1.0,
+                    "chi >= 1, finite",
+                )
+            }
+            Law::Sticky => Ok(()),
+        }
+    }
+
+    /// The velocity scale `delta` of the law, if it has one (0 for the sticky gas).
+    #[must_use]
+    pub fn delta(&self) -> Option<f64> {
+        match *self {
+            Law::Step { delta, .. } | Law::Smooth { delta, .. } => Some(delta),
+            Law::Sticky => Some(0.0),
+            Law::Constant { .. } => None,
+        }
+    }
+
+    /// A short human-readable label, e.g. `step r0=0.1 delta=0.004`.
+    #[must_use]
+    pub fn label(&self) -> String {
+        match *self {
+            Law::Step { r0, delta } => format!("step r0={r0} delta={delta}"),
+            Law::Constant { r } => format!("constant r={r}"),
+            Law::Smooth { r0, delta, chi } => format!("smooth r0={r0} delta={delta} chi={chi}"),
+            Law::Sticky => "sticky".to_string(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_is_elastic_at_and_below_delta() {
+        let s = Step {
+            r0: 0.1,
+            delta: 0.004,
+        };
+        assert_eq!(s.coefficient(0.004), 1.0);
+        assert_eq!(s.coefficient(0.003_999), 1.0);
+        assert_eq!(s.coefficient(0.004_000_1), 0.1);
+    }
+
+    #[test]
+    fn smooth_goes_to_one_and_reaches_r0() {
+        let s = Smooth {
+            r0: 0.2,
+            delta: 0.01,
+            chi: 2.0,
+        };
+        assert!((s.coefficient(1e-6) - 1.0).abs() < 1e-7);
+        assert_eq!(s.coefficient(0.01), 0.2);
+        assert_eq!(s.coefficient(5.0), 0.2);
+        let mid = s.coefficient(0.005);
+        assert!((mid - (1.0 - 0.8 * 0.25)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn validation_names_the_parameter() {
+        let e = Law::Step {
+            r0: 1.5,
+            delta: 0.1,
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.key, "r0");
+        let e = Law::Step {
+            r0: 0.5,
+            delta: -0.1,
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.key, "delta");
+        let e = Law::Smooth {
+            r0: 0.5,
+            delta: 0.1,
+            chi: 0.5,
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.key, "chi");
+        assert!(
+            Law::Step {
+                r0: f64::NAN,
+                delta: 0.1
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(Law::Sticky.validate().is_ok());
+    }
+}

@@ -1,0 +1,325 @@
+//! Engine correctness: hand-solved cases, conservation laws, the elastic limit, ordering,
+//! collapse detection, and the fast engine against the reference engine event by event.
+
+use granular_core::engine::{
+    Collision, Engine, EngineError, fast::FastEngine, reference::ReferenceEngine,
+};
+use granular_core::init::InitialState;
+use granular_core::restitution::{Constant, Restitution, Smooth, Step};
+use granular_core::ring::Ring;
+use proptest::prelude::*;
+
+fn ring(length: f64, x: &[f64], u: &[f64]) -> Ring {
+    Ring::new(length, x, u).expect("valid ring")
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+/// Runs an engine to `until`, returning its events and final snapshot.
+fn run<E: Engine>(mut e: E, until: f64) -> (Vec<Collision>, Result<(), EngineError>, E) {
+    let mut log = Vec::new();
+    let res = e.advance_with(until, &mut log);
+    (log, res, e)
+}
+
+#[test]
+fn two_particles_by_hand() {
+    // L = 10, particles at 1 and 3 approaching at g = 2: they meet at t = 1, x = 2.
+    // First collision inelastic (g = 2 > delta = 1.5, r = 0.5): u = (-0.5, 0.5).
+    // Then the wrap gap (10 long, closing at 1) meets at t = 11, x = 7, g = 1 <= delta:
+    // elastic, velocities swap; then gap 0 closes at t = 21, and so on every 10.
+    let law = Step {
+        r0: 0.5,
+        delta: 1.5,
+    };
+    let (log, res, e) = run(
+        FastEngine::new(ring(10.0, &[1.0, 3.0], &[1.0, -1.0]), law),
+        35.0,
+    );
+    res.unwrap();
+    let times: Vec<f64> = log.iter().map(|c| c.time).collect();
+    let gaps: Vec<u32> = log.iter().map(|c| c.gap).collect();
+    assert_eq!(gaps, vec![0, 1, 0, 1]);
+    for (t, want) in times.iter().zip([1.0, 11.0, 21.0, 31.0]) {
+        assert!(close(*t, want, 1e-13), "t = {t}, want {want}");
+    }
+    assert_eq!(log[0].r, 0.5);
+    assert!(
+        log[1..]
+            .iter()
+            .all(|c| c.r == 1.0 && close(c.g, 1.0, 1e-14))
+    );
+    let s = e.snapshot();
+    assert_eq!(s.u, vec![0.5, -0.5]);
+    // at t = 35: particle 0 left x = -3 (t = 31 meet point 7 - 10... see below)
+    // meet points alternate 2, 7 (=-3+10), 2, 7; after t = 31 (meet at 7 on the wrap gap,
+    // particle 0 at -3 moving +0.5, particle 1 at 7 moving -0.5), 4 time units on:
+    assert!(
+        close(s.x[0], -3.0 + 2.0, 1e-12) && close(s.x[1], 7.0 - 2.0, 1e-12),
+        "{:?}",
+        s.x
+    );
+    assert_eq!(e.counters().elastic, 3);
+    assert_eq!(e.counters().inelastic, 1);
+}
+
+#[test]
+fn three_particles_inelastic_by_hand() {
+    // x = (0, 2, 3), u = (1, 0, 0), r = 1/2 on a long ring.
+    // t = 2:   0 hits 1 at x = 2      -> u = (1/4, 3/4, 0)
+    // t = 10/3: 1 hits 2 at x = 3     -> u = (1/4, 3/16, 9/16)
+    // then 0 (at 7/3 at t = 10/3, speed 1/4) catches 1 (at 3, speed 3/16):
+    //   gap 2/3, g = 1/16 -> t = 10/3 + 32/3 = 14, x = 2 + 12/4 = 5
+    //   -> u = (1/4 * 1/4 + 3/16 * 3/4, ...) = (13/64, 15/64, 9/16)
+    // 15/64 < 9/16 and 13/64 < 15/64: no further collision.
+    let law = Constant { r: 0.5 };
+    let (log, res, e) = run(
+        ReferenceEngine::new(ring(100.0, &[0.0, 2.0, 3.0], &[1.0, 0.0, 0.0]), law),
+        50.0,
+    );
+    res.unwrap();
+    let summary: Vec<(u32, f64)> = log.iter().map(|c| (c.gap, c.time)).collect();
+    assert_eq!(summary.len(), 3, "{summary:?}");
+    let want = [(0, 2.0), (1, 10.0 / 3.0), (0, 14.0)];
+    for ((g, t), (wg, wt)) in summary.iter().zip(want) {
+        assert_eq!(*g, wg);
+        assert!(close(*t, wt, 1e-13), "t = {t}, want {wt}");
+    }
+    let s = e.snapshot();
+    for (u, w) in s.u.iter().zip([13.0 / 64.0, 15.0 / 64.0, 9.0 / 16.0]) {
+        assert!(close(*u, w, 1e-14), "u = {u}, want {w}");
+    }
+    assert!(close(s.x[0], 5.0 + 36.0 * 13.0 / 64.0, 1e-12));
+}
+
+#[test]
+fn simultaneous_triple_contact_resolves_as_a_pass_through() {
+    // Three particles reach x = 1 together at t = 1. The tie goes to gap 0 first, then
+    // the zero gaps collide at once, never at an earlier time: elastic swaps turn
+    // (1, 0, -1) into (-1, 0, 1), as if they had passed through each other.
+    let (log, res, e) = run(
+        FastEngine::new(
+            ring(100.0, &[0.0, 1.0, 2.0], &[1.0, 0.0, -1.0]),
+            Constant { r: 1.0 },
+        ),
+        2.0,
+    );
+    res.unwrap();
+    let summary: Vec<(u32, f64)> = log.iter().map(|c| (c.gap, c.time)).collect();
+    assert_eq!(summary, vec![(0, 1.0), (1, 1.0), (0, 1.0)]);
+    assert_eq!(e.snapshot().u, vec![-1.0, 0.0, 1.0]);
+}
+
+fn random_ring(n: usize, seed: u64) -> Ring {
+    InitialState {
+        n,
+        density: 1.0,
+        zero_momentum: true,
+    }
+    .sample(seed, 0)
+    .expect("ring")
+}
+
+/// Momentum, energy bookkeeping, monotone energy and particle order, checked at many
+/// intermediate times.
+fn check_invariants<R: Restitution>(law: R, n: usize, seed: u64, until: f64, steps: usize) {
+    let r = random_ring(n, seed);
+    let p_scale: f64 = r.particles().iter().map(|p| p.u.abs()).sum();
+    let p0 = r.momentum();
+    let mut e = ReferenceEngine::new(r, law);
+    let mut e_prev = e.energy() * n as f64;
+    let mut log = Vec::new();
+    for s in 1..=steps {
+        let t = until * s as f64 / steps as f64;
+        log.clear();
+        e.advance_with(t, &mut log).expect("no collapse");
+        let snap = e.snapshot();
+        let p: f64 = snap.u.iter().sum();
+        assert!(
+            (p - p0).abs() <= 1e-12 * p_scale,
+            "momentum drift {} at t = {t}",
+            p - p0
+        );
+        let e_now = snap.energy() * n as f64;
+        let loss: f64 = log
+            .iter()
+            .map(|c| 0.25 * (1.0 - c.r * c.r) * c.g * c.g)
+            .sum();
+        assert!(
+            e_now <= e_prev * (1.0 + 1e-14),
+            "energy increased at t = {t}"
+        );
+        assert!(
+            ((e_prev - e_now) - loss).abs() <= 1e-10 * e_prev,
+            "energy lost {} but collisions account for {loss} at t = {t}",
+            e_prev - e_now
+        );
+        for i in 0..n {
+            assert!(
+                snap.gap(i) >= -1e-9,
+                "order violated at gap {i}, t = {t}: {}",
+                snap.gap(i)
+            );
+        }
+        e_prev = e_now;
+    }
+}
+
+#[test]
+fn invariants_step_law() {
+    check_invariants(
+        Step {
+            r0: 0.1,
+            delta: 0.004,
+        },
+        500,
+        3,
+        200.0,
+        50,
+    );
+}
+
+#[test]
+fn invariants_smooth_law() {
+    check_invariants(
+        Smooth {
+            r0: 0.3,
+            delta: 0.05,
+            chi: 1.5,
+        },
+        300,
+        4,
+        100.0,
+        40,
+    );
+}
+
+#[test]
+fn invariants_constant_law_near_one() {
+    check_invariants(Constant { r: 0.98 }, 200, 5, 20.0, 40);
+}
+
+#[test]
+fn elastic_gas_is_a_gas_of_ghosts() {
+    // With r = 1 every collision swaps velocities: the multiset of velocities never
+    // changes, and the set of positions is the free streaming of the initial one.
+    let n = 400;
+    let r0 = random_ring(n, 9);
+    let length = r0.length();
+    let mut u0: Vec<f64> = r0.particles().iter().map(|p| p.u).collect();
+    u0.sort_by(f64::total_cmp);
+    let x0: Vec<(f64, f64)> = r0.particles().iter().map(|p| (p.x, p.u)).collect();
+    let mut e = FastEngine::new(
+        r0,
+        Step {
+            r0: 1.0,
+            delta: 0.0,
+        },
+    );
+    for &t in &[0.5, 3.0, 17.0, 50.0] {
+        e.advance(t).unwrap();
+        let s = e.snapshot();
+        let mut u: Vec<f64> = s.u.clone();
+        u.sort_by(f64::total_cmp);
+        assert_eq!(u, u0, "velocity multiset changed by t = {t}");
+        let mut ghosts: Vec<f64> = x0
+            .iter()
+            .map(|&(x, v)| (x + v * t).rem_euclid(length))
+            .collect();
+        let mut real: Vec<f64> = (0..n).map(|i| s.wrapped(i)).collect();
+        ghosts.sort_by(f64::total_cmp);
+        real.sort_by(f64::total_cmp);
+        for (a, b) in real.iter().zip(&ghosts) {
+            let d = (a - b).abs();
+            assert!(
+                d.min(length - d) < 1e-9,
+                "position {a} vs ghost {b} at t = {t}"
+            );
+        }
+    }
+    assert_eq!(e.counters().inelastic, 0);
+    assert!(e.counters().elastic > 1000);
+}
+
+#[test]
+fn inelastic_collapse_is_reported_not_hung() {
+    // Constant r = 0.5 with N = 100 collapses within a few time units.
+    let e = FastEngine::new(random_ring(100, 1), Constant { r: 0.5 });
+    let (_, res, e) = run(e, 1e9);
+    match res {
+        Err(EngineError::Collapse { events, .. }) => assert!(events > 1000),
+        other => panic!("expected collapse, got {other:?}"),
+    }
+    assert!(e.counters().collisions < 10_000_000, "{:?}", e.counters());
+    let r = ReferenceEngine::new(random_ring(100, 1), Constant { r: 0.5 });
+    let (_, res2, _) = run(r, 1e9);
+    assert_eq!(
+        res2,
+        Err(EngineError::Collapse {
+            time: match res {
+                Err(EngineError::Collapse { time, .. }) => time,
+                _ => 0.0,
+            },
+            events: 10_001
+        })
+    );
+}
+
+#[test]
+fn engines_refuse_to_go_backwards() {
+    let mut e = FastEngine::new(
+        random_ring(10, 1),
+        Step {
+            r0: 0.1,
+            delta: 0.01,
+        },
+    );
+    e.advance(2.0).unwrap();
+    assert!(matches!(e.advance(1.0), Err(EngineError::Backwards { .. })));
+}
+
+/// The fast engine reproduces the reference engine's collisions (gap and time, bit for
+/// bit) and final state.
+fn agree<R: Restitution>(ring: Ring, law: R, until: f64) {
+    let (fl, fr, f) = run(FastEngine::new(ring.clone(), law), until);
+    let (rl, rr, r) = run(ReferenceEngine::new(ring, law), until);
+    assert_eq!(fr, rr);
+    assert_eq!(fl.len(), rl.len());
+    for (a, b) in fl.iter().zip(&rl) {
+        assert_eq!(a, b);
+    }
+    assert_eq!(f.particles(), r.particles());
+    assert_eq!(f.counters(), r.counters());
+}
+
+#[test]
+fn fast_agrees_with_reference_at_paper_parameters() {
+    let ring = InitialState::paper().sample(42, 7).unwrap();
+    agree(
+        ring,
+        Step {
+            r0: 0.1,
+            delta: 0.004,
+        },
+        12.0,
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+    #[test]
+    fn fast_agrees_with_reference_on_small_systems(
+        n in 2usize..40, seed in 0u64..1_000_000, law in 0u8..3,
+        r0 in 0.0f64..1.0, delta in 0.0f64..0.5, until in 1.0f64..60.0,
+    ) {
+        let ring = random_ring(n, seed);
+        match law {
+            0 => agree(ring, Step { r0, delta: delta.max(1e-3) }, until),
+            1 => agree(ring, Smooth { r0, delta: delta.max(1e-3), chi: 1.0 + 2.0 * r0 }, until),
+            _ => agree(ring, Constant { r: 0.5 + 0.5 * r0 }, until),
+        }
+    }
+}
