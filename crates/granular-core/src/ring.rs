@@ -160,6 +160,10 @@ pub struct Snapshot {
     pub x: Vec<f64>,
     /// Velocities at `time`.
     pub u: Vec<f64>,
+    /// For the sticky gas only: the masses of the aggregates in ring order, starting
+    /// with the aggregate that holds particle 0 (they sum to `N`). `None` for engines
+    /// whose particles never merge.
+    pub aggregates: Option<Vec<u32>>,
 }
 
 impl Snapshot {
@@ -171,6 +175,7 @@ impl Snapshot {
             length,
             x: particles.iter().map(|p| p.at(s)).collect(),
             u: particles.iter().map(|p| p.u).collect(),
+            aggregates: None,
         }
     }
 
