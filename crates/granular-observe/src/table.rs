@@ -7,7 +7,8 @@
 //! t.push(vec![1.0, 0.25, f64::NAN, 3.0]);
 //! let text = t.to_csv();
 //! assert_eq!(text, "t,mean,stderr,count\n1,0.25,NaN,3\n");
-//! assert_eq!(Table::from_csv(&text).unwrap(), t);
+//! let back = Table::from_csv(&text).unwrap();
+//! assert_eq!(back.to_csv(), text); // NaN != NaN, so compare the text
 //! ```
 
 /// A table of numbers with named columns.
