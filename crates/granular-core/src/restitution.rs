@@ -121,7 +121,26 @@ pub struct LawError {
     pub allowed: &'static str,
 }
 
+/// Something to do with a concrete restitution law; see [`Law::visit`].
+pub trait LawVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Called with the concrete law.
+    fn visit<R: Restitution>(self, law: R) -> Self::Output;
+}
+
 impl Law {
+    /// Calls `visitor` with the concrete law, so engines are monomorphized for it.
+    /// Returns `None` for [`Law::Sticky`], which has no coefficient.
+    pub fn visit<V: LawVisitor>(&self, visitor: V) -> Option<V::Output> {
+        match *self {
+            Law::Step { r0, delta } => Some(visitor.visit(Step { r0, delta })),
+            Law::Constant { r } => Some(visitor.visit(Constant { r })),
+            Law::Smooth { r0, delta, chi } => Some(visitor.visit(Smooth { r0, delta, chi })),
+            Law::Sticky => None,
+        }
+    }
+
     /// Checks every parameter and names the first one out of range.
     pub fn validate(&self) -> Result<(), LawError> {
         let check = |key, value: f64, ok: bool, allowed| {

@@ -1,6 +1,8 @@
 //! Engine correctness: hand-solved cases, conservation laws, the elastic limit, ordering,
 //! collapse detection, and the fast engine against the reference engine event by event.
 
+#![allow(clippy::unwrap_used)]
+
 use granular_core::engine::{
     Collision, Engine, EngineError, fast::FastEngine, reference::ReferenceEngine,
 };

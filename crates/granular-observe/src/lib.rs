@@ -1,3 +1,18 @@
 //! Coarse-grained observables of the granular gas (SPEC §2–3).
+//!
+//! The pipeline, in module order: a [`schedule`] says when to look; the [`observer`]
+//! turns each snapshot into a [`clusters::Frame`] (boxes, clusters, per-cluster
+//! statistics, successors) and adds it to a [`tally::Tally`] of exact sums
+//! ([`exact::ExactSum`]); a [`state::CaseState`] keeps one tally per jackknife block and
+//! the realizations done; [`tables`] turns blocks into the [`table::Table`]s a run writes.
+//! Measuring never changes the engine, and every sum merges exactly, so results do not
+//! depend on thread count, shard split or resume point.
 
+pub mod clusters;
+pub mod exact;
+pub mod observer;
+pub mod schedule;
+pub mod state;
 pub mod table;
+pub mod tables;
+pub mod tally;

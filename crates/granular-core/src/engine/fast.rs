@@ -136,6 +136,7 @@ impl<R: Restitution> Engine for FastEngine<R> {
         self.now
     }
 
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(time <= until)` also stops on NaN
     fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError> {
         if until < self.now {
             return Err(EngineError::Backwards {

@@ -1,0 +1,138 @@
+//! Command-line flags (first stage) and dispatch to the commands (second stage).
+
+use crate::commands;
+use crate::failure::input;
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Event-driven simulation of the 1D freely cooling granular gas and its coarse-grained
+/// cluster dynamics (Shinde, Das & Rajesh).
+#[derive(Debug, Parser)]
+#[command(name = "granular", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run an ensemble study (the main job); a bare `granular run` runs the `quick` preset.
+    Run(RunArgs),
+    /// Run one realization and report collisions, speed and energy.
+    Simulate(SimulateArgs),
+    /// Combine shard run directories into one run directory.
+    Merge(MergeArgs),
+    /// List the embedded presets, or print one.
+    Presets(PresetsArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Study configuration (TOML); default: the `quick` preset.
+    pub config: Option<PathBuf>,
+    /// Use an embedded preset instead of a file (see `granular presets`).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Output run directory (must not exist); default: runs/<name>-<UTC time>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads; default: all available cores.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Run only shard I of N (0-based): realizations [I*R/N, (I+1)*R/N).
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Continue an interrupted run in DIR (or in --out).
+    #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "")]
+    pub resume: Option<PathBuf>,
+    /// Seconds between checkpoints of finished realizations.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    pub checkpoint_seconds: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Number of particles.
+    #[arg(long, default_value_t = 20000)]
+    pub n: u64,
+    /// Restitution law: step, constant, smooth, sticky.
+    #[arg(long, default_value = "step")]
+    pub law: String,
+    /// Restitution above delta (step, smooth).
+    #[arg(long, default_value_t = 0.1)]
+    pub r0: f64,
+    /// Velocity scale below which collisions are elastic (step, smooth).
+    #[arg(long, default_value_t = 0.004)]
+    pub delta: f64,
+    /// Coefficient of restitution (constant law).
+    #[arg(long)]
+    pub r: Option<f64>,
+    /// Exponent of the smooth law.
+    #[arg(long, default_value_t = 1.0)]
+    pub chi: f64,
+    /// Number density N/L.
+    #[arg(long, default_value_t = 1.0)]
+    pub density: f64,
+    /// Final time.
+    #[arg(long, default_value_t = 4096.0)]
+    pub t_max: f64,
+    /// Master seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Realization index (its stream under the master seed).
+    #[arg(long, default_value_t = 0)]
+    pub realization: u64,
+    /// Engine: fast or reference.
+    #[arg(long, default_value = "fast")]
+    pub engine: String,
+    /// One JSON object on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard run directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output run directory (must not exist).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct PresetsArgs {
+    /// Print this preset's TOML.
+    pub name: Option<String>,
+}
+
+pub fn main() -> anyhow::Result<()> {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                e.exit();
+            }
+            let text = e.to_string();
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("invalid arguments")
+                .trim_start_matches("error: ")
+                .to_string();
+            return Err(input(format!("{first} (see granular --help)")));
+        }
+    };
+    match cli.command {
+        Command::Run(a) => commands::run::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Merge(a) => commands::merge::run(a),
+        Command::Presets(a) => commands::presets(a),
+    }
+}

@@ -1,0 +1,18 @@
+//! `granular merge`: combine shards.
+
+use crate::cli::MergeArgs;
+use crate::failure::from_driver;
+use granular_ensemble::driver;
+
+pub fn run(a: MergeArgs) -> anyhow::Result<()> {
+    let s = driver::merge(&a.dirs, &a.out).map_err(from_driver)?;
+    println!(
+        "merged {} director(y/ies) into {}",
+        a.dirs.len(),
+        s.dir.display()
+    );
+    for (case, done) in &s.cases {
+        println!("  {case}: {done} realization(s)");
+    }
+    Ok(())
+}

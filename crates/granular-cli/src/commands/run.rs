@@ -1,0 +1,191 @@
+//! `granular run`: the ensemble study.
+
+use crate::cli::RunArgs;
+use crate::commands::program;
+use crate::failure::{from_driver, input};
+use crate::presets;
+use crate::progress::Bar;
+use granular_ensemble::config::Config;
+use granular_ensemble::driver::{self, Launch, Summary};
+use granular_ensemble::rundir::{Shard, Status};
+use granular_ensemble::study::Study;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Parses `I/N`.
+pub fn parse_shard(s: &str) -> anyhow::Result<Shard> {
+    let bad = || {
+        input(format!(
+            "--shard {s}: expected I/N with 0 <= I < N, e.g. 0/4"
+        ))
+    };
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let index: u64 = i.trim().parse().map_err(|_| bad())?;
+    let count: u64 = n.trim().parse().map_err(|_| bad())?;
+    if count == 0 || index >= count {
+        return Err(input(format!(
+            "--shard {s}: the index must be below the count (shards are 0-based: 0/{n} .. {}/{n})",
+            count.saturating_sub(1)
+        )));
+    }
+    Ok(Shard { index, count })
+}
+
+/// The configuration named by a file or preset (default `quick`).
+pub fn load(config: Option<&Path>, preset: Option<&str>) -> anyhow::Result<Config> {
+    match (config, preset) {
+        (Some(_), Some(_)) => Err(input("give a CONFIG file or --preset, not both")),
+        (Some(path), None) => driver::load_config(path).map_err(|e| input(e.0)),
+        (None, name) => {
+            let name = name.unwrap_or("quick");
+            let text = presets::get(name).ok_or_else(|| {
+                input(format!(
+                    "unknown preset '{name}' (presets: {})",
+                    presets::names()
+                ))
+            })?;
+            Config::from_toml(text, &format!("preset {name}")).map_err(|e| input(e.0))
+        }
+    }
+}
+
+fn default_out(name: &str) -> PathBuf {
+    let stamp: String = granular_ensemble::rundir::now_rfc3339()
+        .chars()
+        .filter(|c| c.is_ascii_digit() || *c == 'T')
+        .collect::<String>()
+        .replace('T', "-");
+    let base = PathBuf::from("runs").join(format!("{name}-{stamp}"));
+    let mut out = base.clone();
+    let mut k = 1;
+    while out.exists() {
+        k += 1;
+        out = PathBuf::from(format!("{}-{k}", base.display()));
+    }
+    out
+}
+
+/// A stop flag set by SIGINT / SIGTERM.
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // a second handler cannot be installed (e.g. `reproduce` after `run`): keep the first
+    let _ = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            eprintln!("granular: second interrupt, exiting without saving");
+            std::process::exit(130);
+        }
+        eprintln!("granular: interrupt: finishing the current checkpoint, then stopping");
+    });
+    flag
+}
+
+pub fn run(a: RunArgs) -> anyhow::Result<()> {
+    execute(a).map(|_| ())
+}
+
+/// Runs (or resumes) a study and returns its summary.
+pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
+    let threads = match a.threads {
+        Some(0) => return Err(input("--threads 0: need at least 1")),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    if !(a.checkpoint_seconds.is_finite() && a.checkpoint_seconds > 0.0) {
+        return Err(input(format!(
+            "--checkpoint-seconds {}: must be positive",
+            a.checkpoint_seconds
+        )));
+    }
+    let cancel = stop_flag();
+    let checkpoint = Duration::from_secs_f64(a.checkpoint_seconds);
+    let bar = Bar::new();
+    let summary = if let Some(resume) = a.resume {
+        if a.config.is_some() || a.preset.is_some() || a.shard.is_some() {
+            return Err(input(
+                "--resume continues a run with its own configuration and shard; give only the directory",
+            ));
+        }
+        let dir = if resume.as_os_str().is_empty() {
+            a.out.ok_or_else(|| {
+                input("--resume needs the run directory: --resume DIR (or --out DIR)")
+            })?
+        } else {
+            resume
+        };
+        eprintln!("granular: resuming {}", dir.display());
+        let launch = Launch {
+            threads,
+            shard: None,
+            checkpoint,
+            cancel: &cancel,
+        };
+        driver::resume(&dir, &program(), &launch, &bar).map_err(from_driver)?
+    } else {
+        let config = load(a.config.as_deref(), a.preset.as_deref())?;
+        let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+        let study = Study::new(&config, program()).map_err(|e| input(e.0))?;
+        let out = a.out.unwrap_or_else(|| default_out(study.name()));
+        let range = shard.map_or(0..study.realizations(), |s| s.range(study.realizations()));
+        eprintln!(
+            "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, t <= {}), {} thread(s)",
+            study.name(),
+            study.cases.len(),
+            study
+                .cases
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            range.end - range.start,
+            study.init.n,
+            study.schedule.t_max(),
+            threads
+        );
+        eprintln!("granular: writing to {}", out.display());
+        let launch = Launch {
+            threads,
+            shard,
+            checkpoint,
+            cancel: &cancel,
+        };
+        driver::run_new(&study, &out, &launch, &bar).map_err(from_driver)?
+    };
+    print_summary(&summary);
+    Ok(summary)
+}
+
+fn print_summary(s: &Summary) {
+    let t = &s.totals;
+    let rate = if t.wall_seconds > 0.0 {
+        t.collisions as f64 / t.wall_seconds
+    } else {
+        0.0
+    };
+    match s.status {
+        Status::Complete => println!(
+            "done: {} realization(s) in {:.1} s ({:.3e} collisions/s); run directory {}",
+            t.realizations,
+            t.wall_seconds,
+            rate,
+            s.dir.display()
+        ),
+        _ => {
+            let done: u64 = s.cases.iter().map(|(_, d)| d).sum();
+            println!(
+                "interrupted: {done} of {} realization(s) saved in {}; continue with: granular run --resume {}",
+                s.planned * s.cases.len() as u64,
+                s.dir.display(),
+                s.dir.display()
+            );
+        }
+    }
+    for (case, done) in &s.cases {
+        println!(
+            "  {case}: {done} realization(s), tables in {}/tables/{case}",
+            s.dir.display()
+        );
+    }
+}

@@ -1,0 +1,198 @@
+//! `granular simulate`: one realization, its collision counts, speed and energy.
+
+use crate::cli::SimulateArgs;
+use crate::failure::input;
+use granular_core::engine::{Engine, EngineKind, fast::FastEngine, reference::ReferenceEngine};
+use granular_core::init::InitialState;
+use granular_core::restitution::{Law, LawVisitor, Restitution};
+use granular_core::ring::Ring;
+use serde::Serialize;
+use std::time::Instant;
+
+#[derive(Debug, Serialize)]
+struct Report {
+    n: u64,
+    law: Law,
+    engine: &'static str,
+    seed: u64,
+    realization: u64,
+    t_max: f64,
+    collisions: u64,
+    elastic: u64,
+    inelastic: u64,
+    wall_seconds: f64,
+    collisions_per_second: f64,
+    times: Vec<f64>,
+    energy: Vec<f64>,
+    energy_t23: Vec<f64>,
+    collisions_at: Vec<u64>,
+}
+
+fn law_of(a: &SimulateArgs) -> anyhow::Result<Law> {
+    let law = match a.law.as_str() {
+        "step" => Law::Step {
+            r0: a.r0,
+            delta: a.delta,
+        },
+        "smooth" => Law::Smooth {
+            r0: a.r0,
+            delta: a.delta,
+            chi: a.chi,
+        },
+        "constant" => Law::Constant {
+            r: a.r.ok_or_else(|| input("--law constant needs --r"))?,
+        },
+        "sticky" => Law::Sticky,
+        other => {
+            return Err(input(format!(
+                "--law {other}: expected step, constant, smooth or sticky"
+            )));
+        }
+    };
+    law.validate().map_err(|e| input(format!("--{e}")))?;
+    Ok(law)
+}
+
+fn times(t_max: f64) -> Vec<f64> {
+    let mut v = Vec::new();
+    let mut t = 1.0;
+    while t < t_max {
+        v.push(t);
+        t *= 2.0;
+    }
+    v.push(t_max);
+    v
+}
+
+struct Drive<'a> {
+    ring: Ring,
+    engine: EngineKind,
+    times: &'a [f64],
+}
+
+type Trace = (Vec<f64>, Vec<u64>, [u64; 3], &'static str, f64);
+
+fn trace<E: Engine>(mut e: E, times: &[f64]) -> anyhow::Result<Trace> {
+    let start = Instant::now();
+    let mut energy = Vec::new();
+    let mut counts = Vec::new();
+    for &t in times {
+        e.advance(t)?;
+        energy.push(e.energy());
+        counts.push(e.counters().collisions);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let c = e.counters();
+    Ok((
+        energy,
+        counts,
+        [c.collisions, c.elastic, c.inelastic],
+        e.name(),
+        wall,
+    ))
+}
+
+impl LawVisitor for Drive<'_> {
+    type Output = anyhow::Result<Trace>;
+    fn visit<R: Restitution>(self, law: R) -> Self::Output {
+        match self.engine {
+            EngineKind::Fast => trace(FastEngine::new(self.ring, law), self.times),
+            EngineKind::Reference => trace(ReferenceEngine::new(self.ring, law), self.times),
+        }
+    }
+}
+
+pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
+    let law = law_of(&a)?;
+    let engine: EngineKind = a
+        .engine
+        .parse()
+        .map_err(|e: String| input(format!("--engine: {e}")))?;
+    if !(2..=100_000_000).contains(&a.n) {
+        return Err(input(format!("--n {}: need 2 <= n <= 100000000", a.n)));
+    }
+    if !(a.density.is_finite() && a.density > 0.0) {
+        return Err(input(format!("--density {}: must be positive", a.density)));
+    }
+    if !(a.t_max.is_finite() && a.t_max > 0.0) {
+        return Err(input(format!(
+            "--t-max {}: must be positive and finite",
+            a.t_max
+        )));
+    }
+    let init = InitialState {
+        n: a.n as usize,
+        density: a.density,
+        zero_momentum: true,
+    };
+    let ring = init
+        .sample(a.seed, a.realization)
+        .map_err(|e| input(e.to_string()))?;
+    let ts = times(a.t_max);
+    let (energy, counts, c, name, wall) = match law {
+        Law::Sticky => {
+            return Err(input(
+                "--law sticky: the sticky engine is not available in this build",
+            ));
+        }
+        _ => law
+            .visit(Drive {
+                ring,
+                engine,
+                times: &ts,
+            })
+            .unwrap_or_else(|| Err(input("law has no engine")))?,
+    };
+    let report = Report {
+        n: a.n,
+        law,
+        engine: name,
+        seed: a.seed,
+        realization: a.realization,
+        t_max: a.t_max,
+        collisions: c[0],
+        elastic: c[1],
+        inelastic: c[2],
+        wall_seconds: wall,
+        collisions_per_second: if wall > 0.0 { c[0] as f64 / wall } else { 0.0 },
+        energy_t23: ts
+            .iter()
+            .zip(&energy)
+            .map(|(t, e)| e * t.powf(2.0 / 3.0))
+            .collect(),
+        times: ts,
+        energy,
+        collisions_at: counts,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        println!(
+            "# {} engine, {}, N = {}, seed {} realization {}",
+            report.engine,
+            law.label(),
+            a.n,
+            a.seed,
+            a.realization
+        );
+        println!(
+            "{:>10} {:>14} {:>12} {:>14}",
+            "t", "E", "E t^(2/3)", "collisions"
+        );
+        for i in 0..report.times.len() {
+            println!(
+                "{:>10} {:>14.6e} {:>12.5} {:>14}",
+                report.times[i], report.energy[i], report.energy_t23[i], report.collisions_at[i]
+            );
+        }
+        println!(
+            "collisions {} (elastic {}, inelastic {}) in {:.2} s: {:.3e} collisions/s",
+            report.collisions,
+            report.elastic,
+            report.inelastic,
+            report.wall_seconds,
+            report.collisions_per_second
+        );
+    }
+    Ok(())
+}

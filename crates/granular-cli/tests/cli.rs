@@ -1,0 +1,175 @@
+//! The `granular` binary, run as a user would, in temporary directories.
+
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn granular(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granular"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const SMALL: &str = r#"
+version = 1
+name = "small"
+[system]
+n = 300
+[dynamics]
+law = "step"
+r0 = 0.1
+delta = 0.01
+[ensemble]
+realizations = 4
+seed = 5
+blocks = 2
+[observe]
+times = { kind = "powers_of_two", t_max = 16 }
+"#;
+
+#[test]
+fn simulate_json_reports_counts_speed_and_energy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = granular(
+        tmp.path(),
+        &["simulate", "--n", "2000", "--t-max", "64", "--json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let get = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("missing {k}"));
+    assert_eq!(get("collisions"), get("elastic") + get("inelastic"));
+    assert!(
+        get("collisions") > 0.0 && get("wall_seconds") > 0.0 && get("collisions_per_second") > 0.0
+    );
+    let times: Vec<f64> = v["times"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(times, vec![1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0]);
+    let energy: Vec<f64> = v["energy"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(energy.windows(2).all(|w| w[1] <= w[0]), "{energy:?}");
+    // the engines agree on the counts
+    let r = granular(
+        tmp.path(),
+        &[
+            "simulate",
+            "--n",
+            "2000",
+            "--t-max",
+            "64",
+            "--json",
+            "--engine",
+            "reference",
+        ],
+    );
+    let w: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(v["collisions"], w["collisions"]);
+    assert_eq!(v["energy"], w["energy"]);
+}
+
+#[test]
+fn run_writes_a_run_directory_whose_config_runs_again() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("small.toml"), SMALL).unwrap();
+    let o = granular(
+        tmp.path(),
+        &["run", "small.toml", "--out", "a", "--threads", "2"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("a/manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["status"], "complete");
+    assert_eq!(m["cases"][0]["name"], "delta_0.01");
+    assert_eq!(m["cases"][0]["realizations_done"], 4);
+    assert!(m["program"]["git_revision"].is_string());
+    let o = granular(
+        tmp.path(),
+        &["run", "a/config.toml", "--out", "b", "--threads", "1"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["energy", "sigma", "cluster_number_binned", "transitions"] {
+        let p = format!("tables/delta_0.01/{f}.csv");
+        assert_eq!(
+            std::fs::read(tmp.path().join("a").join(&p)).unwrap(),
+            std::fs::read(tmp.path().join("b").join(&p)).unwrap()
+        );
+    }
+    // running into an existing run is refused and changes nothing
+    let before = std::fs::read(tmp.path().join("a/manifest.json")).unwrap();
+    let o = granular(tmp.path(), &["run", "small.toml", "--out", "a"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("already a run directory"));
+    assert_eq!(
+        before,
+        std::fs::read(tmp.path().join("a/manifest.json")).unwrap()
+    );
+    // a complete run resumes to nothing new
+    let o = granular(tmp.path(), &["run", "--resume", "a"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("done: 0 realization"));
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            SMALL.replace("seed = 5", "seed = 5\nsed = 4"),
+            "unknown field `sed`",
+        ),
+        (
+            SMALL.replace("r0 = 0.1", "r0 = 2"),
+            "dynamics.r0 = 2 is out of range",
+        ),
+        (
+            SMALL.replace("n = 300", "n = 1"),
+            "system.n = 1 is out of range",
+        ),
+    ];
+    for (k, (text, want)) in cases.iter().enumerate() {
+        let name = format!("bad{k}.toml");
+        std::fs::write(tmp.path().join(&name), text).unwrap();
+        let o = granular(tmp.path(), &["run", &name, "--out", "out"]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(!tmp.path().join("out").exists(), "{name} wrote output");
+    }
+    std::fs::create_dir(tmp.path().join("notarun")).unwrap();
+    std::fs::write(tmp.path().join("small.toml"), SMALL).unwrap();
+    let o = granular(tmp.path(), &["run", "small.toml", "--out", "notarun"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("exists and is not a run directory"));
+    let o = granular(tmp.path(), &["run", "missing.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.toml: cannot read"));
+}
+
+#[test]
+fn collapse_is_an_error_not_a_hang() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = granular(
+        tmp.path(),
+        &[
+            "simulate", "--n", "100", "--law", "constant", "--r", "0.5", "--t-max", "1000000",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("inelastic collapse"), "{}", stderr(&o));
+}

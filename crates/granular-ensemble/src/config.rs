@@ -1,0 +1,472 @@
+//! The study configuration: a versioned TOML file.
+//!
+//! ```toml
+//! version = 1
+//! name = "quick"
+//!
+//! [system]
+//! n = 20000            # particles, >= 2
+//! density = 1.0        # N / L, > 0
+//! zero_momentum = true # subtract the mean initial velocity
+//!
+//! [dynamics]
+//! law = "step"         # step | constant | smooth | sticky
+//! r0 = 0.1             # step, smooth: restitution above delta, 0..=1
+//! delta = [0.004, 0.008] # step, smooth: one case per value, >= 0 (> 0 for smooth)
+//! # r = 0.9           # constant: one case per value, 0..=1
+//! # chi = 2.0         # smooth: exponent, >= 1
+//! engine = "fast"      # fast | reference (not for sticky)
+//!
+//! [ensemble]
+//! realizations = 24    # per case, >= 1
+//! seed = 20260101      # master seed
+//! blocks = 16          # jackknife blocks, 1..=1024
+//!
+//! [observe]
+//! times = { kind = "powers_of_two", t_max = 4096 }  # or { kind = "list", times = [...] }
+//!                                                  # or { kind = "log", start, stop, per_decade }
+//! dt = 1.0             # transition interval (0: no transitions)
+//! boxes = 20000        # default N
+//! bins_per_octave = 4  # logarithmic size bins
+//! ```
+//!
+//! Unknown keys are errors; every value is checked and an error names the key and its
+//! allowed range. [`Config::resolve`] fills every default, and the resolved file, written
+//! into each run directory, runs again as input.
+
+use granular_core::engine::EngineKind;
+use granular_core::restitution::Law;
+use granular_observe::schedule::{Schedule, ScheduleError, Times};
+use serde::{Deserialize, Serialize};
+
+/// The configuration format version this program reads.
+pub const CONFIG_VERSION: u32 = 1;
+
+/// A configuration as written (defaults may be missing).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Format version, must be 1.
+    pub version: u32,
+    /// Study name (used for the default output directory).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The gas.
+    pub system: SystemConfig,
+    /// Collision rules.
+    pub dynamics: DynamicsConfig,
+    /// Realizations and seeds.
+    pub ensemble: EnsembleConfig,
+    /// What to measure, when.
+    pub observe: ObserveConfig,
+}
+
+/// `[system]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemConfig {
+    /// Number of particles.
+    pub n: u64,
+    /// Number density.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Subtract the mean initial velocity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zero_momentum: Option<bool>,
+}
+
+/// The name of a restitution law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawName {
+    /// Paper eq. 2.
+    Step,
+    /// Constant `r`.
+    Constant,
+    /// Smooth `r(g)`.
+    Smooth,
+    /// Ballistic aggregation.
+    Sticky,
+}
+
+impl LawName {
+    fn as_str(self) -> &'static str {
+        match self {
+            LawName::Step => "step",
+            LawName::Constant => "constant",
+            LawName::Smooth => "smooth",
+            LawName::Sticky => "sticky",
+        }
+    }
+}
+
+/// One number or a list of numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    /// A single value.
+    One(f64),
+    /// A list.
+    Many(Vec<f64>),
+}
+
+impl OneOrMany {
+    fn values(&self) -> Vec<f64> {
+        match self {
+            OneOrMany::One(v) => vec![*v],
+            OneOrMany::Many(v) => v.clone(),
+        }
+    }
+}
+
+/// `[dynamics]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsConfig {
+    /// Which law.
+    pub law: LawName,
+    /// `step`, `smooth`: restitution above `delta`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r0: Option<f64>,
+    /// `step`, `smooth`: velocity scale(s); one case each.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta: Option<OneOrMany>,
+    /// `constant`: coefficient(s); one case each.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r: Option<OneOrMany>,
+    /// `smooth`: exponent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chi: Option<f64>,
+    /// Engine for the inelastic laws.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<EngineKind>,
+}
+
+/// `[ensemble]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnsembleConfig {
+    /// Realizations per case.
+    pub realizations: u64,
+    /// Master seed.
+    pub seed: u64,
+    /// Jackknife blocks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blocks: Option<u64>,
+}
+
+/// `[observe]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserveConfig {
+    /// Base observation times.
+    pub times: Times,
+    /// Transition interval.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Number of boxes (default `N`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boxes: Option<u64>,
+    /// Logarithmic bins per octave of cluster size.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bins_per_octave: Option<u32>,
+}
+
+/// A configuration that cannot be used: always names the key (or the file position).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ConfigError(pub String);
+
+fn err<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
+    Err(ConfigError(msg.into()))
+}
+
+/// One case of a study: a named restitution law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Directory name under `tables/` and file name under `state/`.
+    pub name: String,
+    /// The law.
+    pub law: Law,
+}
+
+impl Config {
+    /// Parses TOML text; `origin` names the file in error messages.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+            let msg = e.message().replace('\n', " ");
+            match line {
+                Some(l) => ConfigError(format!("{origin}: line {l}: {msg}")),
+                None => ConfigError(format!("{origin}: {msg}")),
+            }
+        })
+    }
+
+    /// The TOML text of this configuration.
+    #[must_use]
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a configuration always serializes")
+    }
+
+    /// Checks every value and fills every default.
+    pub fn resolve(&self) -> Result<Config, ConfigError> {
+        if self.version != CONFIG_VERSION {
+            return err(format!(
+                "version = {} is not supported: this program reads version {CONFIG_VERSION}",
+                self.version
+            ));
+        }
+        let mut c = self.clone();
+        if let Some(name) = &c.name {
+            let ok = !name.is_empty()
+                && name.len() <= 64
+                && name
+                    .chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch));
+            if !ok {
+                return err(format!(
+                    "name = {name:?} is not allowed: 1 to 64 characters from [A-Za-z0-9._-]"
+                ));
+            }
+        }
+        let s = &mut c.system;
+        if !(2..=100_000_000).contains(&s.n) {
+            return err(format!(
+                "system.n = {} is out of range: 2 <= n <= 100000000",
+                s.n
+            ));
+        }
+        let density = *s.density.get_or_insert(1.0);
+        if !(density.is_finite() && density > 0.0) {
+            return err(format!(
+                "system.density = {density} is out of range: density > 0, finite"
+            ));
+        }
+        s.zero_momentum.get_or_insert(true);
+
+        let d = &mut c.dynamics;
+        let law = d.law.as_str();
+        let unused = |key: &str, present: bool| {
+            if present {
+                err(format!(
+                    "dynamics.{key} is not used by law \"{law}\"; remove it"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let need = |key: &str, v: Option<f64>| match v {
+            Some(v) => Ok(v),
+            None => err(format!("dynamics.{key} is required by law \"{law}\"")),
+        };
+        match d.law {
+            LawName::Step | LawName::Smooth => {
+                unused("r", d.r.is_some())?;
+                if d.law == LawName::Step {
+                    unused("chi", d.chi.is_some())?;
+                }
+                need("r0", d.r0)?;
+                if d.delta.is_none() {
+                    return err(format!("dynamics.delta is required by law \"{law}\""));
+                }
+                if d.law == LawName::Smooth {
+                    need("chi", d.chi)?;
+                }
+            }
+            LawName::Constant => {
+                unused("r0", d.r0.is_some())?;
+                unused("delta", d.delta.is_some())?;
+                unused("chi", d.chi.is_some())?;
+                if d.r.is_none() {
+                    return err("dynamics.r is required by law \"constant\"");
+                }
+            }
+            LawName::Sticky => {
+                for (k, p) in [
+                    ("r0", d.r0.is_some()),
+                    ("delta", d.delta.is_some()),
+                    ("r", d.r.is_some()),
+                ] {
+                    unused(k, p)?;
+                }
+                unused("chi", d.chi.is_some())?;
+                unused("engine", d.engine.is_some())?;
+            }
+        }
+        if d.law != LawName::Sticky {
+            d.engine.get_or_insert(EngineKind::Fast);
+        }
+
+        let e = &mut c.ensemble;
+        if !(1..=1_000_000_000).contains(&e.realizations) {
+            return err(format!(
+                "ensemble.realizations = {} is out of range: 1 <= realizations <= 1000000000",
+                e.realizations
+            ));
+        }
+        let blocks = *e.blocks.get_or_insert(16);
+        if !(1..=1024).contains(&blocks) {
+            return err(format!(
+                "ensemble.blocks = {blocks} is out of range: 1 <= blocks <= 1024"
+            ));
+        }
+
+        let o = &mut c.observe;
+        let dt = *o.dt.get_or_insert(1.0);
+        let boxes = *o.boxes.get_or_insert(c.system.n);
+        if !(1..=1_000_000_000).contains(&boxes) {
+            return err(format!(
+                "observe.boxes = {boxes} is out of range: 1 <= boxes <= 1000000000"
+            ));
+        }
+        let bins = *o.bins_per_octave.get_or_insert(4);
+        if !(1..=64).contains(&bins) {
+            return err(format!(
+                "observe.bins_per_octave = {bins} is out of range: 1 <= bins_per_octave <= 64"
+            ));
+        }
+        Schedule::new(&o.times, dt).map_err(schedule_error)?;
+        c.cases()?;
+        Ok(c)
+    }
+
+    /// The cases of a (resolved) configuration, one per listed `delta` or `r`.
+    pub fn cases(&self) -> Result<Vec<Case>, ConfigError> {
+        let d = &self.dynamics;
+        let list = |key: &str, v: &Option<OneOrMany>| -> Result<Vec<f64>, ConfigError> {
+            let values = v.as_ref().map(OneOrMany::values).unwrap_or_default();
+            if values.is_empty() {
+                return err(format!("dynamics.{key} is empty: list at least one value"));
+            }
+            for (i, a) in values.iter().enumerate() {
+                if values[..i].contains(a) {
+                    return err(format!("dynamics.{key} lists {a} twice"));
+                }
+            }
+            Ok(values)
+        };
+        let fmt = |v: f64| format!("{v}");
+        let mut cases = Vec::new();
+        match d.law {
+            LawName::Step => {
+                let r0 = d.r0.unwrap_or(f64::NAN);
+                for delta in list("delta", &d.delta)? {
+                    cases.push(Case {
+                        name: format!("delta_{}", fmt(delta)),
+                        law: Law::Step { r0, delta },
+                    });
+                }
+            }
+            LawName::Smooth => {
+                let (r0, chi) = (d.r0.unwrap_or(f64::NAN), d.chi.unwrap_or(f64::NAN));
+                for delta in list("delta", &d.delta)? {
+                    cases.push(Case {
+                        name: format!("smooth_delta_{}_chi_{}", fmt(delta), fmt(chi)),
+                        law: Law::Smooth { r0, delta, chi },
+                    });
+                }
+            }
+            LawName::Constant => {
+                for r in list("r", &d.r)? {
+                    cases.push(Case {
+                        name: format!("constant_r_{}", fmt(r)),
+                        law: Law::Constant { r },
+                    });
+                }
+            }
+            LawName::Sticky => cases.push(Case {
+                name: "sticky".into(),
+                law: Law::Sticky,
+            }),
+        }
+        for c in &cases {
+            c.law
+                .validate()
+                .map_err(|e| ConfigError(format!("dynamics.{e}")))?;
+        }
+        Ok(cases)
+    }
+
+    /// The observation schedule of a resolved configuration.
+    pub fn schedule(&self) -> Result<Schedule, ConfigError> {
+        Schedule::new(&self.observe.times, self.observe.dt.unwrap_or(1.0)).map_err(schedule_error)
+    }
+}
+
+fn schedule_error(e: ScheduleError) -> ConfigError {
+    ConfigError(e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+version = 1
+name = "t"
+[system]
+n = 100
+[dynamics]
+law = "step"
+r0 = 0.1
+delta = [0.004, 0.008]
+[ensemble]
+realizations = 3
+seed = 1
+[observe]
+times = { kind = "powers_of_two", t_max = 64 }
+"#;
+
+    #[test]
+    fn resolves_defaults_and_round_trips() {
+        let c = Config::from_toml(GOOD, "good.toml")
+            .unwrap()
+            .resolve()
+            .unwrap();
+        assert_eq!(c.observe.boxes, Some(100));
+        assert_eq!(c.ensemble.blocks, Some(16));
+        assert_eq!(c.dynamics.engine, Some(EngineKind::Fast));
+        let again = Config::from_toml(&c.to_toml(), "resolved")
+            .unwrap()
+            .resolve()
+            .unwrap();
+        assert_eq!(again, c);
+        let names: Vec<String> = c.cases().unwrap().into_iter().map(|c| c.name).collect();
+        assert_eq!(names, ["delta_0.004", "delta_0.008"]);
+    }
+
+    fn error_of(text: &str) -> String {
+        match Config::from_toml(text, "bad.toml").and_then(|c| c.resolve()) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(e) => e.0,
+        }
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        assert!(error_of(&GOOD.replace("r0 = 0.1", "r0 = 1.5")).contains("dynamics.r0 = 1.5"));
+        assert!(error_of(&GOOD.replace("n = 100", "n = 1")).contains("system.n = 1"));
+        assert!(
+            error_of(&GOOD.replace("seed = 1", "seed = 1\nfoo = 2"))
+                .contains("unknown field `foo`")
+        );
+        assert!(error_of(&GOOD.replace("[0.004, 0.008]", "[0.004, 0.004]")).contains("twice"));
+        assert!(
+            error_of(&GOOD.replace("[0.004, 0.008]", "-0.1")).contains("dynamics.delta = -0.1")
+        );
+        assert!(error_of(&GOOD.replace("t_max = 64", "t_max = 0")).contains("t_max"));
+        assert!(
+            error_of(&GOOD.replace("law = \"step\"", "law = \"sticky\""))
+                .contains("dynamics.r0 is not used")
+        );
+        let e = error_of(&GOOD.replace("n = 100", "n = \"many\""));
+        assert!(e.starts_with("bad.toml: line "), "{e}");
+        assert!(!e.contains('\n'));
+    }
+}

@@ -1,0 +1,338 @@
+//! The ensemble pipeline: tables against an independent computation from the engine's
+//! snapshots, the exact particle count identity, and bitwise invariance under thread
+//! count, shard split and merge.
+
+#![allow(clippy::unwrap_used)]
+
+use granular_core::engine::{Engine, fast::FastEngine};
+use granular_core::restitution::Step;
+use granular_ensemble::config::Config;
+use granular_ensemble::driver::{self, Launch};
+use granular_ensemble::run::Silent;
+use granular_ensemble::rundir::Shard;
+use granular_ensemble::study::{ProgramInfo, Study};
+use granular_observe::table::Table;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+fn program() -> ProgramInfo {
+    ProgramInfo {
+        name: "granular".into(),
+        version: "test".into(),
+        git_revision: "test".into(),
+    }
+}
+
+fn config(n: u64, realizations: u64, t_max: f64, boxes: u64) -> Config {
+    let text = format!(
+        r#"
+version = 1
+name = "t"
+[system]
+n = {n}
+[dynamics]
+law = "step"
+r0 = 0.1
+delta = [0.01, 0.05]
+[ensemble]
+realizations = {realizations}
+seed = 77
+blocks = 4
+[observe]
+times = {{ kind = "powers_of_two", t_max = {t_max} }}
+dt = 1.0
+boxes = {boxes}
+bins_per_octave = 3
+"#
+    );
+    Config::from_toml(&text, "test").unwrap()
+}
+
+fn run_into(study: &Study, dir: &Path, threads: usize, shard: Option<Shard>) {
+    let cancel = AtomicBool::new(false);
+    let launch = Launch {
+        threads,
+        shard,
+        checkpoint: Duration::from_secs(3600),
+        cancel: &cancel,
+    };
+    driver::run_new(study, dir, &launch, &Silent).unwrap();
+}
+
+fn read_table(dir: &Path, case: &str, name: &str) -> Table {
+    let text =
+        std::fs::read_to_string(dir.join("tables").join(case).join(format!("{name}.csv"))).unwrap();
+    Table::from_csv(&text).unwrap()
+}
+
+/// Every table file of a run, by relative path.
+fn all_tables(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    for case in std::fs::read_dir(dir.join("tables")).unwrap() {
+        let case = case.unwrap().path();
+        for f in std::fs::read_dir(&case).unwrap() {
+            let f = f.unwrap().path();
+            let key = format!(
+                "{}/{}",
+                case.file_name().unwrap().to_string_lossy(),
+                f.file_name().unwrap().to_string_lossy()
+            );
+            out.insert(key, std::fs::read(&f).unwrap());
+        }
+    }
+    out
+}
+
+/// (size, sigma, u_c, labels) of a cluster.
+type NaiveCluster = (usize, f64, f64, Vec<usize>);
+
+/// Clusters by the definition, independently of `granular-observe`: fill an occupancy
+/// array of boxes, scan it from box 0, glue the runs that wrap around.
+/// Returns (size, sigma, u_c, labels) per cluster in ring order from box 0.
+fn naive_clusters(
+    x: &[f64],
+    u: &[f64],
+    length: f64,
+    boxes: usize,
+) -> Vec<(usize, f64, f64, Vec<usize>)> {
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); boxes];
+    for (i, &xi) in x.iter().enumerate() {
+        let y = xi.rem_euclid(length);
+        let b = ((y / (length / boxes as f64)) as usize).min(boxes - 1);
+        members[b].push(i);
+    }
+    let mut runs: Vec<Vec<usize>> = Vec::new(); // runs of box indices
+    let mut current: Vec<usize> = Vec::new();
+    for (b, box_members) in members.iter().enumerate() {
+        if box_members.is_empty() {
+            if !current.is_empty() {
+                runs.push(std::mem::take(&mut current));
+            }
+        } else {
+            current.push(b);
+        }
+    }
+    if !current.is_empty() {
+        if runs.is_empty() {
+            runs.push(current); // no empty box at all
+        } else if runs[0][0] == 0 {
+            let mut first = current;
+            first.extend(runs[0].iter().copied());
+            runs[0] = first; // wraps: the run ending at the last box joins the first
+        } else {
+            runs.push(current);
+        }
+    }
+    runs.iter()
+        .map(|run| {
+            let labels: Vec<usize> = run
+                .iter()
+                .flat_map(|&b| members[b].iter().copied())
+                .collect();
+            let m = labels.len();
+            let uc = labels.iter().map(|&i| u[i]).sum::<f64>() / m as f64;
+            let s = labels.iter().map(|&i| (u[i] - uc).powi(2)).sum::<f64>() / m as f64;
+            (m, s, uc, labels)
+        })
+        .collect()
+}
+
+#[test]
+fn one_realization_tables_equal_a_direct_computation() {
+    let n = 400u64;
+    let boxes = 300u64; // fewer boxes than particles: clusters are larger
+    let study = Study::new(&config(n, 1, 32.0, boxes), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    run_into(&study, &dir, 1, None);
+
+    let case = &study.cases[0];
+    let Some(delta) = case.law.delta() else {
+        panic!("step law")
+    };
+    let ring = study.init.sample(study.seed(), 0).unwrap();
+    let length = ring.length();
+    let mut engine = FastEngine::new(ring, Step { r0: 0.1, delta });
+    let sigma = read_table(&dir, &case.name, "sigma");
+    let number = read_table(&dir, &case.name, "cluster_number");
+    let uc2 = read_table(&dir, &case.name, "uc2");
+    let largest = read_table(&dir, &case.name, "largest_size");
+    let largest_sigma = read_table(&dir, &case.name, "largest_sigma");
+    let frag = read_table(&dir, &case.name, "fragmentation");
+    let energy = read_table(&dir, &case.name, "energy");
+    let mut previous: Option<(f64, Vec<NaiveCluster>)> = None;
+    let mut checked_transitions = 0;
+    for (ti, &t) in study.schedule.times().iter().enumerate() {
+        engine.advance(t).unwrap();
+        let snap = engine.snapshot();
+        let clusters = naive_clusters(&snap.x, &snap.u, length, boxes as usize);
+        // per-size means
+        let mut by_m: BTreeMap<usize, (usize, f64, f64)> = BTreeMap::new();
+        for (m, s, uc, _) in &clusters {
+            let e = by_m.entry(*m).or_default();
+            e.0 += 1;
+            e.1 += s;
+            e.2 += uc * uc;
+        }
+        let rows = |table: &Table| -> Vec<Vec<f64>> {
+            table.rows.iter().filter(|r| r[0] == t).cloned().collect()
+        };
+        let (srows, nrows, urows) = (rows(&sigma), rows(&number), rows(&uc2));
+        assert_eq!(srows.len(), by_m.len(), "sizes at t = {t}");
+        for ((m, (count, s, u2)), ((sr, nr), ur)) in
+            by_m.iter().zip(srows.iter().zip(&nrows).zip(&urows))
+        {
+            assert_eq!(sr[1], *m as f64);
+            assert_eq!(sr[4], *count as f64);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+            assert!(
+                close(sr[2], s / *count as f64),
+                "sigma m = {m}, t = {t}: {} vs {}",
+                sr[2],
+                s / *count as f64
+            );
+            assert!(close(ur[2], u2 / *count as f64), "uc2 m = {m}, t = {t}");
+            assert!(
+                close(nr[2], *count as f64 / boxes as f64),
+                "N(m) m = {m}, t = {t}"
+            );
+        }
+        // the largest cluster: first in ring order among the largest
+        let big = clusters
+            .iter()
+            .fold(&clusters[0], |b, c| if c.0 > b.0 { c } else { b });
+        let lrow = rows(&largest);
+        assert_eq!(lrow[0][1], big.0 as f64, "M_max at t = {t}");
+        assert!((rows(&largest_sigma)[0][1] - big.1).abs() <= 1e-12 * (1.0 + big.1));
+        assert!((rows(&energy)[0][1] - snap.energy()).abs() <= 1e-12);
+        // fragmentation between t0 and t0 + 1, by majority successor
+        if let Some((t0, before)) = &previous {
+            if t == t0 + 1.0 && study.schedule.is_base(ti - 1) {
+                checked_transitions += 1;
+                let mut owner = vec![0usize; n as usize];
+                for (k, c) in clusters.iter().enumerate() {
+                    for &i in &c.3 {
+                        owner[i] = k;
+                    }
+                }
+                let mut frag_by_m: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
+                for (m, _, _, labels) in before {
+                    let mut count: BTreeMap<usize, usize> = BTreeMap::new();
+                    for &i in labels {
+                        *count.entry(owner[i]).or_default() += 1;
+                    }
+                    // most particles, then larger successor, then first in ring order
+                    let best = count
+                        .iter()
+                        .max_by(|a, b| {
+                            (a.1, clusters[*a.0].0, std::cmp::Reverse(a.0)).cmp(&(
+                                b.1,
+                                clusters[*b.0].0,
+                                std::cmp::Reverse(b.0),
+                            ))
+                        })
+                        .map(|(k, _)| *k)
+                        .unwrap();
+                    let e = frag_by_m.entry(*m).or_default();
+                    e.0 += 1;
+                    e.1 += usize::from(clusters[best].0 < *m);
+                }
+                let frows: Vec<Vec<f64>> =
+                    frag.rows.iter().filter(|r| r[0] == *t0).cloned().collect();
+                assert_eq!(frows.len(), frag_by_m.len());
+                for (row, (m, (c, f))) in frows.iter().zip(&frag_by_m) {
+                    assert_eq!(row[1], *m as f64);
+                    assert_eq!(row[4], *c as f64);
+                    assert!(
+                        (row[2] - *f as f64 / *c as f64).abs() < 1e-15,
+                        "W_f m = {m}, t = {t0}"
+                    );
+                }
+            }
+        }
+        previous = Some((t, clusters));
+    }
+    assert_eq!(checked_transitions, 6); // base times 1, 2, 4, 8, 16, 32
+}
+
+#[test]
+fn cluster_sizes_add_up_to_the_particles_exactly() {
+    let study = Study::new(&config(600, 6, 64.0, 600), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    run_into(&study, &dir, 2, None);
+    let (rundir, _) = granular_ensemble::rundir::RunDir::open(&dir).unwrap();
+    for case in &study.cases {
+        let state = rundir.read_state(case).unwrap().unwrap();
+        for i in 0..study.schedule.len() {
+            let mut particles = 0u64;
+            let mut realizations = 0u64;
+            for b in &state.blocks {
+                particles += b.times[i]
+                    .by_size
+                    .iter()
+                    .map(|(m, s)| u64::from(*m) * s.clusters)
+                    .sum::<u64>();
+                realizations += b.times[i].realizations;
+            }
+            assert_eq!(particles, 600 * realizations, "time index {i}");
+        }
+        // and the table: Σ_m m N(m,t) = N/B
+        let number = read_table(&dir, &case.name, "cluster_number");
+        for &t in study.schedule.times() {
+            let s: f64 = number
+                .rows
+                .iter()
+                .filter(|r| r[0] == t)
+                .map(|r| r[1] * r[2])
+                .sum();
+            assert!((s - 1.0).abs() < 1e-12, "Σ m N(m, {t}) = {s}");
+        }
+    }
+}
+
+#[test]
+fn tables_do_not_depend_on_threads_or_shards() {
+    let study = Study::new(&config(300, 7, 32.0, 300), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let one = tmp.path().join("one");
+    run_into(&study, &one, 1, None);
+    let reference = all_tables(&one);
+    assert!(reference.len() >= 30);
+    for threads in [2, 3] {
+        let dir = tmp.path().join(format!("threads{threads}"));
+        run_into(&study, &dir, threads, None);
+        assert!(
+            all_tables(&dir) == reference,
+            "tables differ with {threads} threads"
+        );
+    }
+    let shards: Vec<_> = (0..3)
+        .map(|i| {
+            let d = tmp.path().join(format!("shard{i}"));
+            run_into(&study, &d, 2, Some(Shard { index: i, count: 3 }));
+            d
+        })
+        .collect();
+    let merged = tmp.path().join("merged");
+    driver::merge(
+        &[shards[2].clone(), shards[0].clone(), shards[1].clone()],
+        &merged,
+    )
+    .unwrap();
+    assert!(
+        all_tables(&merged) == reference,
+        "merged shards differ from one run"
+    );
+    // an incomplete or duplicated set of shards is refused
+    assert!(driver::merge(&shards[..2], &tmp.path().join("gap")).is_err());
+    assert!(
+        driver::merge(
+            &[shards[0].clone(), shards[0].clone()],
+            &tmp.path().join("dup")
+        )
+        .is_err()
+    );
+}

@@ -1,0 +1,273 @@
+//! When to observe: the observation schedule.
+//!
+//! A schedule is a list of *base times* (by default `t = 2^k`, `k = 0, 1, ...` up to
+//! `t_max`) and an interval `dt` (default 1): the observer measures at every base time
+//! `t` and at every `t + dt`, and the pair `(t, t + dt)` gives the transition rates
+//! (SPEC §3). Times shared by both lists are measured once. `dt = 0` turns transitions off.
+//!
+//! ```
+//! use granular_observe::schedule::{Schedule, Times};
+//! let s = Schedule::new(&Times::PowersOfTwo { t_max: 8.0 }, 1.0).unwrap();
+//! assert_eq!(s.times(), &[1.0, 2.0, 3.0, 4.0, 5.0, 8.0, 9.0]);
+//! assert_eq!(s.partner(0), Some(1)); // 1 -> 2
+//! assert_eq!(s.partner(1), Some(2)); // 2 -> 3
+//! assert_eq!(s.partner(2), None);    // 3 is only a partner
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// The base times of a schedule, as a configuration names them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Times {
+    /// `t = 2^k` for `k = 0, 1, ...` while `t <= t_max`.
+    PowersOfTwo {
+        /// Largest base time.
+        t_max: f64,
+    },
+    /// An explicit list.
+    List {
+        /// The base times.
+        times: Vec<f64>,
+    },
+    /// `per_decade` logarithmically spaced times from `start` to `stop` inclusive.
+    Log {
+        /// First time.
+        start: f64,
+        /// Last time.
+        stop: f64,
+        /// Points per decade.
+        per_decade: u32,
+    },
+}
+
+/// A schedule that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScheduleError {
+    /// A time that is not positive and finite.
+    #[error("{key} = {value} is out of range: times must be positive and finite")]
+    BadTime {
+        /// Which setting.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// No times at all.
+    #[error("observe.times is empty: the schedule needs at least one time")]
+    Empty,
+    /// Too many times.
+    #[error("observe.times has {0} times; at most 100000 are allowed")]
+    TooMany(usize),
+    /// `dt` not usable.
+    #[error("observe.dt = {0} is out of range: 0 <= dt, finite (0 turns transitions off)")]
+    BadDt(f64),
+    /// Log schedule with zero points per decade or start > stop.
+    #[error("observe.times: log schedule needs 0 < start <= stop and per_decade >= 1")]
+    BadLog,
+}
+
+impl Times {
+    /// The base times, sorted, without repeats.
+    pub fn expand(&self) -> Result<Vec<f64>, ScheduleError> {
+        let positive = |key, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(ScheduleError::BadTime { key, value: v })
+            }
+        };
+        let mut out = match self {
+            Times::PowersOfTwo { t_max } => {
+                let t_max = positive("observe.times.t_max", *t_max)?;
+                let mut v = Vec::new();
+                let mut t = 1.0;
+                while t <= t_max && v.len() < 2000 {
+                    v.push(t);
+                    t *= 2.0;
+                }
+                if v.is_empty() {
+                    return Err(ScheduleError::BadTime {
+                        key: "observe.times.t_max (needs >= 1)",
+                        value: t_max,
+                    });
+                }
+                v
+            }
+            Times::List { times } => {
+                for &t in times {
+                    positive("observe.times.times", t)?;
+                }
+                times.clone()
+            }
+            Times::Log {
+                start,
+                stop,
+                per_decade,
+            } => {
+                let (a, b) = (
+                    positive("observe.times.start", *start)?,
+                    positive("observe.times.stop", *stop)?,
+                );
+                if *per_decade == 0 || a > b {
+                    return Err(ScheduleError::BadLog);
+                }
+                let steps = ((b / a).log10() * f64::from(*per_decade)).round() as usize;
+                if steps > 100_000 {
+                    return Err(ScheduleError::TooMany(steps));
+                }
+                let mut v: Vec<f64> = (0..=steps)
+                    .map(|k| a * 10f64.powf(k as f64 / f64::from(*per_decade)))
+                    .collect();
+                if let Some(last) = v.last_mut() {
+                    *last = b;
+                }
+                v
+            }
+        };
+        if out.is_empty() {
+            return Err(ScheduleError::Empty);
+        }
+        if out.len() > 100_000 {
+            return Err(ScheduleError::TooMany(out.len()));
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        Ok(out)
+    }
+}
+
+/// Observation times with their transition partners.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    times: Vec<f64>,
+    base: Vec<bool>,
+    partner: Vec<Option<usize>>,
+    dt: f64,
+}
+
+impl Schedule {
+    /// The schedule of base times `times` with transition interval `dt`.
+    pub fn new(times: &Times, dt: f64) -> Result<Self, ScheduleError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(ScheduleError::BadDt(dt));
+        }
+        let base_times = times.expand()?;
+        let mut all: Vec<f64> = base_times.clone();
+        if dt > 0.0 {
+            all.extend(base_times.iter().map(|t| t + dt));
+        }
+        all.sort_by(f64::total_cmp);
+        all.dedup();
+        let index = |t: f64| all.binary_search_by(|x| x.total_cmp(&t)).ok();
+        let mut base = vec![false; all.len()];
+        let mut partner = vec![None; all.len()];
+        for &t in &base_times {
+            if let Some(i) = index(t) {
+                base[i] = true;
+                if dt > 0.0 {
+                    partner[i] = index(t + dt);
+                }
+            }
+        }
+        Ok(Schedule {
+            times: all,
+            base,
+            partner,
+            dt,
+        })
+    }
+
+    /// Every observation time, sorted.
+    #[must_use]
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Number of observation times.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// True when there is nothing to observe.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// Whether time `i` is a base time (as opposed to only a `t + dt` partner).
+    #[must_use]
+    pub fn is_base(&self, i: usize) -> bool {
+        self.base[i]
+    }
+
+    /// The index of `t_i + dt`, if time `i` is a base time and transitions are on.
+    #[must_use]
+    pub fn partner(&self, i: usize) -> Option<usize> {
+        self.partner[i]
+    }
+
+    /// The transition interval.
+    #[must_use]
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The last observation time.
+    #[must_use]
+    pub fn t_max(&self) -> f64 {
+        self.times.last().copied().unwrap_or(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_bad_schedules() {
+        assert!(matches!(
+            Schedule::new(&Times::List { times: vec![] }, 1.0),
+            Err(ScheduleError::Empty)
+        ));
+        assert!(
+            Schedule::new(
+                &Times::List {
+                    times: vec![1.0, -2.0]
+                },
+                1.0
+            )
+            .is_err()
+        );
+        assert!(Schedule::new(&Times::PowersOfTwo { t_max: 0.5 }, 1.0).is_err());
+        assert!(Schedule::new(&Times::PowersOfTwo { t_max: 8.0 }, f64::NAN).is_err());
+        assert!(
+            Schedule::new(
+                &Times::Log {
+                    start: 10.0,
+                    stop: 1.0,
+                    per_decade: 3
+                },
+                1.0
+            )
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn log_schedule_and_no_transitions() {
+        let s = Schedule::new(
+            &Times::Log {
+                start: 1.0,
+                stop: 100.0,
+                per_decade: 2,
+            },
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(s.len(), 5);
+        assert_eq!(s.times()[4], 100.0);
+        assert!((s.times()[1] - 10f64.sqrt()).abs() < 1e-12);
+        assert!((0..s.len()).all(|i| s.is_base(i) && s.partner(i).is_none()));
+    }
+}

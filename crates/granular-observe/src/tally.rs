@@ -1,0 +1,159 @@
+//! Exactly mergeable sums of the observables (SPEC §3).
+//!
+//! A [`Tally`] holds, for every observation time, integer counts and [`ExactSum`]s over
+//! the realizations it has seen. One realization makes a tally; tallies add with
+//! [`Tally::merge`], which is exact and so independent of order and grouping. The run
+//! keeps one tally per jackknife block; tables are computed from the blocks.
+
+use crate::clusters::{Frame, Successor};
+use crate::exact::ExactSum;
+use granular_core::engine::Counters;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Sums over the clusters of one size `m` at one time.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SizeTally {
+    /// Number of clusters of this size.
+    pub clusters: u64,
+    /// Σ sigma over them.
+    pub sigma: ExactSum,
+    /// Σ u_c^2 over them.
+    pub uc2: ExactSum,
+}
+
+/// Transition counts from clusters of one size `m` at a base time.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TransitionTally {
+    /// Successor size `m'` -> number of size-`m` clusters whose successor has size `m'`.
+    pub to: BTreeMap<u32, u64>,
+    /// Number of size-`m` clusters that split.
+    pub split: u64,
+}
+
+/// Sums at one observation time.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TimeTally {
+    /// Realizations observed at this time.
+    pub realizations: u64,
+    /// Σ kinetic energy per particle.
+    pub energy: ExactSum,
+    /// Σ cumulative collisions: total, elastic, inelastic.
+    pub collisions: [u64; 3],
+    /// Σ number of clusters.
+    pub clusters: u64,
+    /// Σ size of the largest cluster.
+    pub largest_size: u64,
+    /// Σ sigma of the largest cluster.
+    pub largest_sigma: ExactSum,
+    /// Per cluster size.
+    pub by_size: BTreeMap<u32, SizeTally>,
+    /// Per cluster size, transitions to the partner time `t + dt` (base times only).
+    pub transitions: BTreeMap<u32, TransitionTally>,
+    /// Sticky gas: Σ number of aggregates.
+    pub aggregates: u64,
+    /// Sticky gas: aggregate mass -> Σ number of aggregates of that mass.
+    pub aggregate_masses: BTreeMap<u32, u64>,
+}
+
+/// Sums over a set of realizations, one entry per observation time.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Tally {
+    /// Number of realizations included.
+    pub realizations: u64,
+    /// One per observation time of the schedule.
+    pub times: Vec<TimeTally>,
+}
+
+impl Tally {
+    /// An empty tally for a schedule of `times` observation times.
+    #[must_use]
+    pub fn new(times: usize) -> Self {
+        Tally {
+            realizations: 0,
+            times: vec![TimeTally::default(); times],
+        }
+    }
+
+    /// Adds another tally exactly.
+    ///
+    /// # Panics
+    /// If the two tallies are for schedules of different lengths.
+    pub fn merge(&mut self, other: &Tally) {
+        assert_eq!(
+            self.times.len(),
+            other.times.len(),
+            "tallies of different schedules"
+        );
+        self.realizations += other.realizations;
+        for (a, b) in self.times.iter_mut().zip(&other.times) {
+            a.merge(b);
+        }
+    }
+}
+
+impl TimeTally {
+    /// Adds another time tally exactly.
+    pub fn merge(&mut self, o: &TimeTally) {
+        self.realizations += o.realizations;
+        self.energy.merge(&o.energy);
+        for k in 0..3 {
+            self.collisions[k] += o.collisions[k];
+        }
+        self.clusters += o.clusters;
+        self.largest_size += o.largest_size;
+        self.largest_sigma.merge(&o.largest_sigma);
+        for (m, s) in &o.by_size {
+            let e = self.by_size.entry(*m).or_default();
+            e.clusters += s.clusters;
+            e.sigma.merge(&s.sigma);
+            e.uc2.merge(&s.uc2);
+        }
+        for (m, t) in &o.transitions {
+            let e = self.transitions.entry(*m).or_default();
+            e.split += t.split;
+            for (to, c) in &t.to {
+                *e.to.entry(*to).or_default() += c;
+            }
+        }
+        self.aggregates += o.aggregates;
+        for (m, c) in &o.aggregate_masses {
+            *self.aggregate_masses.entry(*m).or_default() += c;
+        }
+    }
+
+    /// Records one realization's frame at this time.
+    pub fn record(&mut self, frame: &Frame, counters: &Counters) {
+        self.realizations += 1;
+        self.energy.add(frame.energy());
+        self.collisions[0] += counters.collisions;
+        self.collisions[1] += counters.elastic;
+        self.collisions[2] += counters.inelastic;
+        self.clusters += frame.clusters().len() as u64;
+        if let Some(big) = frame.largest() {
+            self.largest_size += u64::from(big.size);
+            self.largest_sigma.add(big.sigma);
+        }
+        for c in frame.clusters() {
+            let e = self.by_size.entry(c.size).or_default();
+            e.clusters += 1;
+            e.sigma.add(c.sigma);
+            e.uc2.add(c.u_c * c.u_c);
+        }
+        if let Some(masses) = frame.aggregates() {
+            self.aggregates += masses.len() as u64;
+            for &m in masses {
+                *self.aggregate_masses.entry(m).or_default() += 1;
+            }
+        }
+    }
+
+    /// Records where the clusters of `frame` (this time's frame) went.
+    pub fn record_transitions(&mut self, frame: &Frame, successors: &[Successor]) {
+        for (c, s) in frame.clusters().iter().zip(successors) {
+            let e = self.transitions.entry(c.size).or_default();
+            *e.to.entry(s.size).or_default() += 1;
+            e.split += u64::from(s.split);
+        }
+    }
+}
