@@ -63,14 +63,14 @@ pub struct RunTotals {
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// A realization could not be run.
-    #[error("case {case}, realization {realization}: {source}")]
+    #[error("case {case}, realization {realization}: {error}")]
     Realization {
         /// Case name.
         case: String,
         /// Realization index.
         realization: u64,
         /// Why.
-        source: RealizationError,
+        error: RealizationError,
     },
     /// The thread pool could not start.
     #[error("cannot start {threads} worker threads: {message}")]
@@ -159,7 +159,7 @@ where
                         failure = Some(RunError::Realization {
                             case: study.cases[c].name.clone(),
                             realization: r,
-                            source: e,
+                            error: e,
                         });
                     }
                 }

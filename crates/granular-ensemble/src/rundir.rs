@@ -29,12 +29,12 @@ pub enum RunDirError {
     #[error("{0} is not a run directory (no readable manifest.json)")]
     NotRun(PathBuf),
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A file has the wrong content.
     #[error("{path}: {message}")]
@@ -45,19 +45,19 @@ pub enum RunDirError {
         message: String,
     },
     /// An accumulator file is unusable.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     State {
         /// The file.
         path: PathBuf,
         /// What is wrong.
-        source: StateError,
+        error: StateError,
     },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunDirError + '_ {
-    move |source| RunDirError::Io {
+    move |error| RunDirError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     }
 }
 
@@ -326,9 +326,9 @@ impl RunDir {
         match fs::read(&p) {
             Ok(bytes) => CaseState::decode(&bytes)
                 .map(Some)
-                .map_err(|source| RunDirError::State { path: p, source }),
+                .map_err(|error| RunDirError::State { path: p, error }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(RunDirError::Io { path: p, source: e }),
+            Err(e) => Err(RunDirError::Io { path: p, error: e }),
         }
     }
 

@@ -25,7 +25,7 @@ pub enum Times {
         /// Largest base time.
         t_max: f64,
     },
-    /// An explicit list.
+    /// An explicit list (`t = 0`, the initial state, is allowed here).
     List {
         /// The base times.
         times: Vec<f64>,
@@ -45,7 +45,9 @@ pub enum Times {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScheduleError {
     /// A time that is not positive and finite.
-    #[error("{key} = {value} is out of range: times must be positive and finite")]
+    #[error(
+        "{key} = {value} is out of range: times must be positive and finite (0 is allowed in a list)"
+    )]
     BadTime {
         /// Which setting.
         key: &'static str,
@@ -95,7 +97,12 @@ impl Times {
             }
             Times::List { times } => {
                 for &t in times {
-                    positive("observe.times.times", t)?;
+                    if !(t.is_finite() && t >= 0.0) {
+                        return Err(ScheduleError::BadTime {
+                            key: "observe.times.times",
+                            value: t,
+                        });
+                    }
                 }
                 times.clone()
             }
