@@ -1,0 +1,169 @@
+//! Delete-one-block jackknife over whole estimates.
+//!
+//! Replica `g` is the full set of tables recomputed with block `g` of realizations left
+//! out. Every estimate is recomputed on every replica *with the fit ranges, families
+//! and regions chosen on the full data* ([`crate::estimate::estimate_with`] with a
+//! plan), and
+//!
+//! `SE^2 = (G-1)/G Σ_g (θ_g - θ̄)^2`
+//!
+//! over the `G` replicas where the estimate exists. This includes the correlation
+//! between times, sizes and cases (they come from the same realizations), which the
+//! fit-based errors ignore. When fewer than two replicas give a value, the fit-based
+//! error is kept and the method says so.
+
+use serde::Serialize;
+
+use crate::data::StudyData;
+use crate::estimate::{AnalysisConfig, Estimates, estimate_with};
+
+/// How the uncertainty of one estimate was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UncertaintyMethod {
+    /// Delete-one-block jackknife over replicas.
+    Jackknife,
+    /// Weighted least squares on the tables' stderr / collapse-measure curvature.
+    FitBased,
+    /// None available.
+    None,
+}
+
+/// The uncertainty of one estimate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Uncertainty {
+    /// Estimate id.
+    pub id: String,
+    /// Standard error.
+    pub se: Option<f64>,
+    /// How it was obtained.
+    pub method: UncertaintyMethod,
+    /// Replicas that gave a value (jackknife only).
+    pub replicas_used: usize,
+    /// Jackknife estimate of the bias, `(G-1)(θ̄ - θ)`.
+    pub bias: Option<f64>,
+}
+
+/// The uncertainties of all estimates, in the order of [`Estimates::items`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Uncertainties {
+    /// One per estimate.
+    pub items: Vec<Uncertainty>,
+    /// Number of replicas offered.
+    pub replicas: usize,
+}
+
+impl Uncertainties {
+    /// The uncertainty of the estimate with this id.
+    #[must_use]
+    pub fn get(&self, id: &str) -> Option<&Uncertainty> {
+        self.items.iter().find(|u| u.id == id)
+    }
+
+    /// Fit-based uncertainties only (no replicas).
+    #[must_use]
+    pub fn fit_based(est: &Estimates) -> Self {
+        Uncertainties {
+            items: est
+                .items
+                .iter()
+                .map(|e| Uncertainty {
+                    id: e.id.clone(),
+                    se: e.fit_se,
+                    method: if e.fit_se.is_some() {
+                        UncertaintyMethod::FitBased
+                    } else {
+                        UncertaintyMethod::None
+                    },
+                    replicas_used: 0,
+                    bias: None,
+                })
+                .collect(),
+            replicas: 0,
+        }
+    }
+}
+
+/// The jackknife standard error of values from `G` replicas (`None` with fewer than
+/// two): `sqrt((G-1)/G Σ (θ_g - θ̄)^2)`.
+///
+/// ```
+/// use granular_analysis::jackknife::jackknife_se;
+/// // replicas of a mean of x = [1,2,3,4]: leave-one-out means
+/// let reps = [3.0, 8.0 / 3.0, 7.0 / 3.0, 2.0];
+/// let se = jackknife_se(&reps).unwrap();
+/// // equals the usual standard error of the mean, s / sqrt(n)
+/// let s = (5.0f64 / 3.0).sqrt();
+/// assert!((se - s / 2.0).abs() < 1e-12);
+/// ```
+#[must_use]
+pub fn jackknife_se(values: &[f64]) -> Option<f64> {
+    let g = values.len();
+    if g < 2 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / g as f64;
+    let ss: f64 = values.iter().map(|v| (v - mean).powi(2)).sum();
+    Some(((g - 1) as f64 / g as f64 * ss).sqrt())
+}
+
+/// Estimates on the full data and jackknife uncertainties from the replicas, with the
+/// default configuration. With no replicas the uncertainties are fit-based.
+#[must_use]
+pub fn jackknife(full: &StudyData, replicas: &[StudyData]) -> (Estimates, Uncertainties) {
+    jackknife_with(full, replicas, &AnalysisConfig::default())
+}
+
+/// [`jackknife`] with a configuration.
+#[must_use]
+pub fn jackknife_with(
+    full: &StudyData,
+    replicas: &[StudyData],
+    cfg: &AnalysisConfig,
+) -> (Estimates, Uncertainties) {
+    let est = estimate_with(full, cfg, None);
+    if replicas.is_empty() {
+        let u = Uncertainties::fit_based(&est);
+        return (est, u);
+    }
+    let reps: Vec<Estimates> = replicas
+        .iter()
+        .map(|r| estimate_with(r, cfg, Some(&est)))
+        .collect();
+    let g = reps.len();
+    let items = est
+        .items
+        .iter()
+        .map(|e| {
+            let vals: Vec<f64> = reps
+                .iter()
+                .filter_map(|r| r.value(&e.id))
+                .filter(|v| v.is_finite())
+                .collect();
+            match (e.value, jackknife_se(&vals)) {
+                (Some(v), Some(se)) => {
+                    let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+                    Uncertainty {
+                        id: e.id.clone(),
+                        se: Some(se),
+                        method: UncertaintyMethod::Jackknife,
+                        replicas_used: vals.len(),
+                        bias: Some((vals.len() as f64 - 1.0) * (mean - v)),
+                    }
+                }
+                _ => Uncertainty {
+                    id: e.id.clone(),
+                    se: e.fit_se,
+                    method: if e.fit_se.is_some() {
+                        UncertaintyMethod::FitBased
+                    } else {
+                        UncertaintyMethod::None
+                    },
+                    replicas_used: vals.len(),
+                    bias: None,
+                },
+            }
+        })
+        .collect();
+    (est, Uncertainties { items, replicas: g })
+}
