@@ -1,0 +1,220 @@
+//! A synthetic run directory whose tables obey the paper's scaling forms with known
+//! exponents (deliberately *not* the paper's values), with multiplicative noise of
+//! the size the stated standard errors say.
+#![allow(dead_code)]
+
+use std::path::Path;
+
+use granular_observe::table::Table;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// The exponents and sizes of a synthetic study.
+#[derive(Debug, Clone)]
+pub struct Truth {
+    pub x1: f64,
+    pub x2: f64,
+    pub eta: f64,
+    pub tau: f64,
+    pub deltas: Vec<f64>,
+    pub k_max: i32,
+    pub m_max: usize,
+    /// Boxes times realizations: turns N(m,t) into cluster counts.
+    pub samples: f64,
+    /// Extra relative noise floor.
+    pub floor: f64,
+}
+
+impl Default for Truth {
+    fn default() -> Self {
+        Truth {
+            x1: 2.7,
+            x2: 2.4,
+            eta: 0.8,
+            tau: 1.6,
+            deltas: vec![0.001, 0.002, 0.004, 0.008],
+            k_max: 14,
+            m_max: 600,
+            samples: 2.0e7,
+            floor: 0.003,
+        }
+    }
+}
+
+impl Truth {
+    pub fn c(&self) -> f64 {
+        self.x2 / self.x1
+    }
+
+    /// sigma = delta^2 g(z), z = t delta^(2/x1) m^(-x2/x1), g = z^-x1 + 1/2.
+    pub fn sigma(&self, m: f64, t: f64, delta: f64) -> f64 {
+        if m < 2.0 {
+            return 0.0;
+        }
+        let z = t * delta.powf(2.0 / self.x1) * m.powf(-self.c());
+        delta * delta * (z.powf(-self.x1) + 0.5)
+    }
+
+    /// N = t^(-4/3) f3(m/t^(2/3)) (1 + y^-(tau - 1/2)), y = m / (delta^(2/x2) t^(x1/x2)).
+    pub fn n(&self, m: f64, t: f64, delta: f64) -> f64 {
+        let z = m / t.powf(2.0 / 3.0);
+        let f3 = (2.0 * std::f64::consts::PI * z).powf(-0.5) * (-(z / 3.0).powi(4)).exp();
+        let y = m / (delta.powf(2.0 / self.x2) * t.powf(self.x1 / self.x2));
+        t.powf(-4.0 / 3.0) * f3 * (1.0 + y.powf(-(self.tau - 0.5)))
+    }
+
+    /// W_f = m^eta h(t delta^(2/x1) / m^c), h(u) = 0.02 u^2 / (1 + u^2).
+    pub fn wf(&self, m: f64, t: f64, delta: f64) -> f64 {
+        let u = t * delta.powf(2.0 / self.x1) * m.powf(-self.c());
+        m.powf(self.eta) * 0.02 * u * u / (1.0 + u * u) / 100.0
+    }
+
+    pub fn uc2(&self, t: f64) -> f64 {
+        0.4 * t.powf(-2.0 / 3.0)
+    }
+
+    pub fn energy(&self, t: f64) -> f64 {
+        0.2214 * t.powf(-2.0 / 3.0) + 0.3 / (1.0 + t).powi(2)
+    }
+
+    pub fn m_max_of(&self, t: f64) -> f64 {
+        2.0 * t.powf(2.0 / 3.0) + 1.0
+    }
+}
+
+fn case_name(delta: f64) -> String {
+    format!("delta_{delta}")
+}
+
+/// Writes `DIR/manifest.json` and `DIR/tables/<case>/*.csv`. `rel` scales the noise
+/// (1 = the stated standard errors); `seed` makes it reproducible.
+pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut noise = move |sd: f64| -> f64 {
+        let g: f64 = StandardNormal.sample(&mut rng);
+        (g * sd * rel).exp()
+    };
+    let cases: Vec<serde_json::Value> = truth
+        .deltas
+        .iter()
+        .map(|d| {
+            serde_json::json!({
+                "name": case_name(*d),
+                "law": {"law": "step", "r0": 0.1, "delta": d},
+                "realizations": 1000
+            })
+        })
+        .collect();
+    let manifest = serde_json::json!({
+        "program": {"version": "synthetic"},
+        "config": {"schedule": {"dt": 1.0}},
+        "cases": cases,
+    });
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("manifest.json"), manifest.to_string()).unwrap();
+    let times: Vec<f64> = (0..=truth.k_max).map(|k| 2f64.powi(k)).collect();
+    for &delta in &truth.deltas {
+        let cdir = dir.join("tables").join(case_name(delta));
+        std::fs::create_dir_all(&cdir).unwrap();
+        let ts = ["t", "mean", "stderr", "count"];
+        let sz = ["t", "m", "mean", "stderr", "count"];
+        let bn = ["t", "m_lo", "m_hi", "m_mean", "mean", "stderr", "count"];
+        let (mut energy, mut mmax, mut smax) = (Table::new(&ts), Table::new(&ts), Table::new(&ts));
+        let (mut number, mut sigma, mut uc2, mut frag) = (
+            Table::new(&sz),
+            Table::new(&sz),
+            Table::new(&sz),
+            Table::new(&sz),
+        );
+        let (mut number_b, mut sigma_b) = (Table::new(&bn), Table::new(&bn));
+        let realizations = 1000.0;
+        for &t in &times {
+            let sd = 0.01;
+            let e = truth.energy(t);
+            energy.push(vec![t, e * noise(sd), e * sd, realizations]);
+            let mm = truth.m_max_of(t);
+            mmax.push(vec![t, mm * noise(sd), mm * sd, realizations]);
+            let s = truth.sigma(mm, t, delta);
+            smax.push(vec![t, s * noise(0.03), s * 0.03, realizations]);
+            // exact sizes
+            let mut rows_n = Vec::new();
+            for m in 1..=truth.m_max {
+                let mf = m as f64;
+                let n = truth.n(mf, t, delta);
+                let count = (n * truth.samples).floor();
+                if count < 1.0 {
+                    continue;
+                }
+                let sd = (1.0 / count.sqrt()).max(truth.floor);
+                number.push(vec![t, mf, n * noise(sd), n * sd, count]);
+                rows_n.push((mf, n, count));
+                let s = truth.sigma(mf, t, delta);
+                if m >= 2 {
+                    sigma.push(vec![t, mf, s * noise(sd), s * sd, count]);
+                } else {
+                    sigma.push(vec![t, mf, 0.0, 0.0, count]);
+                }
+                let u = truth.uc2(t);
+                uc2.push(vec![t, mf, u * noise(sd), u * sd, count]);
+                let w = truth.wf(mf, t, delta);
+                frag.push(vec![t, mf, w * noise(sd), w * sd, count]);
+            }
+            // log bins [2^j, 2^(j+1) - 1]
+            let mut lo = 1usize;
+            while lo <= truth.m_max {
+                let hi = (2 * lo - 1).min(truth.m_max);
+                let inb: Vec<&(f64, f64, f64)> = rows_n
+                    .iter()
+                    .filter(|r| r.0 >= lo as f64 && r.0 <= hi as f64)
+                    .collect();
+                let count: f64 = inb.iter().map(|r| r.2).sum();
+                if count >= 1.0 {
+                    let ntot: f64 = inb.iter().map(|r| r.1).sum();
+                    let m_mean = inb.iter().map(|r| r.0 * r.1).sum::<f64>() / ntot;
+                    let width = (hi - lo + 1) as f64;
+                    let sd = (1.0 / count.sqrt()).max(truth.floor);
+                    let nb = ntot / width;
+                    number_b.push(
+                        vec![lo as f64, hi as f64, m_mean, nb * noise(sd), nb * sd, count]
+                            .into_iter()
+                            .fold(vec![t], |mut v, x| {
+                                v.push(x);
+                                v
+                            }),
+                    );
+                    let sb = inb
+                        .iter()
+                        .map(|r| truth.sigma(r.0, t, delta) * r.1)
+                        .sum::<f64>()
+                        / ntot;
+                    if sb > 0.0 {
+                        sigma_b.push(vec![
+                            t,
+                            lo as f64,
+                            hi as f64,
+                            m_mean,
+                            sb * noise(sd),
+                            sb * sd,
+                            count,
+                        ]);
+                    }
+                }
+                lo *= 2;
+            }
+        }
+        for (name, t) in [
+            ("energy", &energy),
+            ("largest_size", &mmax),
+            ("largest_sigma", &smax),
+            ("cluster_number", &number),
+            ("sigma", &sigma),
+            ("uc2", &uc2),
+            ("fragmentation", &frag),
+            ("cluster_number_binned", &number_b),
+            ("sigma_binned", &sigma_b),
+        ] {
+            std::fs::write(cdir.join(format!("{name}.csv")), t.to_csv()).unwrap();
+        }
+    }
+}
