@@ -115,6 +115,10 @@ pub struct CollapseResult {
     pub quality: Quality,
     /// Per parameter: whether the minimum lies at the edge of the search box.
     pub at_boundary: Vec<bool>,
+    /// Two parameters: their correlation from the Hessian. Near ±1 the minimum is a
+    /// valley: the data fix only a combination of the two (e.g. a pure power law
+    /// collapses along a line of exponents).
+    pub correlation: Option<f64>,
 }
 
 /// Scaled coordinates of one curve.
@@ -282,12 +286,13 @@ pub fn optimise(
         .zip(&steps)
         .map(|((x, r), h)| *x - r.lo < 1.5 * h || r.hi - *x < 1.5 * h)
         .collect();
-    let se = errors(&f, &best, &steps, q);
+    let (se, correlation) = errors(&f, &best, &steps, q);
     Ok(CollapseResult {
         params: best,
         se,
         quality: q,
         at_boundary,
+        correlation,
     })
 }
 
@@ -368,7 +373,12 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, x0: &[f64], h: &[f64], r: &[ParamRange
 }
 
 /// Fit-based errors from the finite-difference Hessian of `S` at the minimum.
-fn errors(f: &dyn Fn(&[f64]) -> f64, x: &[f64], grid: &[f64], q: Quality) -> Vec<f64> {
+fn errors(
+    f: &dyn Fn(&[f64]) -> f64,
+    x: &[f64],
+    grid: &[f64],
+    q: Quality,
+) -> (Vec<f64>, Option<f64>) {
     let n = x.len();
     let s0 = q.s;
     let ds = s0.max(1.0) / q.points.max(1) as f64;
@@ -416,25 +426,29 @@ fn errors(f: &dyn Fn(&[f64]) -> f64, x: &[f64], grid: &[f64], q: Quality) -> Vec
             hess[j][i] = v;
         }
     }
-    let nan = vec![f64::NAN; n];
-    let inv = match n {
+    let nan = (vec![f64::NAN; n], None);
+    let (inv, corr) = match n {
         1 => {
             if hess[0][0] > 0.0 && hess[0][0].is_finite() {
-                vec![1.0 / hess[0][0]]
+                (vec![1.0 / hess[0][0]], None)
             } else {
                 return nan;
             }
         }
         2 => {
             let det = hess[0][0] * hess[1][1] - hess[0][1] * hess[1][0];
+            let corr = -hess[0][1] / (hess[0][0] * hess[1][1]).sqrt();
             if !(det > 0.0 && hess[0][0] > 0.0 && det.is_finite()) {
-                return nan;
+                return (
+                    vec![f64::NAN; n],
+                    corr.is_finite().then_some(corr.clamp(-1.0, 1.0)),
+                );
             }
-            vec![hess[1][1] / det, hess[0][0] / det]
+            (vec![hess[1][1] / det, hess[0][0] / det], Some(corr))
         }
         _ => return nan,
     };
-    inv.iter().map(|v| (2.0 * ds * v).sqrt()).collect()
+    (inv.iter().map(|v| (2.0 * ds * v).sqrt()).collect(), corr)
 }
 
 #[cfg(test)]

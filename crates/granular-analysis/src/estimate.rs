@@ -67,6 +67,12 @@ pub struct AnalysisConfig {
     /// The paper's fixed time (Figs. 7b, 9b); the largest time common to all step
     /// cases is used when it was not observed.
     pub fixed_time: f64,
+    /// The large-m collapse uses sizes `m > large_m_margin * m*(t)` (clear of the
+    /// crossover, where fragmentation still enhances `N`).
+    pub large_m_margin: f64,
+    /// A two-parameter collapse whose Hessian correlation exceeds this in magnitude is
+    /// flagged as nearly degenerate.
+    pub max_correlation: f64,
 }
 
 impl Default for AnalysisConfig {
@@ -82,6 +88,8 @@ impl Default for AnalysisConfig {
             reference_delta: 0.004,
             fragmentation_delta: 0.008,
             fixed_time: 16384.0,
+            large_m_margin: 2.0,
+            max_correlation: 0.98,
         }
     }
 }
@@ -351,11 +359,13 @@ pub fn estimate_with(
     let (t1s, t1_exp) = ctx.t1();
     let c_val = find(&items, "x2_over_x1").and_then(|e| e.value);
     items.push(ctx.eta(c_val));
-    let (alpha, b) = ctx.small_m_time();
+    let x1v = find(&items, "x1").and_then(|e| e.value);
+    let x2v = find(&items, "x2").and_then(|e| e.value);
+    let (alpha, b) = ctx.small_m_time(x1v.zip(x2v).map(|(a, b)| a / b));
     items.push(alpha);
     items.push(b);
     items.push(ctx.tau());
-    let (beta, bp) = ctx.small_m_delta();
+    let (beta, bp) = ctx.small_m_delta(x2v.map(|x| 2.0 / x));
     items.push(beta);
     items.push(bp);
     let (a3, b3) = ctx.large_m();
@@ -470,6 +480,14 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
 }
 
 // ---------------------------------------------------------------- context
+
+/// A collapse family: case, curves, crossover cuts, and the curve parameters.
+type Family = (
+    Option<String>,
+    Vec<CollapseCurve>,
+    Vec<(f64, f64)>,
+    Vec<f64>,
+);
 
 struct Ctx<'a> {
     data: &'a StudyData,
@@ -657,6 +675,7 @@ impl Ctx<'_> {
             return e;
         }
         let mut reasons = Vec::new();
+        let mut warnings: Vec<String> = Vec::new();
         let mut vals = Vec::new();
         for (case, size, pts, label) in series {
             let who = format!(
@@ -685,8 +704,14 @@ impl Ctx<'_> {
                         None
                     } else {
                         let w = fit::select_window(&pts, &self.cfg.window, anchor);
-                        if w.is_none() {
-                            reasons.push(format!("{who}: no window with stable local slopes"));
+                        match &w {
+                            None => {
+                                reasons.push(format!("{who}: no window with stable local slopes"))
+                            }
+                            Some(w) if !w.chi2_ok => warnings.push(format!(
+                                "{who}: no window with acceptable chi2/dof, local-slope rule only"
+                            )),
+                            Some(_) => {}
                         }
                         w.map(|w| (w.fit, w.x_lo, w.x_hi, w.hi - w.lo + 1))
                     }
@@ -714,6 +739,9 @@ impl Ctx<'_> {
                     if e.fit_se.is_some() {
                         e.status = Status::Ok;
                     }
+                }
+                if !warnings.is_empty() {
+                    e.flag(&warnings.join("; "));
                 }
             }
             None => e.insufficient(&reasons.join("; ")),
@@ -779,10 +807,14 @@ impl Ctx<'_> {
                     p.quality = Some(r.quality.s);
                     p.family = cases.iter().map(|c| c.1).collect();
                     p.other.push(("a=2/x1".into(), a));
+                    let ts: Vec<f64> = curves
+                        .iter()
+                        .flat_map(|c| c.points.iter().map(LogPoint::x))
+                        .collect();
                     p.range = Some(Range {
-                        variable: "t delta^(2/x1)".into(),
-                        lo: f64::NAN,
-                        hi: f64::NAN,
+                        variable: "t".into(),
+                        lo: ts.iter().copied().fold(f64::INFINITY, f64::min),
+                        hi: ts.iter().copied().fold(0.0, f64::max),
                         points: r.quality.points,
                     });
                     if r.at_boundary[0] {
@@ -802,7 +834,9 @@ impl Ctx<'_> {
             Some((v, se)) => {
                 e.set(v, se);
                 if !reasons.is_empty() {
-                    let boundary = reasons.iter().any(|r| r.contains("edge"));
+                    let boundary = reasons
+                        .iter()
+                        .any(|r| r.contains("edge") || r.contains("degenerate"));
                     e.flag(&reasons.join("; "));
                     if !boundary && e.fit_se.is_some() {
                         e.status = Status::Ok;
@@ -1244,7 +1278,13 @@ impl Ctx<'_> {
             };
             let sel: Vec<Sample> = curve
                 .into_iter()
-                .filter(|s| if small { s.x < cut } else { s.x > cut })
+                .filter(|s| {
+                    if small {
+                        s.x < cut
+                    } else {
+                        s.x > cut * self.cfg.large_m_margin
+                    }
+                })
                 .collect();
             let pts = fit::log_points(&sel, self.cfg.min_count);
             if pts.len() >= self.cfg.min_curve_points {
@@ -1309,8 +1349,18 @@ impl Ctx<'_> {
                         p.cuts = cuts.clone();
                         p.family = family.clone();
                         p.other.push((ranges[1 - k].name.clone(), r.params[1 - k]));
+                        if let Some(rho) = r.correlation {
+                            p.other.push(("correlation".into(), rho));
+                        }
                         vals.push((r.params[k], r.se[k]));
                         est.parts.push(p);
+                    }
+                    if let Some(rho) = r.correlation {
+                        if rho.abs() > self.cfg.max_correlation {
+                            reasons2.push(format!(
+                                "{who}: nearly degenerate collapse (parameter correlation {rho:.3}): the region is close to a pure power law, which collapses along a line of exponents"
+                            ));
+                        }
                     }
                     for (k, b) in r.at_boundary.iter().enumerate() {
                         if *b {
@@ -1336,15 +1386,73 @@ impl Ctx<'_> {
         (e1, e2)
     }
 
-    fn small_m_time(&self) -> (Estimate, Estimate) {
-        let method = "2-D collapse over times of ln(N t^alpha) vs ln(m t^-b), alpha in [0, 4], b in [0.05, 3], sizes m < m*(t); per step case, combined";
+    /// One-parameter collapses of several families (one per case), combined.
+    #[allow(clippy::too_many_arguments)]
+    fn fixed_collapse(
+        &self,
+        mut e: Estimate,
+        families: Vec<Family>,
+        range: ParamRange,
+        transform: &dyn Fn(&[f64]) -> (f64, f64),
+        mut reasons: Vec<String>,
+        variable: &str,
+        fixed: (&str, f64),
+    ) -> Estimate {
+        let mut vals = Vec::new();
+        for (case, curves, cuts, family) in families {
+            let who = case.clone().unwrap_or_else(|| "all cases".into());
+            if curves.len() < 2 {
+                reasons.push(format!(
+                    "{who}: {} curve(s) with >= {} usable points in the region",
+                    curves.len(),
+                    self.cfg.min_curve_points
+                ));
+                continue;
+            }
+            match collapse::optimise(
+                &curves,
+                std::slice::from_ref(&range),
+                transform,
+                self.cfg.min_overlap,
+            ) {
+                Ok(r) => {
+                    let xs: Vec<f64> = curves
+                        .iter()
+                        .flat_map(|c| c.points.iter().map(LogPoint::x))
+                        .collect();
+                    let mut p = Part::new(case.as_deref(), None, r.params[0], r.se[0]);
+                    p.quality = Some(r.quality.s);
+                    p.range = Some(Range {
+                        variable: variable.to_string(),
+                        lo: xs.iter().copied().fold(f64::INFINITY, f64::min),
+                        hi: xs.iter().copied().fold(0.0, f64::max),
+                        points: r.quality.points,
+                    });
+                    p.cuts = cuts;
+                    p.family = family;
+                    p.other.push((fixed.0.to_string(), fixed.1));
+                    if r.at_boundary[0] {
+                        reasons.push(format!("{who}: minimum at the search-box edge"));
+                    }
+                    vals.push((r.params[0], r.se[0]));
+                    e.parts.push(p);
+                }
+                Err(why) => reasons.push(format!("{who}: {why}")),
+            }
+        }
+        self.finish(e, &vals, reasons)
+    }
+
+    fn small_m_time(&self, b_fixed: Option<f64>) -> (Estimate, Estimate) {
+        let method = "2-D collapse over times of ln(N t^alpha) vs ln(m t^-b), alpha in [0, 4], b in [0.05, 3], sizes m < m*(t); per step case, combined (the free alpha is in the parts)";
         let e1 = Estimate::new(
             "alpha",
             "alpha",
             "N(m,t) = t^-alpha f4(m / t^(x1/x2)), small m, fixed delta",
             Kind::Exponent,
-            method,
+            "1-D collapse over times of ln(N t^alpha) vs ln(m t^-b) with b = x1/x2 from the sigma collapses (the paper's procedure), alpha in [0, 4], sizes m < m*(t); per step case, combined",
         );
+        let e1_free = Estimate::new("alpha_free", "alpha", "", Kind::Exponent, method);
         let e2 = Estimate::new(
             "small_m_exponent",
             "x1/x2 (small-m collapse)",
@@ -1359,7 +1467,7 @@ impl Ctx<'_> {
                 reasons.push(format!("{}: no cluster_number.csv", case.name));
                 continue;
             }
-            let prior = self.prior_part("alpha", Some(&case.name), None);
+            let prior = self.prior_part("small_m_exponent", Some(&case.name), None);
             if self.plan.is_some() && prior.is_none() {
                 continue;
             }
@@ -1370,8 +1478,9 @@ impl Ctx<'_> {
         if fams.is_empty() && reasons.is_empty() {
             reasons.push("no step-law case".into());
         }
-        self.two_param_collapse(
-            e1,
+        let fixed = fams.clone();
+        let (_, b) = self.two_param_collapse(
+            e1_free,
             e2,
             fams,
             [
@@ -1379,9 +1488,26 @@ impl Ctx<'_> {
                 ParamRange::new("b", 0.05, 3.0),
             ],
             &|th| (-th[1], th[0]),
-            reasons,
+            reasons.clone(),
             "m",
-        )
+        );
+        let alpha = match b_fixed {
+            Some(bf) => self.fixed_collapse(
+                e1,
+                fixed,
+                ParamRange::new("alpha", 0.0, 4.0),
+                &|th| (-bf, th[0]),
+                reasons,
+                "m",
+                ("b", bf),
+            ),
+            None => {
+                let mut e = e1;
+                e.insufficient("needs x1 and x2 from the sigma collapses");
+                e
+            }
+        };
+        (alpha, b)
     }
 
     fn large_m(&self) -> (Estimate, Estimate) {
@@ -1438,14 +1564,14 @@ impl Ctx<'_> {
         fixed_time(self.data, self.cfg.fixed_time)
     }
 
-    fn small_m_delta(&self) -> (Estimate, Estimate) {
-        let method = "2-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b'), beta in [-2, 3], b' in [0.05, 3], sizes m < m*(t, delta)";
+    fn small_m_delta(&self, bp_fixed: Option<f64>) -> (Estimate, Estimate) {
+        let method = "2-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b'), beta in [-2, 3], b' in [0.05, 3], sizes m < m*(t, delta) (the free beta is in the parts)";
         let mut e1 = Estimate::new(
             "beta",
             "beta",
             "N(m,delta) = delta^-beta f5(m / delta^(2/x2)), small m, fixed t",
             Kind::Exponent,
-            method,
+            "1-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b') with b' = 2/x2 from the sigma collapses (the paper's procedure), beta in [-2, 3], sizes m < m*(t, delta)",
         );
         let mut e2 = Estimate::new(
             "delta_size_exponent",
@@ -1469,7 +1595,7 @@ impl Ctx<'_> {
             e2.insufficient("no time observed by every step case");
             return (e1, e2);
         };
-        let prior = self.prior_part("beta", None, None);
+        let prior = self.prior_part("delta_size_exponent", None, None);
         let mut curves = Vec::new();
         let mut cuts = Vec::new();
         let mut family = Vec::new();
@@ -1506,18 +1632,35 @@ impl Ctx<'_> {
                 ));
             }
         }
-        let (mut a, mut b) = self.two_param_collapse(
-            e1,
+        let fam = vec![(None, curves, cuts, family)];
+        let free = Estimate::new("beta_free", "beta", "", Kind::Exponent, method);
+        let (_, mut b) = self.two_param_collapse(
+            free,
             e2,
-            vec![(None, curves, cuts, family)],
+            fam.clone(),
             [
                 ParamRange::new("beta", -2.0, 3.0),
                 ParamRange::new("b'", 0.05, 3.0),
             ],
             &|th| (-th[1], th[0]),
-            reasons,
+            reasons.clone(),
             &format!("m (t={t})"),
         );
+        let mut a = match bp_fixed {
+            Some(bf) => self.fixed_collapse(
+                e1,
+                fam,
+                ParamRange::new("beta", -2.0, 3.0),
+                &|th| (-bf, th[0]),
+                reasons,
+                &format!("m (t={t})"),
+                ("b'", bf),
+            ),
+            None => {
+                e1.insufficient("needs x2 from the sigma collapses");
+                e1
+            }
+        };
         for e in [&mut a, &mut b] {
             for p in &mut e.parts {
                 p.other.push(("t".into(), t));

@@ -223,6 +223,8 @@ pub struct Window {
     pub x_hi: f64,
     /// The fit on it.
     pub fit: LineFit,
+    /// Whether the window also passed the `chi2/dof` test.
+    pub chi2_ok: bool,
 }
 
 /// Two-point local slopes `(slope, sd)` between neighbouring points.
@@ -243,6 +245,26 @@ pub fn local_slopes(points: &[LogPoint]) -> Vec<(f64, f64)> {
 /// stable (see the module docs).
 #[must_use]
 pub fn select_window(points: &[LogPoint], rule: &WindowRule, anchor: Anchor) -> Option<Window> {
+    select_window_pass(points, rule, anchor, true)
+        .or_else(|| select_window_pass(points, rule, anchor, false))
+}
+
+/// Upper limit of an acceptable `chi2/dof`: three standard deviations above 1.
+#[must_use]
+pub fn chi2_dof_limit(dof: usize) -> f64 {
+    if dof == 0 {
+        f64::INFINITY
+    } else {
+        1.0 + 3.0 * (2.0 / dof as f64).sqrt()
+    }
+}
+
+fn select_window_pass(
+    points: &[LogPoint],
+    rule: &WindowRule,
+    anchor: Anchor,
+    test_chi2: bool,
+) -> Option<Window> {
     let n = points.len();
     let min = rule.min_points.max(2);
     if n < min {
@@ -269,7 +291,7 @@ pub fn select_window(points: &[LogPoint], rule: &WindowRule, anchor: Anchor) -> 
                 };
                 (s - fit.slope).abs() <= rule.k_sigma * (sd * sd + fse * fse).sqrt() + tol
             });
-            if !stable {
+            if !stable || (test_chi2 && fit.weighted && fit.chi2_dof() > chi2_dof_limit(fit.dof)) {
                 continue;
             }
             let span = points[hi].lx - points[lo].lx;
@@ -291,6 +313,7 @@ pub fn select_window(points: &[LogPoint], rule: &WindowRule, anchor: Anchor) -> 
                         x_lo: points[lo].x(),
                         x_hi: points[hi].x(),
                         fit,
+                        chi2_ok: test_chi2 || !fit.weighted,
                     },
                     span,
                     npts,

@@ -22,7 +22,11 @@ fn synthetic_run_directory_round_trip() {
             r.paper_value,
             r.status,
             r.reason.clone().unwrap_or_default(),
-            r.fit_range
+            r.parts
+                .iter()
+                .map(|p| format!("{:?}", p.other))
+                .collect::<Vec<_>>()
+                .join(" ")
         );
     }
     assert!(dir.path().join("analysis.json").exists());

@@ -56,12 +56,13 @@ impl Truth {
         delta * delta * (z.powf(-self.x1) + 0.5)
     }
 
-    /// N = t^(-4/3) f3(m/t^(2/3)) (1 + y^-(tau - 1/2)), y = m / (delta^(2/x2) t^(x1/x2)).
+    /// N = t^(-4/3) f3(m/t^(2/3)) (1 + y^-(4 (tau - 1/2)))^(1/4),
+    /// y = m / (delta^(2/x2) t^(x1/x2)).
     pub fn n(&self, m: f64, t: f64, delta: f64) -> f64 {
         let z = m / t.powf(2.0 / 3.0);
         let f3 = (2.0 * std::f64::consts::PI * z).powf(-0.5) * (-(z / 3.0).powi(4)).exp();
         let y = m / (delta.powf(2.0 / self.x2) * t.powf(self.x1 / self.x2));
-        t.powf(-4.0 / 3.0) * f3 * (1.0 + y.powf(-(self.tau - 0.5)))
+        t.powf(-4.0 / 3.0) * f3 * (1.0 + y.powf(-4.0 * (self.tau - 0.5))).powf(0.25)
     }
 
     /// W_f = m^eta h(t delta^(2/x1) / m^c), h(u) = 0.02 u^2 / (1 + u^2).

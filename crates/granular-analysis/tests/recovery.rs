@@ -1,0 +1,217 @@
+//! The fitting and collapse code recovers known exponents from noisy synthetic data
+//! within its reported uncertainty (tolerance: 3 reported standard errors, plus 2% of
+//! the value where the synthetic model itself carries corrections to scaling, as
+//! stated at each assertion).
+
+mod common;
+
+use common::{Truth, write_study};
+use granular_analysis::collapse::{CollapseCurve, ParamRange, optimise};
+use granular_analysis::data::load_study;
+use granular_analysis::estimate::{Status, estimate_all};
+use granular_analysis::fit::{Anchor, LogPoint, WindowRule, select_window};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+fn noisy(rng: &mut ChaCha8Rng, y: f64, rel: f64) -> LogPoint {
+    let g: f64 = StandardNormal.sample(rng);
+    LogPoint {
+        lx: 0.0,
+        ly: y.ln() + rel * g,
+        sd: rel,
+    }
+}
+
+/// sigma = m^2.5 t^-3 f(t / m^0.9) with f(z) = 1 + z^3 (a plateau after the power law),
+/// 2% multiplicative noise: the collapse sigma m^-eta' vs t m^-c with
+/// eta' = 2.5 - 3 * 0.9 = -0.2 and c = 0.9; the early slope is -3.
+#[test]
+fn sigma_collapse_and_slope_recover_known_exponents() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let rel = 0.02;
+    let sizes = [10.0f64, 19.0, 40.0, 76.0, 150.0];
+    let mut curves = Vec::new();
+    for &m in &sizes {
+        let points: Vec<LogPoint> = (0..16)
+            .map(|k| {
+                let t = 2f64.powi(k);
+                let z = t / m.powf(0.9);
+                let y = m.powf(2.5) * t.powi(-3) * (1.0 + z.powi(3));
+                LogPoint {
+                    lx: t.ln(),
+                    ..noisy(&mut rng, y, rel)
+                }
+            })
+            .collect();
+        curves.push(CollapseCurve {
+            label: format!("m={m}"),
+            p: m.ln(),
+            points,
+        });
+    }
+    let r = optimise(
+        &curves,
+        &[
+            ParamRange::new("c", 0.0, 3.0),
+            ParamRange::new("eta", -3.0, 3.0),
+        ],
+        &|th| (-th[0], -th[1]),
+        6,
+    )
+    .unwrap();
+    eprintln!("collapse {:?} ± {:?}, S = {}", r.params, r.se, r.quality.s);
+    assert!(
+        (r.params[0] - 0.9).abs() <= 3.0 * r.se[0],
+        "c = {} ± {}",
+        r.params[0],
+        r.se[0]
+    );
+    assert!(
+        (r.params[1] + 0.2).abs() <= 3.0 * r.se[1],
+        "eta = {} ± {}",
+        r.params[1],
+        r.se[1]
+    );
+    assert!(
+        r.quality.s < 3.0,
+        "a collapse within errors has S of order 1"
+    );
+    // the power-law regime of the largest size: slope -3 before the plateau (the
+    // plateau is the wider straight stretch, so the early regime is asked for by
+    // anchoring the window at the first points, as the estimators do for tau and
+    // by cutting at delta^2 for sigma)
+    let any = select_window(&curves[4].points, &WindowRule::default(), Anchor::Any).unwrap();
+    assert!(
+        any.fit.slope.abs() < 0.1,
+        "the widest stable regime is the plateau"
+    );
+    let w = select_window(&curves[4].points, &WindowRule::default(), Anchor::Start(2)).unwrap();
+    eprintln!(
+        "slope {} ± {} on [{}, {}]",
+        w.fit.slope, w.fit.slope_se, w.x_lo, w.x_hi
+    );
+    assert!((w.fit.slope + 3.0).abs() <= 3.0 * w.fit.slope_se);
+    assert!(
+        w.x_hi < 150f64.powf(0.9),
+        "the window stops before the crossover"
+    );
+}
+
+/// N(m,t) = t^-4/3 f(m / t^2/3) with the sticky-gas f (SPEC §5 table), 3% noise:
+/// the 2-D collapse t^a N vs m t^-b gives a = 4/3, b = 2/3.
+#[test]
+fn sticky_mass_collapse_recovers_four_thirds_and_two_thirds() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let rel = 0.03;
+    let mut curves = Vec::new();
+    for k in 4..12 {
+        let t = 2f64.powi(k);
+        let points: Vec<LogPoint> = (0..40)
+            .filter_map(|i| {
+                let m = (1.2f64.powi(i)).round();
+                let z = m / t.powf(2.0 / 3.0);
+                let f = granular_analysis::exact::sticky_mass_scaling(z)?;
+                Some(LogPoint {
+                    lx: m.ln(),
+                    ..noisy(&mut rng, t.powf(-4.0 / 3.0) * f, rel)
+                })
+            })
+            .collect::<Vec<_>>();
+        let mut points = points;
+        points.dedup_by(|a, b| a.lx == b.lx);
+        curves.push(CollapseCurve {
+            label: format!("t={t}"),
+            p: t.ln(),
+            points,
+        });
+    }
+    let r = optimise(
+        &curves,
+        &[
+            ParamRange::new("a", 0.0, 4.0),
+            ParamRange::new("b", 0.05, 2.0),
+        ],
+        &|th| (-th[1], th[0]),
+        6,
+    )
+    .unwrap();
+    eprintln!("collapse {:?} ± {:?}", r.params, r.se);
+    assert!((r.params[0] - 4.0 / 3.0).abs() <= 3.0 * r.se[0]);
+    assert!((r.params[1] - 2.0 / 3.0).abs() <= 3.0 * r.se[1]);
+}
+
+/// The full estimator chain on a synthetic run directory with exponents that are not
+/// the paper's (x1 = 2.7, x2 = 2.4, eta = 0.8, tau = 1.6).
+#[test]
+fn estimate_all_recovers_the_synthetic_exponents() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = Truth::default();
+    write_study(dir.path(), &truth, 3, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    let check = |id: &str, want: f64, rel_tol: f64| {
+        let e = est.get(id).unwrap();
+        let v = e.value.unwrap_or_else(|| panic!("{id}: {:?}", e.reason));
+        let se = e.fit_se.unwrap_or(0.0);
+        eprintln!("{id}: {v} ± {se} (truth {want})");
+        assert!(
+            (v - want).abs() <= 3.0 * se + rel_tol * want.abs(),
+            "{id} = {v} ± {se}, truth {want}"
+        );
+    };
+    // collapse and fit estimates on exact scaling forms: 3 SE + 0.5%
+    check("x1", truth.x1, 0.005);
+    check("x2_over_x1", truth.c(), 0.005);
+    check("x2", truth.x2, 0.005);
+    check("eta", truth.eta, 0.005);
+    check("uc2_slope", -2.0 / 3.0, 0.005);
+    check("x1_slope", truth.x1, 0.005);
+    // N(m,t) of the synthetic model has a sticky cutoff that breaks the small-m forms
+    // by ~1%: 3 SE + 2%
+    check("alpha", 1.0 + truth.x1 / (2.0 * truth.x2), 0.02);
+    check("beta", 1.0 / truth.x2, 0.02);
+    check("tau", truth.tau, 0.02);
+    check("large_m_amplitude", 4.0 / 3.0, 0.02);
+    check("large_m_exponent", 2.0 / 3.0, 0.02);
+    // sigma_max bends towards the delta^2/2 plateau before the crossing: 3 SE + 3%
+    check("sigma_max_slope", 2.0 * truth.x2 / 3.0 - truth.x1, 0.03);
+    check("t1_delta_exponent", -2.0 / truth.x1, 0.03);
+    // nothing is taken from the paper: the estimates differ from its values
+    assert!((est.value("x1").unwrap() - 3.0).abs() > 0.2);
+}
+
+/// Thin data: a single delta, few times. Exponents that need more say why.
+#[test]
+fn thin_data_give_reasons_not_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = Truth {
+        deltas: vec![0.004],
+        k_max: 3,
+        m_max: 30,
+        samples: 2.0e4,
+        ..Truth::default()
+    };
+    write_study(dir.path(), &truth, 1, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    for id in ["x1", "beta", "delta_size_exponent"] {
+        let e = est.get(id).unwrap();
+        assert_eq!(e.status, Status::InsufficientData, "{id}");
+        assert!(e.value.is_none());
+        let why = e.reason.clone().unwrap_or_default();
+        assert!(why.contains("at least two deltas"), "{id}: {why}");
+    }
+    let t1 = est.get("t1_delta_exponent").unwrap();
+    assert!(t1.value.is_none() && t1.reason.is_some());
+    // every estimate without a value has a reason
+    for e in &est.items {
+        if e.value.is_none() {
+            assert!(
+                e.reason.as_deref().is_some_and(|r| !r.is_empty()),
+                "{}",
+                e.id
+            );
+        }
+    }
+}
