@@ -428,13 +428,8 @@ fn errors(
     }
     let nan = (vec![f64::NAN; n], None);
     let (inv, corr) = match n {
-        1 => {
-            if hess[0][0] > 0.0 && hess[0][0].is_finite() {
-                (vec![1.0 / hess[0][0]], None)
-            } else {
-                return nan;
-            }
-        }
+        1 if hess[0][0] > 0.0 && hess[0][0].is_finite() => (vec![1.0 / hess[0][0]], None),
+        1 => return nan,
         2 => {
             let det = hess[0][0] * hess[1][1] - hess[0][1] * hess[1][0];
             let corr = -hess[0][1] / (hess[0][0] * hess[1][1]).sqrt();
@@ -452,6 +447,7 @@ fn errors(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

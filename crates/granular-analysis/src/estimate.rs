@@ -17,10 +17,12 @@
 //! | `m_max_slope` | slope of `M_max` vs `t` |
 //! | `energy_slope` | slope of `E` vs `t` (the widest stable regime: `t^{-2/3}`) |
 //! | `eta` | 1-D collapse of `W_f m^{-eta}` vs `t m^{-c}` with `c = x2_over_x1` |
-//! | `alpha`, `small_m_exponent` | 2-D collapse of `N t^{alpha}` vs `m t^{-b}` for `m < m*(t)` (`b` estimates `x1/x2`) |
+//! | `alpha` | 1-D collapse of `N t^{alpha}` vs `m t^{-b}` for `m < m*(t)` with `b = x1/x2` from the sigma collapses (the paper's procedure) |
+//! | `small_m_exponent` | the same collapse in 2-D, `(alpha, b)` free: `b` estimates `x1/x2` (nearly degenerate when the region is a pure power law) |
 //! | `tau` | `-`slope of `N(m,t)` vs `m` for `m < m*(t)` at the latest usable time, window anchored at the smallest sizes |
-//! | `beta`, `delta_size_exponent` | 2-D collapse of `N delta^{beta}` vs `m delta^{-b'}` at fixed `t`, `m < m*` (`b'` estimates `2/x2`) |
-//! | `large_m_amplitude`, `large_m_exponent` | 2-D collapse of `N t^{a}` vs `m t^{-b}` for `m > m*(t)` (sticky law: `4/3`, `2/3`) |
+//! | `beta` | 1-D collapse of `N delta^{beta}` vs `m delta^{-b'}` at fixed `t`, `m < m*`, with `b' = 2/x2` from the sigma collapses |
+//! | `delta_size_exponent` | the same collapse in 2-D, `(beta, b')` free: `b'` estimates `2/x2` |
+//! | `large_m_amplitude`, `large_m_exponent` | 2-D collapse of `N t^{a}` vs `m t^{-b}` for `m > 2 m*(t)` (sticky law: `4/3`, `2/3`) |
 //! | `t1[<case>]` | time at which `sigma(m_ref, t)` first falls below `delta^2` (log-log interpolation) |
 //! | `t1_delta_exponent` | slope of `ln t1` vs `ln delta` (expected `-2/x1`) |
 //! | `check_*` | consistency relations as differences that should vanish |
@@ -481,6 +483,9 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
 
 // ---------------------------------------------------------------- context
 
+/// A series for a slope fit: case, size, points, label.
+type SlopeSeries = (Option<String>, Option<f64>, Vec<LogPoint>, String);
+
 /// A collapse family: case, curves, crossover cuts, and the curve parameters.
 type Family = (
     Option<String>,
@@ -664,7 +669,7 @@ impl Ctx<'_> {
     fn slope_estimate(
         &self,
         mut e: Estimate,
-        series: Vec<(Option<String>, Option<f64>, Vec<LogPoint>, String)>,
+        series: Vec<SlopeSeries>,
         anchor: Anchor,
         sign: f64,
         variable: &str,
@@ -1304,12 +1309,7 @@ impl Ctx<'_> {
         &self,
         mut e1: Estimate,
         mut e2: Estimate,
-        families: Vec<(
-            Option<String>,
-            Vec<CollapseCurve>,
-            Vec<(f64, f64)>,
-            Vec<f64>,
-        )>,
+        families: Vec<Family>,
         ranges: [ParamRange; 2],
         transform: &dyn Fn(&[f64]) -> (f64, f64),
         mut reasons: Vec<String>,

@@ -42,6 +42,7 @@ pub fn sticky_mass_scaling(z: f64) -> Option<f64> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

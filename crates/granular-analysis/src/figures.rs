@@ -328,7 +328,14 @@ pub fn build_figures(data: &StudyData, est: &Estimates) -> Vec<Figure> {
                 short(2.0 / x1v)
             );
             if let (Some((x0, y0)), Some((lo, hi))) = (first_point(&pa), xrange(&pa)) {
-                pa.power_law(format!("slope -x1 = -{}", short(x1v)), -x1v, x0, y0, lo, hi);
+                pa.power_law(
+                    format!("slope -x1 = -{}", short(x1v)),
+                    -x1v,
+                    x0,
+                    y0,
+                    lo,
+                    (lo * hi).sqrt(),
+                );
             }
             if !pa.has_data() {
                 pa.missing(format!("no sigma data at m = {m0}"));
@@ -368,7 +375,14 @@ pub fn build_figures(data: &StudyData, est: &Estimates) -> Vec<Figure> {
             }
             if let (Some(x1v), Some((x0, y0)), Some((lo, hi))) = (x1, first_point(&pb), xrange(&pb))
             {
-                pb.power_law(format!("slope -x1 = -{}", short(x1v)), -x1v, x0, y0, lo, hi);
+                pb.power_law(
+                    format!("slope -x1 = -{}", short(x1v)),
+                    -x1v,
+                    x0,
+                    y0,
+                    lo,
+                    (lo * hi).sqrt(),
+                );
             }
             if !pb.has_data() {
                 pb.missing(format!("no sizes with sigma data for {}", case.name));
@@ -872,6 +886,24 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
+/// Tick text: `0.01`, `100`, `1e-05`.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        let e = a.log10().round();
+        if (a / 10f64.powf(e) - 1.0).abs() < 1e-6 {
+            format!("1e{e}")
+        } else {
+            format!("{v:.1e}")
+        }
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
 fn bounds(p: &Panel) -> Option<((f64, f64), (f64, f64))> {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
     for s in &p.series {
@@ -947,6 +979,8 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_desc_style((FAMILY, fs_label))
         .x_labels(if small { 4 } else { 8 })
         .y_labels(if small { 4 } else { 8 })
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(err)?;
@@ -1019,27 +1053,40 @@ fn draw_figure<DB: DrawingBackend>(
     f: &Figure,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(err)?;
-    let areas = root.split_evenly((1, f.panels.len().max(1)));
-    for (area, p) in areas.iter().zip(&f.panels) {
-        let legend = if p.inset.is_some() {
-            SeriesLabelPosition::LowerLeft
-        } else {
-            SeriesLabelPosition::UpperRight
-        };
-        draw_panel(area, p, false, legend)?;
-        if let Some(inset) = &p.inset {
-            let (w, h) = area.dim_in_pixel();
-            let (w, h) = (w as i32, h as i32);
-            let sub = area.margin(h * 10 / 100, h * 45 / 100, w * 50 / 100, w * 3 / 100);
-            sub.fill(&WHITE).map_err(err)?;
-            draw_panel(&sub, inset, true, SeriesLabelPosition::UpperRight)?;
+    let mut rest = root.clone();
+    for p in &f.panels {
+        let w = panel_width(p) as i32;
+        let (area, next) = rest.split_horizontally(w);
+        rest = next;
+        match &p.inset {
+            None => draw_panel(&area, p, false, SeriesLabelPosition::UpperRight)?,
+            Some(inset) => {
+                // the inset sits beside the main panel, so it hides no data
+                let (main, side) = area.split_horizontally(PANEL.0 as i32);
+                draw_panel(&main, p, false, SeriesLabelPosition::UpperRight)?;
+                let (_, h) = side.dim_in_pixel();
+                let sub = side.margin(h as i32 / 6, h as i32 / 6, 0, 10);
+                let mut titled = (**inset).clone();
+                titled.title = format!("inset: {}", inset.title);
+                draw_panel(&sub, &titled, true, SeriesLabelPosition::UpperRight)?;
+            }
         }
     }
     root.present().map_err(err)
 }
 
 /// Pixel size of one panel.
-const PANEL: (u32, u32) = (800, 600);
+pub const PANEL: (u32, u32) = (800, 600);
+
+/// Width of a panel in pixels: [`PANEL`], plus half of it for an inset.
+#[must_use]
+pub fn panel_width(p: &Panel) -> u32 {
+    if p.inset.is_some() {
+        PANEL.0 + PANEL.0 / 2
+    } else {
+        PANEL.0
+    }
+}
 
 /// Draws one figure as `<dir>/<name>.png` and `<dir>/<name>.svg`.
 pub fn render(f: &Figure, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
@@ -1049,7 +1096,10 @@ pub fn render(f: &Figure, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     };
     register_font().map_err(fail)?;
     std::fs::create_dir_all(dir).map_err(|e| AnalysisError::io(dir, e))?;
-    let size = (PANEL.0 * f.panels.len().max(1) as u32, PANEL.1);
+    let size = (
+        f.panels.iter().map(panel_width).sum::<u32>().max(PANEL.0),
+        PANEL.1,
+    );
     let png = dir.join(format!("{}.png", f.name));
     let svg = dir.join(format!("{}.svg", f.name));
     // draw to temporary names, then rename: no half-written figure

@@ -19,7 +19,7 @@
 //! let pts: Vec<LogPoint> = (0..10)
 //!     .map(|k| {
 //!         let x = 2f64.powi(k);
-//!         let y = if k < 7 { 2.0 * x.powf(-1.5) } else { 2.0 * 128f64.powf(-1.5) };
+//!         let y = if k < 7 { 2.0 * x.powf(-1.5) } else { 2.0 * 64f64.powf(-1.5) };
 //!         LogPoint::new(x, y, 0.01 * y)
 //!     })
 //!     .collect();
@@ -372,6 +372,7 @@ pub fn combine(values: &[(f64, f64)]) -> Option<(f64, f64)> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

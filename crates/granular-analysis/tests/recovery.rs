@@ -2,6 +2,7 @@
 //! within its reported uncertainty (tolerance: 3 reported standard errors, plus 2% of
 //! the value where the synthetic model itself carries corrections to scaling, as
 //! stated at each assertion).
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
 
 mod common;
 

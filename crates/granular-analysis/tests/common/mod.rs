@@ -1,7 +1,7 @@
 //! A synthetic run directory whose tables obey the paper's scaling forms with known
 //! exponents (deliberately *not* the paper's values), with multiplicative noise of
 //! the size the stated standard errors say.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::unwrap_used)]
 
 use std::path::Path;
 

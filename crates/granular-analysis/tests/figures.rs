@@ -1,0 +1,132 @@
+//! Figures are valid PNG and SVG files with the expected number of series, and a panel
+//! whose data are missing says so instead of failing.
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
+
+mod common;
+
+use std::path::Path;
+
+use common::{Truth, write_study};
+use granular_analysis::data::load_study;
+use granular_analysis::estimate_all;
+use granular_analysis::figures::{FIGURE_NAMES, build_figures};
+
+fn check_png(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    (info.width, info.height)
+}
+
+fn check_svg(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.trim_start().starts_with("<svg"), "{}", path.display());
+    assert!(text.trim_end().ends_with("</svg>"), "{}", path.display());
+    text
+}
+
+#[test]
+fn all_figures_are_valid_png_and_svg_with_their_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = Truth {
+        m_max: 200,
+        ..Truth::default()
+    };
+    write_study(dir.path(), &truth, 2, 1.0);
+    let files = granular_analysis::draw_figures(dir.path()).unwrap();
+    assert_eq!(files.len(), 2 * FIGURE_NAMES.len());
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    let figs = build_figures(&data, &est);
+    for f in &figs {
+        let png = dir.path().join("figures").join(format!("{}.png", f.name));
+        let svg = dir.path().join("figures").join(format!("{}.svg", f.name));
+        let (w, h) = check_png(&png);
+        let want: u32 = f
+            .panels
+            .iter()
+            .map(granular_analysis::figures::panel_width)
+            .sum();
+        assert_eq!((w, h), (want, 600));
+        let text = check_svg(&svg);
+        // every series has its legend entry in the SVG
+        for p in &f.panels {
+            for s in p
+                .series
+                .iter()
+                .chain(p.inset.iter().flat_map(|i| i.series.iter()))
+            {
+                assert!(
+                    text.contains(&s.label),
+                    "{}: legend '{}' missing",
+                    f.name,
+                    s.label
+                );
+            }
+        }
+    }
+    let by = |n: &str| figs.iter().find(|f| f.name == n).unwrap();
+    // Fig. 1: 4 deltas x 2 sizes
+    assert_eq!(by("fig01_sigma").panels[0].data_series(), 8);
+    // Fig. 2: (a) 4 deltas at m = 19, (b) the sizes of the x2/x1 collapse
+    let f2 = by("fig02_sigma_collapse");
+    assert_eq!(f2.panels[0].data_series(), 4);
+    assert!(f2.panels[1].data_series() >= 3);
+    // Fig. 4: one series per delta; Fig. 7b: one per delta
+    assert_eq!(by("fig04_sigma_max").panels[0].data_series(), 4);
+    assert_eq!(by("fig07_cluster_number").panels[1].data_series(), 4);
+    // Fig. 5 has its inset with W_f and sigma
+    let f5 = by("fig05_fragmentation_delta");
+    assert_eq!(f5.panels[0].inset.as_ref().unwrap().data_series(), 2);
+    // the energy figure: every case, plus the sticky constant
+    let fe = by("fig10_energy");
+    assert_eq!(fe.panels[0].data_series(), 4);
+    assert!(
+        fe.panels[0]
+            .series
+            .iter()
+            .any(|s| s.label.contains("0.2214"))
+    );
+    // fitted lines are drawn with the program's own exponents
+    assert!(
+        by("fig04_sigma_max").panels[0]
+            .series
+            .iter()
+            .any(|s| s.label.starts_with("fit t^"))
+    );
+}
+
+#[test]
+fn missing_data_makes_a_panel_that_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = Truth {
+        deltas: vec![0.004],
+        k_max: 4,
+        m_max: 12,
+        samples: 1.0e4,
+        ..Truth::default()
+    };
+    write_study(dir.path(), &truth, 4, 1.0);
+    // remove the sigma tables: Figs. 1, 2 and 4-inset lose their data
+    for f in ["sigma.csv", "sigma_binned.csv", "largest_sigma.csv"] {
+        std::fs::remove_file(dir.path().join("tables/delta_0.004").join(f)).unwrap();
+    }
+    let files = granular_analysis::draw_figures(dir.path()).unwrap();
+    assert_eq!(files.len(), 2 * FIGURE_NAMES.len());
+    let (data, _) = load_study(dir.path()).unwrap();
+    let figs = build_figures(&data, &estimate_all(&data));
+    let f1 = &figs[0];
+    assert_eq!(f1.panels[0].data_series(), 0);
+    assert!(f1.panels[0].notes.iter().any(|n| n.contains("m = 19")));
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig01_sigma.svg")).unwrap();
+    assert!(svg.contains("no data"));
+    for f in &files {
+        if f.extension().is_some_and(|e| e == "png") {
+            check_png(f);
+        } else {
+            check_svg(f);
+        }
+    }
+}
