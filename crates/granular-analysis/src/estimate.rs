@@ -483,6 +483,9 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
 
 // ---------------------------------------------------------------- context
 
+/// Standing warning on the free size exponents of the small-m collapses.
+const WEAK_2D: &str = "secondary estimate: where N(m) is close to a pure power law in the region, the free 2-D collapse is constrained only along alpha - tau b = const, so b can be biased far beyond its fit error by small corrections to scaling (the paper: 'possible to obtain data collapse for a range of x2'); alpha and beta use b from the sigma collapses";
+
 /// A series for a slope fit: case, size, points, label.
 type SlopeSeries = (Option<String>, Option<f64>, Vec<LogPoint>, String);
 
@@ -1507,6 +1510,8 @@ impl Ctx<'_> {
                 e
             }
         };
+        let mut b = b;
+        b.flag(WEAK_2D);
         (alpha, b)
     }
 
@@ -1646,6 +1651,7 @@ impl Ctx<'_> {
             reasons.clone(),
             &format!("m (t={t})"),
         );
+        b.flag(WEAK_2D);
         let mut a = match bp_fixed {
             Some(bf) => self.fixed_collapse(
                 e1,
