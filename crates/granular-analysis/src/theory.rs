@@ -78,7 +78,9 @@
 //! `n t^{2/3} = 1.3283` and `<M> = 0.7529 t^{2/3}`, which differ from SPEC's 1.3236 and
 //! 0.7555 by 0.35%. The `f(z)` that reproduces SPEC's whole table integrates to 1.3283
 //! (and its first moment to 1 within 1e-12), so SPEC's pair of numbers does not belong
-//! to that `f`; which one the paper printed could not be checked here.
+//! to that `f`; which one the paper printed could not be checked here. A continuum
+//! extrapolation of simulated `n(t) t^{2/3}` (example `sticky_density_limit`) gives
+//! 1.328 ± 0.001 or 1.326 ± 0.0014 depending on the fit range.
 //!
 //! # Numerics
 //!
