@@ -9,10 +9,12 @@
 //! `N = 10^5` particles at `rho = 1`, zero total momentum, 32 realizations, times
 //! `t = 10 .. 1000`. Printed: `E t^{2/3}`, `n t^{2/3}`, `<M> / t^{2/3}` with standard
 //! errors over realizations, and the scaled mass histogram `t^{4/3} N(M, t)` against the
-//! bin average of `f(z)` at `t = 1000`.
+//! bin average of `f(z)` at `t = 1000`, and per mass bin `<u^2> t^{2/3}` against
+//! `sticky_mean_square_velocity`.
 
 use granular_analysis::theory::{
     sticky_aggregate_density, sticky_energy, sticky_mass_scaling, sticky_mean_mass,
+    sticky_mean_square_velocity,
 };
 use granular_core::engine::{
     Engine,
@@ -43,8 +45,9 @@ fn mean_err(x: &[f64]) -> (f64, f64) {
     (m, (v / n).sqrt())
 }
 
-/// Average of `f` over `[a, b]` (8-point Gauss–Legendre).
-fn bin_average(a: f64, b: f64) -> f64 {
+/// Average of `f` over `[a, b]` (8-point Gauss–Legendre), and the `f`-weighted average
+/// of `<u^2 | z> t^{2/3}` over the same interval.
+fn bin_average(a: f64, b: f64) -> (f64, f64) {
     const X: [f64; 4] = [
         0.183_434_642_495_649_8,
         0.525_532_409_916_329,
@@ -58,11 +61,15 @@ fn bin_average(a: f64, b: f64) -> f64 {
         0.101_228_536_290_376_3,
     ];
     let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    let mut s = 0.0;
+    let (mut s, mut su) = (0.0, 0.0);
     for (x, w) in X.iter().zip(W) {
-        s += w * (sticky_mass_scaling(mid - half * x) + sticky_mass_scaling(mid + half * x));
+        for z in [mid - half * x, mid + half * x] {
+            let f = sticky_mass_scaling(z);
+            s += w * f;
+            su += w * f * sticky_mean_square_velocity(z);
+        }
     }
-    0.5 * s
+    (0.5 * s, su / s)
 }
 
 #[test]
@@ -77,6 +84,8 @@ fn sticky_engine_reproduces_the_exact_scaling_laws() {
     let (mut energy, mut density, mut mean_mass) =
         (vec![vec![]; k], vec![vec![]; k], vec![vec![]; k]);
     let mut hist = vec![vec![0.0; EDGES.len() - 1]; REALIZATIONS as usize];
+    // Per bin, pooled over realizations: Σ u^2 t^{2/3}, Σ u^4 t^{4/3}, count.
+    let mut velocity = vec![(0.0, 0.0, 0u64); EDGES.len() - 1];
     for r in 0..REALIZATIONS {
         let ring = init.sample(SEED, r).expect("valid initial state");
         let mut engine = StickyEngine::new(ring.clone());
@@ -95,6 +104,17 @@ fn sticky_engine_reproduces_the_exact_scaling_laws() {
                 let o: Vec<u32> = oracle.iter().map(|a| a.mass).collect();
                 assert_eq!(o, masses, "engine and hull differ at N = {N}, t = {t}");
                 let bins = mass_bins(s);
+                for a in engine.aggregates() {
+                    if let Some(b) = bins
+                        .iter()
+                        .position(|&(lo, hi)| lo <= a.mass && a.mass < hi)
+                    {
+                        let v = a.u * a.u * s;
+                        velocity[b].0 += v;
+                        velocity[b].1 += v * v;
+                        velocity[b].2 += 1;
+                    }
+                }
                 for &m in &masses {
                     if let Some(b) = bins.iter().position(|&(lo, hi)| lo <= m && m < hi) {
                         // t^{4/3} N(M, t) = t^{4/3} count / (N dM), dM = hi - lo.
@@ -134,15 +154,21 @@ fn sticky_engine_reproduces_the_exact_scaling_laws() {
     }
     let t = TIMES[k - 1];
     eprintln!("mass distribution at t = {t}: t^4/3 N(M,t) vs bin average of f(z)");
-    eprintln!("   z bin          measured             exact     ratio");
+    eprintln!(
+        "   z bin          measured             exact     ratio    <u^2> t^2/3 measured, exact"
+    );
     let s = t.powf(2.0 / 3.0);
     for (b, &(lo, hi)) in mass_bins(s).iter().enumerate() {
         let column: Vec<f64> = hist.iter().map(|h| h[b]).collect();
         let (f, df) = mean_err(&column);
         // Mass M stands for the continuum interval [M - 1/2, M + 1/2).
-        let exact = bin_average((f64::from(lo) - 0.5) / s, (f64::from(hi) - 0.5) / s);
+        let (exact, u2_exact) = bin_average((f64::from(lo) - 0.5) / s, (f64::from(hi) - 0.5) / s);
+        let (sum, sum2, count) = velocity[b];
+        let c = count as f64;
+        let u2 = sum / c;
+        let du2 = ((sum2 / c - u2 * u2) / (c - 1.0)).sqrt();
         eprintln!(
-            "[{:4.2}, {:4.2})   {f:.5} ± {df:.5}   {exact:.5}   {:.3}",
+            "[{:4.2}, {:4.2})   {f:.5} ± {df:.5}   {exact:.5}   {:.3}    {u2:.4} ± {du2:.4}, {u2_exact:.4}",
             EDGES[b],
             EDGES[b + 1],
             f / exact
@@ -153,6 +179,13 @@ fn sticky_engine_reproduces_the_exact_scaling_laws() {
             assert!(
                 (f - exact).abs() < 0.06 * exact + 4.0 * df,
                 "bin [{}, {}): {f} ± {df} vs exact {exact}",
+                EDGES[b],
+                EDGES[b + 1]
+            );
+            // <u^2 | M> t^{2/3}: within 6% plus 4 standard errors (aggregates pooled).
+            assert!(
+                (u2 - u2_exact).abs() < 0.06 * u2_exact + 4.0 * du2,
+                "bin [{}, {}): <u^2> t^2/3 = {u2} ± {du2} vs exact {u2_exact}",
                 EDGES[b],
                 EDGES[b + 1]
             );
