@@ -761,7 +761,7 @@ pub fn build_figures(data: &StudyData, est: &Estimates) -> Vec<Figure> {
     if let Some((lo, hi)) = xrange(&p) {
         let k = exact::sticky_energy_constant();
         p.line(
-            format!("sticky gas E t^(2/3) = {k}"),
+            format!("sticky gas E t^(2/3) = {k:.4}"),
             vec![(lo, k), (hi, k)],
             Style::Guide,
         );

@@ -14,8 +14,8 @@
 //! Entry points for the command line: [`analyze_run`] (`granular analyze DIR`) and
 //! [`draw_figures`] (`granular figures DIR`).
 //!
-//! The exact sticky-gas results belong to [`theory`] (written separately); the figures
-//! reach them only through [`exact`], which is a stub until then.
+//! The exact sticky-gas results are computed in [`theory`] (Airy functions, FMP's
+//! scaling function); the figures reach them through [`exact`].
 
 pub mod collapse;
 pub mod data;
