@@ -24,6 +24,24 @@ pub enum Command {
     Merge(MergeArgs),
     /// List the embedded presets, or print one.
     Presets(PresetsArgs),
+    /// Check the engines against exact results (sticky gas, Haff's law) and print a table.
+    Validate(ValidateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// The fast tier (small systems, loose tolerances) instead of the full one.
+    #[arg(long)]
+    pub fast: bool,
+    /// Output directory for the validation runs; default: runs/validate-<UTC time>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads; default: all available cores.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -134,5 +152,6 @@ pub fn main() -> anyhow::Result<()> {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Merge(a) => commands::merge::run(a),
         Command::Presets(a) => commands::presets(a),
+        Command::Validate(a) => commands::validate::run(a),
     }
 }

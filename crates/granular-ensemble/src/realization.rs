@@ -3,6 +3,7 @@
 use crate::study::Study;
 use granular_core::engine::{
     Counters, Engine, EngineError, EngineKind, fast::FastEngine, reference::ReferenceEngine,
+    sticky::StickyEngine,
 };
 use granular_core::restitution::{Law, LawVisitor, Restitution};
 use granular_core::ring::{Ring, RingError};
@@ -96,7 +97,7 @@ pub fn run_realization(
     let ring = study.init.sample(study.seed(), r)?;
     let law = study.cases[case].law;
     let (tally, counters) = match law {
-        Law::Sticky => return Err(RealizationError::Unsupported("sticky".into())),
+        Law::Sticky => observe(StickyEngine::new(ring), study, cancel),
         _ => law
             .visit(Inelastic {
                 ring,

@@ -121,7 +121,32 @@ fn realizations(t: &TimeTally) -> ExactSum {
 /// Blocks without realizations are ignored.
 #[must_use]
 pub fn case_tables(ctx: &Context<'_>, blocks: &[Tally]) -> Vec<(String, Table)> {
-    let live: Vec<&Tally> = blocks.iter().filter(|b| b.realizations > 0).collect();
+    tables_of(ctx, blocks.iter())
+}
+
+/// The tables with block `left_out` removed: a delete-one-block jackknife replica, for
+/// uncertainties of quantities derived from several table entries (fits, collapses).
+#[must_use]
+pub fn replica_tables(
+    ctx: &Context<'_>,
+    blocks: &[Tally],
+    left_out: usize,
+) -> Vec<(String, Table)> {
+    tables_of(
+        ctx,
+        blocks
+            .iter()
+            .enumerate()
+            .filter(|(g, _)| *g != left_out)
+            .map(|(_, b)| b),
+    )
+}
+
+fn tables_of<'a>(
+    ctx: &Context<'_>,
+    blocks: impl Iterator<Item = &'a Tally>,
+) -> Vec<(String, Table)> {
+    let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
     let nt = ctx.times.len();
     let total =
         |i: usize, f: &dyn Fn(&TimeTally) -> u64| -> u64 { live.iter().map(|b| f(tt(b, i))).sum() };

@@ -3,6 +3,7 @@
 pub mod merge;
 pub mod run;
 pub mod simulate;
+pub mod validate;
 
 use crate::cli::PresetsArgs;
 use crate::failure::input;

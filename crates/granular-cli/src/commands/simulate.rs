@@ -2,7 +2,9 @@
 
 use crate::cli::SimulateArgs;
 use crate::failure::input;
-use granular_core::engine::{Engine, EngineKind, fast::FastEngine, reference::ReferenceEngine};
+use granular_core::engine::{
+    Engine, EngineKind, fast::FastEngine, reference::ReferenceEngine, sticky::StickyEngine,
+};
 use granular_core::init::InitialState;
 use granular_core::restitution::{Law, LawVisitor, Restitution};
 use granular_core::ring::Ring;
@@ -130,11 +132,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         .map_err(|e| input(e.to_string()))?;
     let ts = times(a.t_max);
     let (energy, counts, c, name, wall) = match law {
-        Law::Sticky => {
-            return Err(input(
-                "--law sticky: the sticky engine is not available in this build",
-            ));
-        }
+        Law::Sticky => trace(StickyEngine::new(ring), &ts)?,
         _ => law
             .visit(Drive {
                 ring,

@@ -1,0 +1,407 @@
+//! The checks: measured values (with delete-one-block jackknife errors computed from
+//! the run's accumulator state) against exact ones, each with its tolerance and source.
+
+use crate::ValidateError;
+use crate::studies::Tier;
+use granular_analysis::theory;
+use granular_core::restitution::Law;
+use granular_ensemble::rundir::RunDir;
+use granular_ensemble::study::Study;
+use granular_observe::state::CaseState;
+use granular_observe::table::Table;
+use granular_observe::tables::{case_tables, replica_tables};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One comparison of a measurement with an exact value.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    /// Which validation (sticky gas, Haff, inelastic).
+    pub group: String,
+    /// What is compared.
+    pub quantity: String,
+    /// The measurement.
+    pub measured: f64,
+    /// Its standard error (jackknife over blocks of realizations).
+    pub stderr: f64,
+    /// The exact value.
+    pub exact: f64,
+    /// Allowed relative deviation `|measured - exact| / |exact|`.
+    pub tolerance: f64,
+    /// Where the exact value comes from.
+    pub reference: String,
+    /// Whether the deviation is within the tolerance.
+    pub passed: bool,
+}
+
+impl Check {
+    fn new(
+        group: &str,
+        quantity: String,
+        (measured, stderr): (f64, f64),
+        exact: f64,
+        tolerance: f64,
+        reference: &str,
+    ) -> Self {
+        let passed = measured.is_finite() && (measured - exact).abs() <= tolerance * exact.abs();
+        Check {
+            group: group.into(),
+            quantity,
+            measured,
+            stderr,
+            exact,
+            tolerance,
+            reference: reference.into(),
+            passed,
+        }
+    }
+
+    /// The deviation in standard errors.
+    #[must_use]
+    pub fn z(&self) -> f64 {
+        (self.measured - self.exact) / self.stderr
+    }
+}
+
+/// The outcome of a validation run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Tier run.
+    pub tier: Tier,
+    /// Every check.
+    pub checks: Vec<Check>,
+    /// Wall time.
+    pub seconds: f64,
+}
+
+impl Report {
+    /// True when every check passed.
+    #[must_use]
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(|c| c.passed)
+    }
+
+    /// The table as Markdown: quantity, measured, exact, tolerance, pass/fail.
+    #[must_use]
+    pub fn to_markdown(&self) -> String {
+        let mut s = String::from(
+            "| group | quantity | measured | exact | deviation | tolerance | result | reference |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        );
+        for c in &self.checks {
+            let dev = (c.measured - c.exact) / c.exact;
+            s.push_str(&format!(
+                "| {} | {} | {:.5} ± {:.5} | {:.5} | {:+.2}% ({:+.1}σ) | {:.1}% | {} | {} |\n",
+                c.group,
+                c.quantity,
+                c.measured,
+                c.stderr,
+                c.exact,
+                100.0 * dev,
+                c.z(),
+                100.0 * c.tolerance,
+                if c.passed { "pass" } else { "FAIL" },
+                c.reference
+            ));
+        }
+        s
+    }
+}
+
+/// A run directory's study and accumulator states, for jackknife estimates.
+struct RunData {
+    study: Study,
+    states: Vec<CaseState>,
+}
+
+type Tables = BTreeMap<String, Table>;
+
+impl RunData {
+    fn load(dir: &Path) -> Result<Self, ValidateError> {
+        let err =
+            |e: &dyn std::fmt::Display| ValidateError::Table(format!("{}: {e}", dir.display()));
+        let (rundir, manifest) = RunDir::open(dir).map_err(|e| err(&e))?;
+        let study = Study::new(&manifest.config, manifest.program.clone()).map_err(|e| err(&e))?;
+        let mut states = Vec::new();
+        for case in &study.cases {
+            let state = rundir
+                .read_state(case)
+                .map_err(|e| err(&e))?
+                .ok_or_else(|| err(&format!("no state for {}", case.name)))?;
+            states.push(state);
+        }
+        Ok(RunData { study, states })
+    }
+
+    fn tables(&self, case: usize, left_out: Option<usize>) -> Tables {
+        let ctx = self.study.table_context();
+        let blocks = &self.states[case].blocks;
+        let list = match left_out {
+            None => case_tables(&ctx, blocks),
+            Some(g) => replica_tables(&ctx, blocks, g),
+        };
+        list.into_iter().collect()
+    }
+
+    /// `f` on the full data, with its delete-one-block jackknife standard error.
+    fn jackknife(&self, case: usize, f: impl Fn(&Tables) -> Option<f64>) -> (f64, f64) {
+        let full = f(&self.tables(case, None)).unwrap_or(f64::NAN);
+        let live: Vec<usize> = (0..self.states[case].blocks.len())
+            .filter(|&g| self.states[case].blocks[g].realizations > 0)
+            .collect();
+        let reps: Vec<f64> = live
+            .iter()
+            .filter_map(|&g| f(&self.tables(case, Some(g))))
+            .collect();
+        if reps.len() < 2 || reps.len() != live.len() {
+            return (full, f64::NAN);
+        }
+        let g = reps.len() as f64;
+        let mean = reps.iter().sum::<f64>() / g;
+        let var = reps.iter().map(|v| (v - mean).powi(2)).sum::<f64>() * (g - 1.0) / g;
+        (full, var.sqrt())
+    }
+}
+
+/// The row of `table` at time `t`.
+fn at<'a>(tables: &'a Tables, name: &str, t: f64) -> Option<&'a [f64]> {
+    tables
+        .get(name)?
+        .rows
+        .iter()
+        .find(|r| r[0] == t)
+        .map(Vec::as_slice)
+}
+
+/// Weighted least squares `y = a - b x`; returns `(a, b)`.
+fn fit_line(points: &[(f64, f64, f64)]) -> Option<(f64, f64)> {
+    let (mut s, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(x, y, e) in points {
+        let w = if e > 0.0 && e.is_finite() {
+            1.0 / (e * e)
+        } else {
+            1.0
+        };
+        s += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    let d = s * sxx - sx * sx;
+    if points.len() < 3 || d.abs() < 1e-300 {
+        return None;
+    }
+    let slope = (s * sxy - sx * sy) / d;
+    let intercept = (sy - slope * sx) / s;
+    Some((intercept, -slope))
+}
+
+const FMP: &str = "FMP Physica A 279, 69 (2000), computed";
+
+/// Sticky gas: energy amplitude, aggregate density and mean mass, mass distribution.
+pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    let data = RunData::load(dir)?;
+    let g = "sticky gas";
+    // the fast tier is a smoke test: small systems, early times, loose tolerances
+    let (tol, dist_tol, energy_times, fit_from, dist_t): (f64, f64, &[f64], f64, f64) = match tier {
+        Tier::Fast => (0.05, 0.12, &[16.0, 64.0, 256.0], 16.0, 256.0),
+        // E t^{2/3} is still 1% high at t = 16 (a finite-time correction), so the 1%
+        // checks start at t = 64
+        Tier::Full => (0.01, 0.02, &[64.0, 256.0, 1024.0, 4096.0], 64.0, 1024.0),
+    };
+    let mut out = Vec::new();
+    let e_exact = theory::sticky_energy();
+    for &t in energy_times {
+        let m = data.jackknife(0, |tb| {
+            at(tb, "energy", t).map(|r| r[1] * t.powf(2.0 / 3.0))
+        });
+        out.push(Check::new(
+            g,
+            format!("E t^(2/3) at t = {t}"),
+            m,
+            e_exact,
+            tol,
+            "Frachebourg PRL 82, 1502 (1999), computed",
+        ));
+    }
+    // n t^{2/3} = a - b t^{-1/3}, fitted over t >= fit_from
+    let fit = |tb: &Tables| -> Option<(f64, f64)> {
+        let rows = &tb.get("aggregate_density")?.rows;
+        let pts: Vec<(f64, f64, f64)> = rows
+            .iter()
+            .filter(|r| r[0] >= fit_from)
+            .map(|r| {
+                (
+                    r[0].powf(-1.0 / 3.0),
+                    r[1] * r[0].powf(2.0 / 3.0),
+                    r[2] * r[0].powf(2.0 / 3.0),
+                )
+            })
+            .collect();
+        fit_line(&pts)
+    };
+    let a = data.jackknife(0, |tb| fit(tb).map(|f| f.0));
+    let b = data.jackknife(0, |tb| fit(tb).map(|f| f.1));
+    out.push(Check::new(
+        g,
+        format!("n t^(2/3) extrapolated (fit a - b t^(-1/3), t >= {fit_from})"),
+        a,
+        theory::sticky_aggregate_density(),
+        tol,
+        FMP,
+    ));
+    out.push(Check::new(
+        g,
+        "slow correction b of n t^(2/3) = a - b t^(-1/3)".into(),
+        b,
+        0.55,
+        0.3,
+        "SPEC §5 (rough)",
+    ));
+    let mean_mass = data.jackknife(0, |tb| fit(tb).map(|f| 1.0 / f.0));
+    out.push(Check::new(
+        g,
+        "<M> / t^(2/3) extrapolated (= 1/a)".into(),
+        mean_mass,
+        theory::sticky_mean_mass(),
+        tol,
+        FMP,
+    ));
+    // t^{4/3} N(M,t) against f(z), bin by bin, at a few z
+    let t: f64 = dist_t;
+    let scale = t.powf(2.0 / 3.0);
+    for z in [0.25, 0.5, 1.0, 2.0] {
+        let ratio = |tb: &Tables| -> Option<f64> {
+            let m0 = (z * scale).round();
+            let row = tb
+                .get("aggregate_number_binned")?
+                .rows
+                .iter()
+                .find(|r| r[0] == t && r[1] <= m0 && m0 <= r[2])?
+                .clone();
+            let (lo, hi) = (row[1] as u32, row[2] as u32);
+            let expected = (lo..=hi)
+                .map(|m| theory::sticky_mass_distribution(f64::from(m), t))
+                .sum::<f64>()
+                / f64::from(hi - lo + 1);
+            Some(row[4] / expected)
+        };
+        let m = data.jackknife(0, ratio);
+        out.push(Check::new(
+            g,
+            format!("N(M,t) / [t^(-4/3) f(M/t^(2/3))] at t = {t}, z = {z}"),
+            m,
+            1.0,
+            dist_tol,
+            "FMP eq. 105, computed",
+        ));
+    }
+    Ok(out)
+}
+
+/// Haff's law at early times, against time and against collisions per particle.
+pub fn haff(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    let data = RunData::load(dir)?;
+    let g = "Haff";
+    let tol = match tier {
+        Tier::Fast => 0.01,
+        Tier::Full => 0.005,
+    };
+    let Some(r) = (match data.study.cases[0].law {
+        Law::Constant { r } => Some(r),
+        _ => None,
+    }) else {
+        return Err(ValidateError::Table(
+            "haff study must use the constant law".into(),
+        ));
+    };
+    let n = data.study.init.n as f64;
+    let rho = data.study.init.density;
+    let full = data.tables(0, None);
+    let e0 = at(&full, "energy", 0.0)
+        .map(|r| r[1])
+        .ok_or_else(|| ValidateError::Table("haff: no energy at t = 0".into()))?;
+    let t0 = std::f64::consts::PI.sqrt() / ((1.0 - r * r) * rho * (2.0 * e0).sqrt());
+    let mut out = Vec::new();
+    for t in [5.0, 10.0] {
+        let m = data.jackknife(0, |tb| {
+            Some(at(tb, "energy", t)?[1] / at(tb, "energy", 0.0)?[1])
+        });
+        let exact = 1.0 / (1.0 + t / t0).powi(2);
+        out.push(Check::new(
+            g,
+            format!("E/E0 at t = {t} (r = {r}, t0 = {t0:.2})"),
+            m,
+            exact,
+            tol,
+            "SPEC §5: E0/(1+t/t0)^2",
+        ));
+        let m = data.jackknife(0, |tb| {
+            let e = at(tb, "energy", t)?[1] / at(tb, "energy", 0.0)?[1];
+            let tau = 2.0 * at(tb, "collisions_total", t)?[1] / n;
+            Some(e / (-(1.0 - r * r) * tau).exp())
+        });
+        out.push(Check::new(
+            g,
+            format!("E/E0 over exp(-(1-r^2) tau) at t = {t}"),
+            m,
+            1.0,
+            tol,
+            "SPEC §5: E0 exp(-(1-r^2) tau)",
+        ));
+    }
+    Ok(out)
+}
+
+/// The inelastic gas in its sticky regime: energy amplitude and large-m distribution.
+pub fn inelastic(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    let data = RunData::load(dir)?;
+    let g = "inelastic (step, delta = 0.001)";
+    let (tol, times): (f64, &[f64]) = match tier {
+        Tier::Fast => (0.05, &[16.0, 32.0, 64.0]),
+        Tier::Full => (0.02, &[16.0, 32.0, 64.0, 128.0]),
+    };
+    let mut out = Vec::new();
+    let e_exact = theory::sticky_energy();
+    for &t in times {
+        let m = data.jackknife(0, |tb| {
+            at(tb, "energy", t).map(|r| r[1] * t.powf(2.0 / 3.0))
+        });
+        out.push(Check::new(
+            g,
+            format!("E t^(2/3) at t = {t}"),
+            m,
+            e_exact,
+            tol,
+            "Shinde et al. PRE 79, 021303 (2009): sticky value",
+        ));
+    }
+    // large-m box-cluster distribution against the sticky gas's, pooled over
+    // m in [t^{2/3}, 4 t^{2/3}] at t = 32
+    let t: f64 = 32.0;
+    let (lo, hi) = (t.powf(2.0 / 3.0), 4.0 * t.powf(2.0 / 3.0));
+    let pooled = |tb: &Tables| -> Option<f64> {
+        let rows = &tb.get("cluster_number")?.rows;
+        Some(
+            rows.iter()
+                .filter(|r| r[0] == t && r[1] >= lo && r[1] <= hi)
+                .map(|r| r[2])
+                .sum(),
+        )
+    };
+    let sticky = RunData::load(&all.join("sticky"))?;
+    let (num, num_se) = data.jackknife(0, pooled);
+    let (den, den_se) = sticky.jackknife(0, pooled);
+    let ratio = num / den;
+    let se = ratio * ((num_se / num).powi(2) + (den_se / den).powi(2)).sqrt();
+    out.push(Check::new(
+        g,
+        format!("Σ N(m,t) over m in [{lo:.0}, {hi:.0}] at t = {t}, inelastic / sticky"),
+        (ratio, se),
+        1.0,
+        2.0 * tol,
+        "Shinde et al. PRE 79, 021303 (2009)",
+    ));
+    Ok(out)
+}

@@ -1,0 +1,125 @@
+//! The validation studies and what each checks.
+
+use crate::ValidateError;
+use crate::checks::{self, Check};
+use std::path::Path;
+
+/// How thorough a validation is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tier {
+    /// Small systems and loose tolerances: seconds, for the default tests.
+    Fast,
+    /// Sized so the statistical error is well below the tolerance.
+    Full,
+}
+
+/// One study and the checks on its tables.
+#[derive(Debug)]
+pub struct ValidationStudy {
+    /// Name (also its run directory under the validation output).
+    pub name: &'static str,
+    /// Its configuration (TOML).
+    pub toml: String,
+    /// Reads the run directory (and, for cross-checks, the sibling runs under `all`).
+    pub evaluate: fn(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError>,
+}
+
+fn sticky_toml(tier: Tier) -> String {
+    let (n, r, t_max) = match tier {
+        Tier::Fast => (20_000, 16, 256),
+        Tier::Full => (100_000, 256, 4096),
+    };
+    format!(
+        r#"version = 1
+name = "sticky"
+description = "Ballistic aggregation against the exact solution"
+[system]
+n = {n}
+[dynamics]
+law = "sticky"
+[ensemble]
+realizations = {r}
+seed = 5151
+blocks = 16
+[observe]
+times = {{ kind = "powers_of_two", t_max = {t_max} }}
+dt = 0
+bins_per_octave = 4
+"#
+    )
+}
+
+fn haff_toml(tier: Tier) -> String {
+    let (n, r) = match tier {
+        Tier::Fast => (20_000, 4),
+        Tier::Full => (100_000, 16),
+    };
+    format!(
+        r#"version = 1
+name = "haff"
+description = "Homogeneous cooling at constant r near 1"
+[system]
+n = {n}
+[dynamics]
+law = "constant"
+r = 0.99
+[ensemble]
+realizations = {r}
+seed = 7272
+blocks = 4
+[observe]
+times = {{ kind = "list", times = [0, 2, 5, 10] }}
+dt = 0
+"#
+    )
+}
+
+fn inelastic_toml(tier: Tier) -> String {
+    let (n, r, t_max) = match tier {
+        Tier::Fast => (5_000, 8, 64),
+        Tier::Full => (20_000, 40, 256),
+    };
+    format!(
+        r#"version = 1
+name = "inelastic"
+description = "Step law in its sticky regime t_c << t << t1"
+[system]
+n = {n}
+[dynamics]
+law = "step"
+r0 = 0.1
+delta = 0.001
+[ensemble]
+realizations = {r}
+seed = 9393
+blocks = 8
+[observe]
+times = {{ kind = "powers_of_two", t_max = {t_max} }}
+dt = 0
+bins_per_octave = 4
+"#
+    )
+}
+
+/// The studies of a tier, in the order they run.
+#[must_use]
+pub fn studies(tier: Tier) -> Vec<ValidationStudy> {
+    vec![
+        ValidationStudy {
+            name: "sticky",
+            toml: sticky_toml(tier),
+            evaluate: checks::sticky,
+        },
+        ValidationStudy {
+            name: "haff",
+            toml: haff_toml(tier),
+            evaluate: checks::haff,
+        },
+        ValidationStudy {
+            name: "inelastic",
+            toml: inelastic_toml(tier),
+            evaluate: checks::inelastic,
+        },
+    ]
+}
