@@ -633,32 +633,50 @@ fn read_table(path: &Path) -> Result<Option<Table>, AnalysisError> {
     match std::fs::read_to_string(path) {
         Ok(text) => Table::from_csv(&text)
             .map(Some)
-            .map_err(|source| AnalysisError::Table {
+            .map_err(|error| AnalysisError::Table {
                 path: path.to_path_buf(),
-                source,
+                error,
             }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(AnalysisError::io(path, e)),
     }
 }
 
-fn load<T>(
-    dir: &Path,
-    name: &str,
-    parse: impl Fn(&Table, &Path) -> Result<T, AnalysisError>,
-) -> Result<Option<T>, AnalysisError> {
-    let path = dir.join(format!("{name}.csv"));
-    match read_table(&path)? {
-        Some(t) => parse(&t, &path).map(Some),
-        None => Ok(None),
-    }
-}
-
 /// Loads every known table of one case from `case_dir` (`DIR/tables/<case>`).
 pub fn load_case(case_dir: &Path, name: &str, law: Law) -> Result<CaseData, AnalysisError> {
-    let ts = |n: &str| load(case_dir, n, TimeSeries::from_table);
-    let st = |n: &str| load(case_dir, n, SizeTable::from_table);
-    let bt = |n: &str| load(case_dir, n, BinnedTable::from_table);
+    build_case(name, law, &|table| {
+        let path = case_dir.join(format!("{table}.csv"));
+        Ok(read_table(&path)?.map(|t| (t, path)))
+    })
+}
+
+/// A case from tables already in memory (e.g. a jackknife replica computed from the
+/// accumulator state), keyed by table name without `.csv`.
+pub fn case_from_tables(
+    name: &str,
+    law: Law,
+    tables: &std::collections::BTreeMap<String, Table>,
+) -> Result<CaseData, AnalysisError> {
+    build_case(name, law, &|table| {
+        Ok(tables
+            .get(table)
+            .map(|t| (t.clone(), PathBuf::from(format!("{name}/{table}.csv")))))
+    })
+}
+
+/// A table by name, with the path to name in errors.
+type Source<'a> = dyn Fn(&str) -> Result<Option<(Table, PathBuf)>, AnalysisError> + 'a;
+
+fn build_case(name: &str, law: Law, get: &Source<'_>) -> Result<CaseData, AnalysisError> {
+    fn parse<T>(
+        got: Option<(Table, PathBuf)>,
+        f: impl Fn(&Table, &Path) -> Result<T, AnalysisError>,
+    ) -> Result<Option<T>, AnalysisError> {
+        got.map(|(t, p)| f(&t, &p)).transpose()
+    }
+    let ts = |n: &str| parse(get(n)?, TimeSeries::from_table);
+    let st = |n: &str| parse(get(n)?, SizeTable::from_table);
+    let bt = |n: &str| parse(get(n)?, BinnedTable::from_table);
     Ok(CaseData {
         name: name.to_string(),
         law,
@@ -672,7 +690,7 @@ pub fn load_case(case_dir: &Path, name: &str, law: Law) -> Result<CaseData, Anal
         uc2: st("uc2")?,
         largest_size: ts("largest_size")?,
         largest_sigma: ts("largest_sigma")?,
-        transitions: load(case_dir, "transitions", TransitionTable::from_table)?,
+        transitions: parse(get("transitions")?, TransitionTable::from_table)?,
         fragmentation: st("fragmentation")?,
         split: st("split")?,
         cluster_number_binned: bt("cluster_number_binned")?,
@@ -681,7 +699,7 @@ pub fn load_case(case_dir: &Path, name: &str, law: Law) -> Result<CaseData, Anal
         fragmentation_binned: bt("fragmentation_binned")?,
         split_binned: bt("split_binned")?,
         aggregate_density: ts("aggregate_density")?,
-        aggregate_number: load(case_dir, "aggregate_number", |t, p| {
+        aggregate_number: parse(get("aggregate_number")?, |t, p| {
             SizeTable::from_table_with(t, p, "mass")
         })?,
         aggregate_number_binned: bt("aggregate_number_binned")?,

@@ -9,20 +9,20 @@ use granular_observe::table::TableError;
 #[derive(Debug, thiserror::Error)]
 pub enum AnalysisError {
     /// A file or directory could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A table file is not a numeric CSV table.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Table {
         /// The table file.
         path: PathBuf,
         /// What is wrong with it.
-        source: TableError,
+        error: TableError,
     },
     /// A table file lacks a column the run-directory format requires.
     #[error("{}: missing column '{column}'", path.display())]
@@ -63,20 +63,20 @@ pub enum AnalysisError {
         message: String,
     },
     /// The output could not be serialised.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Json {
         /// The output file.
         path: PathBuf,
         /// The serialisation error.
-        source: serde_json::Error,
+        error: serde_json::Error,
     },
 }
 
 impl AnalysisError {
-    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub(crate) fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         AnalysisError::Io {
             path: path.into(),
-            source,
+            error,
         }
     }
 }

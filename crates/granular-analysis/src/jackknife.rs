@@ -122,14 +122,22 @@ pub fn jackknife_with(
     cfg: &AnalysisConfig,
 ) -> (Estimates, Uncertainties) {
     let est = estimate_with(full, cfg, None);
-    if replicas.is_empty() {
-        let u = Uncertainties::fit_based(&est);
-        return (est, u);
-    }
     let reps: Vec<Estimates> = replicas
         .iter()
         .map(|r| estimate_with(r, cfg, Some(&est)))
         .collect();
+    combine(est, &reps)
+}
+
+/// Uncertainties of the full-data estimates `est` from the estimates on each replica
+/// (computed with `estimate_with(replica, cfg, Some(&est))`, so fit ranges and size
+/// sets are those of the full data). With no replicas the uncertainties are fit-based.
+#[must_use]
+pub fn combine(est: Estimates, reps: &[Estimates]) -> (Estimates, Uncertainties) {
+    if reps.is_empty() {
+        let u = Uncertainties::fit_based(&est);
+        return (est, u);
+    }
     let g = reps.len();
     let items = est
         .items

@@ -38,13 +38,30 @@ pub use jackknife::{Uncertainties, jackknife};
 pub use output::AnalysisOutput;
 
 /// Jackknife replicas for [`analyze_run`].
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub enum Replicas<'a> {
     /// Replica directories, each with the run-directory layout
     /// (`<replica>/tables/<case>/*.csv`), replica `g` = block `g` left out.
     Dirs(&'a [PathBuf]),
     /// Replicas already loaded.
     Data(&'a [StudyData]),
+    /// `count` replicas made one at a time by `make(g)` (only one is in memory at once).
+    Generated {
+        /// Number of replicas.
+        count: usize,
+        /// Builds replica `g`.
+        make: &'a dyn Fn(usize) -> Result<StudyData, AnalysisError>,
+    },
+}
+
+impl std::fmt::Debug for Replicas<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Replicas::Dirs(d) => f.debug_tuple("Dirs").field(d).finish(),
+            Replicas::Data(d) => write!(f, "Data({} replicas)", d.len()),
+            Replicas::Generated { count, .. } => write!(f, "Generated({count} replicas)"),
+        }
+    }
 }
 
 /// `granular analyze DIR`: loads the run directory, estimates every exponent (with
@@ -68,26 +85,40 @@ pub fn analyze_run_with(
     cfg: &AnalysisConfig,
 ) -> Result<AnalysisOutput, AnalysisError> {
     let (full, _) = data::load_study(dir)?;
-    let loaded;
-    let reps: &[StudyData] = match replicas {
-        None => &[],
-        Some(Replicas::Data(d)) => d,
-        Some(Replicas::Dirs(dirs)) => {
-            loaded = data::load_replicas(dirs)?;
-            &loaded
+    let est = estimate::estimate_with(&full, cfg, None);
+    let check = |i: usize, r: &StudyData| -> Result<(), AnalysisError> {
+        match full.cases.iter().find(|c| r.case(&c.name).is_none()) {
+            Some(c) => Err(AnalysisError::Replica {
+                index: i,
+                message: format!("case '{}' is missing", c.name),
+            }),
+            None => Ok(()),
         }
     };
-    for (i, r) in reps.iter().enumerate() {
-        for c in &full.cases {
-            if r.case(&c.name).is_none() {
-                return Err(AnalysisError::Replica {
-                    index: i,
-                    message: format!("case '{}' is missing", c.name),
-                });
+    let mut reps = Vec::new();
+    match replicas {
+        None => {}
+        Some(Replicas::Data(d)) => {
+            for (i, r) in d.iter().enumerate() {
+                check(i, r)?;
+                reps.push(estimate::estimate_with(r, cfg, Some(&est)));
+            }
+        }
+        Some(Replicas::Dirs(dirs)) => {
+            for (i, r) in data::load_replicas(dirs)?.iter().enumerate() {
+                check(i, r)?;
+                reps.push(estimate::estimate_with(r, cfg, Some(&est)));
+            }
+        }
+        Some(Replicas::Generated { count, make }) => {
+            for g in 0..count {
+                let r = make(g)?;
+                check(g, &r)?;
+                reps.push(estimate::estimate_with(&r, cfg, Some(&est)));
             }
         }
     }
-    let (est, unc) = jackknife::jackknife_with(&full, reps, cfg);
+    let (est, unc) = jackknife::combine(est, &reps);
     let out = output::assemble(dir, &full, &est, &unc);
     output::write_outputs(dir, &out)?;
     Ok(out)

@@ -258,9 +258,9 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), AnalysisError> {
 /// The JSON text of `analysis.json`.
 pub fn to_json(out: &AnalysisOutput, path: &Path) -> Result<String, AnalysisError> {
     // NaN is not JSON: serde_json writes it as null.
-    serde_json::to_string_pretty(out).map_err(|source| AnalysisError::Json {
+    serde_json::to_string_pretty(out).map_err(|error| AnalysisError::Json {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 

@@ -24,8 +24,41 @@ pub enum Command {
     Merge(MergeArgs),
     /// List the embedded presets, or print one.
     Presets(PresetsArgs),
+    /// Estimate every exponent of the paper from a run directory: analysis.json, report.md.
+    Analyze(AnalyzeArgs),
+    /// Draw the paper's figures from a run directory (PNG and SVG).
+    Figures(FiguresArgs),
+    /// Run a study, analyse it and draw its figures, in one go.
+    Reproduce(ReproduceArgs),
     /// Check the engines against exact results (sticky gas, Haff's law) and print a table.
     Validate(ValidateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// The run directory.
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// The run directory.
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Study configuration (TOML); default: the `quick` preset.
+    pub config: Option<PathBuf>,
+    /// Use an embedded preset instead of a file.
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Output run directory (must not exist); default: runs/<name>-<UTC time>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads; default: all available cores.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 #[derive(Debug, Args)]
@@ -153,5 +186,8 @@ pub fn main() -> anyhow::Result<()> {
         Command::Merge(a) => commands::merge::run(a),
         Command::Presets(a) => commands::presets(a),
         Command::Validate(a) => commands::validate::run(a),
+        Command::Analyze(a) => commands::analyze::run_analyze(a),
+        Command::Figures(a) => commands::analyze::run_figures(a),
+        Command::Reproduce(a) => commands::analyze::run_reproduce(a),
     }
 }

@@ -173,3 +173,51 @@ fn collapse_is_an_error_not_a_hang() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("inelastic collapse"), "{}", stderr(&o));
 }
+
+#[test]
+fn analyze_and_figures_read_a_run_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SMALL
+        .replace("delta = 0.01", "delta = [0.01, 0.02]")
+        .replace("realizations = 4", "realizations = 6")
+        .replace("t_max = 16", "t_max = 64");
+    std::fs::write(tmp.path().join("s.toml"), text).unwrap();
+    let o = granular(tmp.path(), &["run", "s.toml", "--out", "r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = granular(tmp.path(), &["analyze", "r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 jackknife replicas"),
+        "{}",
+        stderr(&o)
+    );
+    let a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/analysis.json")).unwrap())
+            .unwrap();
+    assert_eq!(a["replicas"], 2);
+    assert!(
+        a["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["id"] == "x1")
+    );
+    assert!(
+        std::fs::read_to_string(tmp.path().join("r/report.md"))
+            .unwrap()
+            .contains("x1")
+    );
+    let o = granular(tmp.path(), &["figures", "r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let figs: Vec<_> = std::fs::read_dir(tmp.path().join("r/figures"))
+        .unwrap()
+        .collect();
+    assert!(figs.len() >= 20, "{} figure files", figs.len());
+    // not a run directory: exit 2, one line
+    std::fs::create_dir(tmp.path().join("empty")).unwrap();
+    for cmd in ["analyze", "figures"] {
+        let o = granular(tmp.path(), &[cmd, "empty"]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
+        assert_eq!(stderr(&o).lines().count(), 1);
+    }
+}

@@ -1,5 +1,6 @@
 //! One module per command.
 
+pub mod analyze;
 pub mod merge;
 pub mod run;
 pub mod simulate;
