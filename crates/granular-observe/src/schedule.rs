@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use granular_observe::schedule::{Schedule, Times};
-//! let s = Schedule::new(&Times::PowersOfTwo { t_max: 8.0 }, 1.0).unwrap();
+//! let s = Schedule::new(&Times::PowersOfTwo { t_min: None, t_max: 8.0 }, 1.0).unwrap();
 //! assert_eq!(s.times(), &[1.0, 2.0, 3.0, 4.0, 5.0, 8.0, 9.0]);
 //! assert_eq!(s.partner(0), Some(1)); // 1 -> 2
 //! assert_eq!(s.partner(1), Some(2)); // 2 -> 3
@@ -20,8 +20,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Times {
-    /// `t = 2^k` for `k = 0, 1, ...` while `t <= t_max`.
+    /// `t = t_min 2^k` for `k = 0, 1, ...` while `t <= t_max` (`t_min` defaults to 1;
+    /// e.g. `t_min = 0.0625` adds the Haff regime before the first collisions pile up).
     PowersOfTwo {
+        /// Smallest base time (default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        t_min: Option<f64>,
         /// Largest base time.
         t_max: f64,
     },
@@ -79,10 +83,10 @@ impl Times {
             }
         };
         let mut out = match self {
-            Times::PowersOfTwo { t_max } => {
+            Times::PowersOfTwo { t_min, t_max } => {
                 let t_max = positive("observe.times.t_max", *t_max)?;
                 let mut v = Vec::new();
-                let mut t = 1.0;
+                let mut t = positive("observe.times.t_min", t_min.unwrap_or(1.0))?;
                 while t <= t_max && v.len() < 2000 {
                     v.push(t);
                     t *= 2.0;
@@ -246,8 +250,35 @@ mod tests {
             )
             .is_err()
         );
-        assert!(Schedule::new(&Times::PowersOfTwo { t_max: 0.5 }, 1.0).is_err());
-        assert!(Schedule::new(&Times::PowersOfTwo { t_max: 8.0 }, f64::NAN).is_err());
+        assert!(
+            Schedule::new(
+                &Times::PowersOfTwo {
+                    t_min: None,
+                    t_max: 0.5
+                },
+                1.0
+            )
+            .is_err()
+        );
+        let early = Schedule::new(
+            &Times::PowersOfTwo {
+                t_min: Some(0.25),
+                t_max: 1.0,
+            },
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(early.times(), &[0.25, 0.5, 1.0]);
+        assert!(
+            Schedule::new(
+                &Times::PowersOfTwo {
+                    t_min: None,
+                    t_max: 8.0
+                },
+                f64::NAN
+            )
+            .is_err()
+        );
         assert!(
             Schedule::new(
                 &Times::Log {
