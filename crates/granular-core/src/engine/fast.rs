@@ -198,4 +198,10 @@ impl<R: Restitution> Engine for FastEngine<R> {
     fn counters(&self) -> Counters {
         self.counters
     }
+
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self)
+            + self.particles.capacity() * std::mem::size_of::<Particle>()
+            + self.tree.node.capacity() * std::mem::size_of::<u128>()
+    }
 }

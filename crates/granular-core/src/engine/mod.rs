@@ -19,6 +19,7 @@
 pub mod fast;
 pub mod reference;
 pub mod sticky;
+pub mod throughput;
 
 use crate::restitution::Restitution;
 use crate::ring::{Particle, Snapshot};
@@ -121,6 +122,18 @@ pub trait Engine {
     /// Kinetic energy per particle.
     fn energy(&self) -> f64 {
         self.snapshot().energy()
+    }
+    /// Events the engine has processed so far. For an engine that executes every
+    /// collision this is `counters().collisions` (the default); an engine that accounts
+    /// for some collisions without executing them one by one reports fewer.
+    fn events(&self) -> u64 {
+        self.counters().collisions
+    }
+    /// Bytes of memory the engine's state holds (the struct and its heap buffers, by
+    /// capacity). The default counts only the struct itself; engines with heap storage
+    /// override it.
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self)
     }
 }
 

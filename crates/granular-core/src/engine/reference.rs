@@ -152,4 +152,11 @@ impl<R: Restitution> Engine for ReferenceEngine<R> {
     fn counters(&self) -> Counters {
         self.counters
     }
+
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self)
+            + self.particles.capacity() * std::mem::size_of::<Particle>()
+            + self.heap.capacity() * std::mem::size_of::<Reverse<Entry>>()
+            + self.version.capacity() * std::mem::size_of::<u32>()
+    }
 }

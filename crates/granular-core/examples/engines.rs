@@ -1,0 +1,177 @@
+//! The engine table: collisions per second of the engines side by side, in one process,
+//! on the same realization, with their ratio to the reference engine (medians of
+//! interleaved repeats), plus the bytes of engine state per realization.
+//!
+//! ```text
+//! cargo run --release -p granular-core --example engines -- [--json] [--repeats R]
+//!     [--t-max T] [--n N] [--delta D]... [--engine NAME]...
+//! ```
+//!
+//! Defaults: `N = 20000`, `r0 = 0.1`, `delta = 0.004` and `0.001`, `t_max = 1024`,
+//! 5 repeats, engines `reference` and `fast`.
+
+use granular_core::engine::EngineKind;
+use granular_core::engine::throughput::{Comparison, Workload, compare};
+use std::process::ExitCode;
+
+struct Args {
+    json: bool,
+    repeats: usize,
+    t_max: f64,
+    n: usize,
+    deltas: Vec<f64>,
+    engines: Vec<EngineKind>,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut a = Args {
+        json: false,
+        repeats: 5,
+        t_max: 1024.0,
+        n: 20_000,
+        deltas: Vec::new(),
+        engines: Vec::new(),
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
+        match flag.as_str() {
+            "--json" => a.json = true,
+            "--repeats" => {
+                a.repeats = value("--repeats")?
+                    .parse()
+                    .map_err(|e| format!("--repeats: {e}"))?;
+            }
+            "--t-max" => {
+                a.t_max = value("--t-max")?
+                    .parse()
+                    .map_err(|e| format!("--t-max: {e}"))?;
+            }
+            "--n" => a.n = value("--n")?.parse().map_err(|e| format!("--n: {e}"))?,
+            "--delta" => a.deltas.push(
+                value("--delta")?
+                    .parse()
+                    .map_err(|e| format!("--delta: {e}"))?,
+            ),
+            "--engine" => a.engines.push(value("--engine")?.parse()?),
+            "-h" | "--help" => {
+                return Err("usage: engines [--json] [--repeats R] [--t-max T] [--n N] \
+                     [--delta D]... [--engine NAME]..."
+                    .into());
+            }
+            other => return Err(format!("unknown argument '{other}'")),
+        }
+    }
+    if a.repeats == 0 {
+        return Err("--repeats must be at least 1".into());
+    }
+    if !(a.t_max.is_finite() && a.t_max > 0.0) {
+        return Err("--t-max must be positive and finite".into());
+    }
+    if a.n < 2 {
+        return Err("--n must be at least 2".into());
+    }
+    if a.deltas.iter().any(|d| !(d.is_finite() && *d >= 0.0)) {
+        return Err("--delta must be >= 0 and finite".into());
+    }
+    if a.deltas.is_empty() {
+        a.deltas = vec![0.004, 0.001];
+    }
+    if a.engines.is_empty() {
+        a.engines = vec![EngineKind::Reference, EngineKind::Fast];
+    }
+    Ok(a)
+}
+
+fn json(results: &[Comparison]) -> String {
+    let cases: Vec<String> = results
+        .iter()
+        .map(|c| {
+            let w = &c.workload;
+            let runs: Vec<String> = c
+                .runs
+                .iter()
+                .map(|r| {
+                    let secs: Vec<String> = r.seconds.iter().map(|s| format!("{s:.6}")).collect();
+                    format!(
+                        "{{\"engine\":\"{}\",\"collisions\":{},\"elastic\":{},\"inelastic\":{},\
+                         \"events\":{},\"collisions_per_second\":{:.1},\"ratio\":{:.4},\
+                         \"state_bytes\":{},\"seconds\":[{}]}}",
+                        r.engine.name(),
+                        r.counters.collisions,
+                        r.counters.elastic,
+                        r.counters.inelastic,
+                        r.events,
+                        r.collisions_per_second,
+                        r.ratio,
+                        r.state_bytes,
+                        secs.join(",")
+                    )
+                })
+                .collect();
+            format!(
+                "{{\"n\":{},\"r0\":{},\"delta\":{},\"t_max\":{},\"seed\":{},\"realization\":{},\
+                 \"repeats\":{},\"runs\":[{}]}}",
+                w.initial.n,
+                w.law.r0,
+                w.law.delta,
+                w.t_max,
+                w.seed,
+                w.realization,
+                c.repeats,
+                runs.join(",")
+            )
+        })
+        .collect();
+    format!("{{\"cases\":[{}]}}", cases.join(","))
+}
+
+fn main() -> ExitCode {
+    let args = match parse() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut results = Vec::new();
+    for &delta in &args.deltas {
+        let mut w = Workload::paper(delta, args.t_max);
+        w.initial.n = args.n;
+        match compare(&w, &args.engines, args.repeats) {
+            Ok(c) => results.push(c),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    if args.json {
+        println!("{}", json(&results));
+        return ExitCode::SUCCESS;
+    }
+    println!(
+        "N = {}, r0 = 0.1, t = 0..{}, seed 1 realization 0, {} interleaved repeats (medians)",
+        args.n, args.t_max, args.repeats
+    );
+    println!(
+        "{:>7} {:>10} {:>12} {:>10} {:>8} {:>14} {:>8} {:>12}",
+        "delta", "engine", "collisions", "elastic%", "events", "collisions/s", "ratio", "state bytes"
+    );
+    for c in &results {
+        for r in &c.runs {
+            println!(
+                "{:>7} {:>10} {:>12} {:>9.2}% {:>8.3} {:>12.3} M {:>7.2}x {:>12}",
+                c.workload.law.delta,
+                r.engine.name(),
+                r.counters.collisions,
+                100.0 * r.counters.elastic as f64 / r.counters.collisions.max(1) as f64,
+                r.events as f64 / r.counters.collisions.max(1) as f64,
+                r.collisions_per_second / 1e6,
+                r.ratio,
+                r.state_bytes
+            );
+        }
+    }
+    ExitCode::SUCCESS
+}

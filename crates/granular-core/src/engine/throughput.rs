@@ -1,0 +1,251 @@
+//! Measuring engines side by side: collisions per second on one realization.
+//!
+//! [`compare`] runs every requested engine on the *same* initial state, interleaved
+//! repeat by repeat (reference, fast, ..., reference, fast, ...), so slow drifts of the
+//! machine (other jobs, frequency changes) hit all engines alike. Each repeat times only
+//! [`Engine::advance`] from `t = 0` to the workload's `t_max` (building the engine, i.e.
+//! the first prediction of all `N` gaps, is excluded: it is `O(N)` against `O(N t)`
+//! events). It reports the median over repeats of each engine's collisions per second,
+//! and the median over repeats of the per-repeat ratio to the first engine (the
+//! baseline, normally the reference engine): a ratio measured within one repeat is far
+//! less noisy than the ratio of two medians.
+//!
+//! This module only times and returns numbers; printing is left to the caller (the
+//! `engines` example, the `granular bench` command).
+//!
+//! ```
+//! use granular_core::engine::{EngineKind, throughput::{Workload, compare}};
+//! let mut w = Workload::paper(0.004, 4.0);
+//! w.initial.n = 500;
+//! let c = compare(&w, &[EngineKind::Reference, EngineKind::Fast], 3).unwrap();
+//! assert_eq!(c.runs.len(), 2);
+//! // same physics: the same number of collisions
+//! assert_eq!(c.runs[0].counters, c.runs[1].counters);
+//! assert!(c.runs[1].ratio > 0.0);
+//! ```
+
+use super::{Counters, Engine, EngineError, EngineKind, fast::FastEngine, reference::ReferenceEngine};
+use crate::init::InitialState;
+use crate::restitution::Step;
+use crate::ring::{Ring, RingError};
+use std::time::Instant;
+
+/// One benchmark case: an initial state, a law and a final time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Workload {
+    /// System size, density, momentum convention.
+    pub initial: InitialState,
+    /// Master seed of the realization.
+    pub seed: u64,
+    /// Realization index under `seed`.
+    pub realization: u64,
+    /// Restitution law (the paper's step law).
+    pub law: Step,
+    /// Every engine runs from `t = 0` to `t_max`.
+    pub t_max: f64,
+}
+
+impl Workload {
+    /// The paper's system (`N = 20000`, `rho = 1`, `r0 = 0.1`) with the given `delta`,
+    /// realization 0 of seed 1, run to `t_max`.
+    #[must_use]
+    pub fn paper(delta: f64, t_max: f64) -> Self {
+        Workload {
+            initial: InitialState::paper(),
+            seed: 1,
+            realization: 0,
+            law: Step { r0: 0.1, delta },
+            t_max,
+        }
+    }
+
+    /// The initial ring of this workload.
+    pub fn ring(&self) -> Result<Ring, RingError> {
+        self.initial.sample(self.seed, self.realization)
+    }
+}
+
+/// The measurements of one engine on one workload.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineRun {
+    /// Which engine.
+    pub engine: EngineKind,
+    /// Collision counts of one run (identical across repeats: the engines are
+    /// deterministic).
+    pub counters: Counters,
+    /// Events the engine processed (popped and executed) per run; equals
+    /// `counters.collisions` for engines that execute every collision.
+    pub events: u64,
+    /// Wall-clock seconds of each repeat, in order.
+    pub seconds: Vec<f64>,
+    /// Median over repeats of `counters.collisions / seconds`: physical collisions per
+    /// second (for an engine that skips events, the real dynamics' collisions that it
+    /// accounts for).
+    pub collisions_per_second: f64,
+    /// Median over repeats of this engine's collisions per second divided by the
+    /// baseline's (the first engine of the comparison) in the same repeat; 1 for the
+    /// baseline itself.
+    pub ratio: f64,
+    /// Bytes of engine state for this workload's `N` after the run
+    /// ([`Engine::state_bytes`]).
+    pub state_bytes: usize,
+}
+
+/// The result of [`compare`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// What was run.
+    pub workload: Workload,
+    /// Number of repeats per engine.
+    pub repeats: usize,
+    /// One entry per requested engine, in the requested order; the first is the
+    /// baseline of the ratios.
+    pub runs: Vec<EngineRun>,
+}
+
+/// Why a measurement could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ThroughputError {
+    /// The workload's initial state is invalid.
+    #[error("bad initial state: {0}")]
+    Ring(#[from] RingError),
+    /// An engine stopped (e.g. inelastic collapse).
+    #[error("engine {engine} failed: {source}")]
+    Engine {
+        /// The engine's name.
+        engine: &'static str,
+        /// What went wrong.
+        source: EngineError,
+    },
+    /// Nothing to measure.
+    #[error("need at least one engine and one repeat")]
+    Empty,
+}
+
+/// Result of timing one run.
+struct Timed {
+    counters: Counters,
+    events: u64,
+    seconds: f64,
+    state_bytes: usize,
+}
+
+fn time_one<E: Engine>(mut engine: E, t_max: f64) -> Result<Timed, ThroughputError> {
+    let start = Instant::now();
+    engine
+        .advance(t_max)
+        .map_err(|source| ThroughputError::Engine {
+            engine: engine.name(),
+            source,
+        })?;
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(Timed {
+        counters: engine.counters(),
+        events: engine.events(),
+        seconds,
+        state_bytes: engine.state_bytes(),
+    })
+}
+
+/// Builds engine `kind` on `ring` and times one run to `t_max`.
+fn run_kind(kind: EngineKind, ring: Ring, law: Step, t_max: f64) -> Result<Timed, ThroughputError> {
+    match kind {
+        EngineKind::Reference => time_one(ReferenceEngine::new(ring, law), t_max),
+        EngineKind::Fast => time_one(FastEngine::new(ring, law), t_max),
+    }
+}
+
+/// Median of a non-empty slice (mean of the two middle values for even length).
+#[must_use]
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Times each engine of `engines` on `workload`, `repeats` times, interleaved (see the
+/// module docs). The first engine is the baseline of [`EngineRun::ratio`].
+pub fn compare(
+    workload: &Workload,
+    engines: &[EngineKind],
+    repeats: usize,
+) -> Result<Comparison, ThroughputError> {
+    if engines.is_empty() || repeats == 0 {
+        return Err(ThroughputError::Empty);
+    }
+    let ring = workload.ring()?;
+    let mut timed: Vec<Vec<Timed>> = engines.iter().map(|_| Vec::new()).collect();
+    for _ in 0..repeats {
+        for (e, &kind) in engines.iter().enumerate() {
+            timed[e].push(run_kind(kind, ring.clone(), workload.law, workload.t_max)?);
+        }
+    }
+    let rate = |t: &Timed| t.counters.collisions as f64 / t.seconds;
+    let runs = engines
+        .iter()
+        .zip(&timed)
+        .map(|(&kind, runs)| {
+            let rates: Vec<f64> = runs.iter().map(rate).collect();
+            let ratios: Vec<f64> = runs
+                .iter()
+                .zip(&timed[0])
+                .map(|(t, base)| rate(t) / rate(base))
+                .collect();
+            EngineRun {
+                engine: kind,
+                counters: runs[0].counters,
+                events: runs[0].events,
+                seconds: runs.iter().map(|t| t.seconds).collect(),
+                collisions_per_second: median(&rates),
+                ratio: median(&ratios),
+                state_bytes: runs[0].state_bytes,
+            }
+        })
+        .collect();
+    Ok(Comparison {
+        workload: *workload,
+        repeats,
+        runs,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(median(&[]).is_nan());
+    }
+
+    #[test]
+    fn empty_comparison_is_an_error() {
+        let w = Workload::paper(0.004, 1.0);
+        assert_eq!(compare(&w, &[], 3), Err(ThroughputError::Empty));
+        assert_eq!(
+            compare(&w, &[EngineKind::Fast], 0),
+            Err(ThroughputError::Empty)
+        );
+    }
+
+    #[test]
+    fn baseline_ratio_is_one_and_counts_agree() {
+        let mut w = Workload::paper(0.01, 8.0);
+        w.initial.n = 300;
+        let c = compare(&w, &[EngineKind::Fast, EngineKind::Reference], 2).unwrap();
+        assert_eq!(c.runs[0].ratio, 1.0);
+        assert_eq!(c.runs[0].counters, c.runs[1].counters);
+        assert_eq!(c.runs[0].events, c.runs[0].counters.collisions);
+        assert_eq!(c.runs[1].seconds.len(), 2);
+        assert!(c.runs.iter().all(|r| r.state_bytes > 300 * 24));
+    }
+}
