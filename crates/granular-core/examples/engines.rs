@@ -156,7 +156,14 @@ fn main() -> ExitCode {
     );
     println!(
         "{:>7} {:>10} {:>12} {:>10} {:>8} {:>14} {:>8} {:>12}",
-        "delta", "engine", "collisions", "elastic%", "events", "collisions/s", "ratio", "state bytes"
+        "delta",
+        "engine",
+        "collisions",
+        "elastic%",
+        "events",
+        "collisions/s",
+        "ratio",
+        "state bytes"
     );
     for c in &results {
         for r in &c.runs {

@@ -15,65 +15,129 @@ use super::{
 use crate::restitution::Restitution;
 use crate::ring::{Particle, Ring, Snapshot};
 
-#[inline(always)]
-fn key(time: f64, gap: usize) -> u128 {
-    debug_assert!(time >= 0.0 && !time.is_nan() && time.to_bits() >> 63 == 0);
-    (u128::from(time.to_bits()) << 32) | gap as u128
-}
-
-#[inline(always)]
-fn key_time(key: u128) -> f64 {
-    f64::from_bits((key >> 32) as u64)
-}
-
-#[inline(always)]
-fn key_gap(key: u128) -> usize {
-    (key as u32) as usize
-}
-
-/// A tournament tree over `n` keyed slots.
+/// A tournament tree over `n` slots, each holding a predicted time; it finds the slot
+/// with the smallest `(time, slot)` in `O(1)` and updates one in `O(log n)`.
+///
+/// Layout: the implicit complete binary tree of a segment tree, padded to a power of
+/// two `p >= n` leaves (the padding holds `+inf` and never wins an event), so every leaf
+/// sits at the same depth and two paths from neighbouring leaves climb in lockstep.
+/// Node `v` has children `2v` and `2v + 1`; leaves are `p..2p`. Every node holds the
+/// smallest time of its subtree (`time`) and the slot that has it (`win`), ties going
+/// to the smaller slot, which is exactly the reference engine's `(time, gap)` order.
+///
+/// Times are compared as `f64` (the `minsd` instruction, branch-free) and the winner
+/// is chosen by a conditional move off the critical path: which child wins is close
+/// to a coin toss, so a branch would be mispredicted about half the time, and keeping
+/// the time in a floating-point register stops the compiler from turning the select
+/// back into a branch (which it does for integer keys in loops).
 #[derive(Debug, Clone)]
 struct Tournament {
-    n: usize,
-    node: Vec<u128>,
+    /// Number of leaves, a power of two.
+    p: usize,
+    /// `node[p + k]` is slot `k`'s own time; `node[v]` for `v < p` the winner of `v`'s
+    /// subtree.
+    node: Vec<Node>,
+}
+
+/// The winner of a subtree: its time and its slot (16 bytes, so one node is one aligned
+/// load and one bounds check).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
+struct Node {
+    time: f64,
+    slot: u64,
+}
+
+/// One match: the winner of `a` against `b` by `(time, slot)`.
+#[inline(always)]
+fn play(a: Node, b: Node) -> Node {
+    let take = (b.time < a.time) | ((b.time == a.time) & (b.slot < a.slot));
+    Node {
+        time: if b.time < a.time { b.time } else { a.time },
+        slot: if take { b.slot } else { a.slot },
+    }
 }
 
 impl Tournament {
-    fn new(keys: impl ExactSizeIterator<Item = u128>) -> Self {
-        let n = keys.len();
-        let mut node = vec![u128::MAX; 2 * n];
-        for (k, key) in keys.enumerate() {
-            node[n + k] = key;
+    fn new(times: impl ExactSizeIterator<Item = f64>) -> Self {
+        let p = times.len().next_power_of_two().max(2);
+        let mut node: Vec<Node> = (0..2 * p)
+            .map(|v| Node {
+                time: f64::INFINITY,
+                slot: (v % p) as u64,
+            })
+            .collect();
+        for (k, t) in times.enumerate() {
+            node[p + k].time = t;
         }
-        for v in (1..n).rev() {
-            node[v] = node[2 * v].min(node[2 * v + 1]);
+        for v in (1..p).rev() {
+            node[v] = play(node[2 * v], node[2 * v + 1]);
         }
-        Tournament { n, node }
+        Tournament { p, node }
+    }
+
+    /// The next event: `(time, slot)`.
+    #[inline(always)]
+    fn min(&self) -> (f64, usize) {
+        let top = self.node[1];
+        (top.time, top.slot as usize)
     }
 
     #[inline(always)]
-    fn min(&self) -> u128 {
-        self.node[1]
-    }
-
-    #[inline(always)]
-    fn set(&mut self, slot: usize, key: u128) {
-        self.node[self.n + slot] = key;
+    fn set(&mut self, slot: usize, time: f64) {
+        self.node[self.p + slot].time = time;
     }
 
     /// Recomputes the ancestors of the leaves of slots `lo..=hi`, level by level, each
-    /// level from the right so a node's children are always done before it.
-    #[inline(always)]
+    /// level from the right so a node's children are always done before it. General
+    /// (any range); [`Tournament::repair_run`] is the fast path for short runs.
     fn repair(&mut self, lo: usize, hi: usize) {
-        let (mut lo, mut hi) = ((self.n + lo) >> 1, (self.n + hi) >> 1);
+        let node = &mut self.node[..];
+        let (mut lo, mut hi) = ((self.p + lo) >> 1, (self.p + hi) >> 1);
         while lo >= 1 {
-            let mut v = hi;
-            while v >= lo {
-                self.node[v] = self.node[2 * v].min(self.node[2 * v + 1]);
-                v -= 1;
+            for v in (lo..=hi).rev() {
+                node[v] = play(node[2 * v], node[2 * v + 1]);
             }
             lo >>= 1;
             hi >>= 1;
+        }
+    }
+
+    /// Recomputes the ancestors of the leaves of slots `k - 1, k, k + 1`
+    /// (`1 <= k <= p - 2`), the three gaps a collision at gap `k` changes.
+    ///
+    /// The ancestors of `k - 1` that are not ancestors of `k` (a short side branch: its
+    /// length is the number of trailing zeros of `k`, zero half of the time) are
+    /// recomputed first, and likewise for `k + 1`. Then the winner is carried up the
+    /// path of `k` in registers: a level costs the load of the sibling (whose address is
+    /// known in advance, so the loads of all levels can be in flight at once), one
+    /// match and one store, and the path always has `log2 p` levels, so the loop's exit
+    /// is predicted. Indices are masked with `len - 1` (a no-op, they are in range),
+    /// which lets the compiler drop the bounds checks.
+    #[inline(always)]
+    fn repair_three(&mut self, k: usize) {
+        debug_assert!(k >= 1 && k + 2 <= self.p);
+        let node = &mut self.node[..];
+        let m = node.len() - 1;
+        let leaf = self.p + k;
+        let (mut u, mut v) = ((leaf - 1) >> 1, leaf >> 1);
+        while u != v {
+            node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
+            u >>= 1;
+            v >>= 1;
+        }
+        let (mut u, mut v) = ((leaf + 1) >> 1, leaf >> 1);
+        while u != v {
+            node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
+            u >>= 1;
+            v >>= 1;
+        }
+        let mut v = leaf;
+        let mut w = node[v & m];
+        while v > 1 {
+            w = play(w, node[(v ^ 1) & m]);
+            v >>= 1;
+            node[v & m] = w;
         }
     }
 }
@@ -96,11 +160,11 @@ impl<R: Restitution> FastEngine<R> {
     pub fn new(ring: Ring, law: R) -> Self {
         let n = ring.len();
         let (length, particles) = ring.into_parts();
-        let keys = (0..n).map(|k| {
+        let times = (0..n).map(|k| {
             let (i, j, offset) = gap_particles(k, n, length);
-            key(predict(&particles[i], &particles[j], offset, 0.0), k)
+            predict(&particles[i], &particles[j], offset, 0.0)
         });
-        let tree = Tournament::new(keys);
+        let tree = Tournament::new(times);
         FastEngine {
             law,
             length,
@@ -123,7 +187,7 @@ impl<R: Restitution> FastEngine<R> {
         let n = self.particles.len();
         let (i, j, offset) = gap_particles(k, n, self.length);
         let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
-        self.tree.set(k, key(time, k));
+        self.tree.set(k, time);
     }
 }
 
@@ -145,12 +209,11 @@ impl<R: Restitution> Engine for FastEngine<R> {
         }
         let n = self.particles.len();
         loop {
-            let top = self.tree.min();
-            let time = key_time(top);
-            if !(time <= until) {
+            let (time, k) = self.tree.min();
+            // `+inf` means no gap is closing: never an event, even for `until = +inf`.
+            if !(time <= until) || time == f64::INFINITY {
                 break;
             }
-            let k = key_gap(top);
             self.guard.check(time)?;
             self.now = time;
             let (i, j, offset) = gap_particles(k, n, self.length);
@@ -184,7 +247,7 @@ impl<R: Restitution> Engine for FastEngine<R> {
                 self.rekey(k - 1);
                 self.rekey(k);
                 self.rekey(k + 1);
-                self.tree.repair(k - 1, k + 1);
+                self.tree.repair_three(k);
             }
         }
         self.now = until;
@@ -202,6 +265,56 @@ impl<R: Restitution> Engine for FastEngine<R> {
     fn state_bytes(&self) -> usize {
         std::mem::size_of_val(self)
             + self.particles.capacity() * std::mem::size_of::<Particle>()
-            + self.tree.node.capacity() * std::mem::size_of::<u128>()
+            + self.tree.node.capacity() * std::mem::size_of::<Node>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Random updates of up to three neighbouring slots (wrapping like the ring's gaps),
+    /// checked against a linear scan after each, for sizes around powers of two.
+    /// Random updates of up to three neighbouring slots (wrapping like the ring's gaps),
+    /// with ties and infinities, checked against a linear scan after each, for sizes
+    /// around powers of two.
+    #[test]
+    fn tournament_tracks_the_minimum() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for n in [2usize, 3, 4, 5, 7, 8, 9, 16, 17, 31, 33, 100] {
+            let mut times: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
+            let mut t = Tournament::new(times.iter().copied());
+            for _ in 0..2000 {
+                let k = rng.random_range(0..n);
+                let touched = [(k + n - 1) % n, k, (k + 1) % n];
+                for &g in &touched {
+                    let x: f64 = rng.random();
+                    // a few coarse values so that equal times (ties) are common
+                    times[g] = if x < 0.2 {
+                        f64::INFINITY
+                    } else if x < 0.5 {
+                        (x * 10.0).floor()
+                    } else {
+                        x * 10.0
+                    };
+                    t.set(g, times[g]);
+                }
+                if k >= 1 && k + 1 < n {
+                    t.repair_three(k);
+                } else {
+                    for &g in &touched {
+                        t.repair(g, g);
+                    }
+                }
+                let best = (0..n)
+                    .min_by(|&a, &b| times[a].total_cmp(&times[b]).then(a.cmp(&b)))
+                    .unwrap();
+                assert_eq!(t.min(), (times[best], best), "n = {n}");
+            }
+            for v in 1..t.p {
+                assert_eq!(t.node[v], play(t.node[2 * v], t.node[2 * v + 1]));
+            }
+        }
     }
 }

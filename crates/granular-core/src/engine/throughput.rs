@@ -24,7 +24,9 @@
 //! assert!(c.runs[1].ratio > 0.0);
 //! ```
 
-use super::{Counters, Engine, EngineError, EngineKind, fast::FastEngine, reference::ReferenceEngine};
+use super::{
+    Counters, Engine, EngineError, EngineKind, fast::FastEngine, reference::ReferenceEngine,
+};
 use crate::init::InitialState;
 use crate::restitution::Step;
 use crate::ring::{Ring, RingError};
