@@ -8,10 +8,9 @@
 //! does. A collision at gap `k` rewrites the keys of gaps `k-1, k, k+1` and then
 //! recomputes their common ancestors once per level.
 
-use super::calendar::Calendar;
 use super::{
     CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, execute, gap_particles,
-    predict, touched_gaps,
+    predict,
 };
 use crate::restitution::Restitution;
 use crate::ring::{Particle, Ring, Snapshot};
@@ -149,7 +148,7 @@ pub struct FastEngine<R> {
     law: R,
     length: f64,
     particles: Vec<Particle>,
-    queue: Calendar,
+    tree: Tournament,
     now: f64,
     counters: Counters,
     guard: CollapseGuard,
@@ -161,18 +160,16 @@ impl<R: Restitution> FastEngine<R> {
     pub fn new(ring: Ring, law: R) -> Self {
         let n = ring.len();
         let (length, particles) = ring.into_parts();
-        let times: Vec<f64> = (0..n)
-            .map(|k| {
-                let (i, j, offset) = gap_particles(k, n, length);
-                predict(&particles[i], &particles[j], offset, 0.0)
-            })
-            .collect();
-        let queue = Calendar::new(&times, 0.0);
+        let times = (0..n).map(|k| {
+            let (i, j, offset) = gap_particles(k, n, length);
+            predict(&particles[i], &particles[j], offset, 0.0)
+        });
+        let tree = Tournament::new(times);
         FastEngine {
             law,
             length,
             particles,
-            queue,
+            tree,
             now: 0.0,
             counters: Counters::default(),
             guard: CollapseGuard::new(n),
@@ -190,7 +187,7 @@ impl<R: Restitution> FastEngine<R> {
         let n = self.particles.len();
         let (i, j, offset) = gap_particles(k, n, self.length);
         let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
-        self.queue.set(k, time);
+        self.tree.set(k, time);
     }
 }
 
@@ -211,13 +208,14 @@ impl<R: Restitution> Engine for FastEngine<R> {
             });
         }
         let n = self.particles.len();
-        while let Some((time, k)) = self.queue.peek() {
-            if !(time <= until) {
+        loop {
+            let (time, k) = self.tree.min();
+            // `+inf` means no gap is closing: never an event, even for `until = +inf`.
+            if !(time <= until) || time == f64::INFINITY {
                 break;
             }
             self.guard.check(time)?;
             self.now = time;
-            self.queue.executed(time);
             let (i, j, offset) = gap_particles(k, n, self.length);
             let mut left = self.particles[i];
             let mut right = self.particles[j];
@@ -229,9 +227,27 @@ impl<R: Restitution> Engine for FastEngine<R> {
                 gap: k as u32,
                 ..event
             });
-            let (gaps, count) = touched_gaps(k, n);
-            for &g in &gaps[..count] {
-                self.rekey(g);
+            if n == 2 {
+                self.rekey(0);
+                self.rekey(1);
+                self.tree.repair(0, 1);
+            } else if k == 0 {
+                self.rekey(n - 1);
+                self.rekey(0);
+                self.rekey(1);
+                self.tree.repair(0, 1);
+                self.tree.repair(n - 1, n - 1);
+            } else if k + 1 == n {
+                self.rekey(n - 2);
+                self.rekey(n - 1);
+                self.rekey(0);
+                self.tree.repair(n - 2, n - 1);
+                self.tree.repair(0, 0);
+            } else {
+                self.rekey(k - 1);
+                self.rekey(k);
+                self.rekey(k + 1);
+                self.tree.repair_three(k);
             }
         }
         self.now = until;
@@ -249,7 +265,7 @@ impl<R: Restitution> Engine for FastEngine<R> {
     fn state_bytes(&self) -> usize {
         std::mem::size_of_val(self)
             + self.particles.capacity() * std::mem::size_of::<Particle>()
-            + self.queue.bytes()
+            + self.tree.node.capacity() * std::mem::size_of::<Node>()
     }
 }
 

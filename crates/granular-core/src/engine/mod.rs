@@ -16,7 +16,6 @@
 //! below and is closing collides at once (at the current time, never earlier); a gap
 //! that is opening is never scheduled.
 
-mod calendar;
 pub mod fast;
 pub mod reference;
 pub mod sticky;
