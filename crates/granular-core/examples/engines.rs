@@ -8,13 +8,37 @@
 //! ```
 //!
 //! Defaults: `N = 20000`, `r0 = 0.1`, `delta = 0.004` and `0.001`, `t_max = 1024`,
-//! 5 repeats, engines `reference` and `fast`.
+//! 5 repeats, engines `reference` and `fast`. Runs are timed by the CPU time of the
+//! measuring thread (`/proc/thread-self/schedstat`), which leaves out the time other
+//! jobs on a shared machine hold the core; `--wall` times by the wall clock instead.
 
 use granular_core::engine::EngineKind;
-use granular_core::engine::throughput::{Comparison, Workload, compare};
+use granular_core::engine::throughput::{Clock, Comparison, Workload, compare_with};
 use std::process::ExitCode;
 
+/// CPU time of the calling thread, from `/proc/thread-self/schedstat` (first field,
+/// nanoseconds on the CPU). NaN where that file cannot be read.
+fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// The thread's CPU time where the system offers it, else the wall clock.
+fn clock(wall: bool) -> Clock {
+    if !wall && thread_cpu_seconds().is_finite() {
+        Clock {
+            name: "thread-cpu",
+            seconds: thread_cpu_seconds,
+        }
+    } else {
+        Clock::wall()
+    }
+}
+
 struct Args {
+    wall: bool,
     json: bool,
     repeats: usize,
     t_max: f64,
@@ -25,6 +49,7 @@ struct Args {
 
 fn parse() -> Result<Args, String> {
     let mut a = Args {
+        wall: false,
         json: false,
         repeats: 5,
         t_max: 1024.0,
@@ -37,6 +62,7 @@ fn parse() -> Result<Args, String> {
         let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
         match flag.as_str() {
             "--json" => a.json = true,
+            "--wall" => a.wall = true,
             "--repeats" => {
                 a.repeats = value("--repeats")?
                     .parse()
@@ -55,9 +81,11 @@ fn parse() -> Result<Args, String> {
             ),
             "--engine" => a.engines.push(value("--engine")?.parse()?),
             "-h" | "--help" => {
-                return Err("usage: engines [--json] [--repeats R] [--t-max T] [--n N] \
+                return Err(
+                    "usage: engines [--json] [--wall] [--repeats R] [--t-max T] [--n N] \
                      [--delta D]... [--engine NAME]..."
-                    .into());
+                        .into(),
+                );
             }
             other => return Err(format!("unknown argument '{other}'")),
         }
@@ -111,7 +139,7 @@ fn json(results: &[Comparison]) -> String {
                 .collect();
             format!(
                 "{{\"n\":{},\"r0\":{},\"delta\":{},\"t_max\":{},\"seed\":{},\"realization\":{},\
-                 \"repeats\":{},\"runs\":[{}]}}",
+                 \"repeats\":{},\"clock\":\"{}\",\"runs\":[{}]}}",
                 w.initial.n,
                 w.law.r0,
                 w.law.delta,
@@ -119,6 +147,7 @@ fn json(results: &[Comparison]) -> String {
                 w.seed,
                 w.realization,
                 c.repeats,
+                c.clock,
                 runs.join(",")
             )
         })
@@ -138,7 +167,7 @@ fn main() -> ExitCode {
     for &delta in &args.deltas {
         let mut w = Workload::paper(delta, args.t_max);
         w.initial.n = args.n;
-        match compare(&w, &args.engines, args.repeats) {
+        match compare_with(&w, &args.engines, args.repeats, clock(args.wall)) {
             Ok(c) => results.push(c),
             Err(e) => {
                 eprintln!("error: {e}");
@@ -151,8 +180,11 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     println!(
-        "N = {}, r0 = 0.1, t = 0..{}, seed 1 realization 0, {} interleaved repeats (medians)",
-        args.n, args.t_max, args.repeats
+        "N = {}, r0 = 0.1, t = 0..{}, seed 1 realization 0, {} interleaved repeats (medians), clock: {}",
+        args.n,
+        args.t_max,
+        args.repeats,
+        results.first().map_or("-", |c| c.clock)
     );
     println!(
         "{:>7} {:>10} {:>12} {:>10} {:>8} {:>14} {:>8} {:>12}",

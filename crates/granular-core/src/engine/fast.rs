@@ -48,13 +48,39 @@ struct Node {
     slot: u64,
 }
 
-/// One match: the winner of `a` against `b` by `(time, slot)`.
+/// One match between the winners of two sibling subtrees: the smaller time wins, and a
+/// tie goes to the left one, whose slots are all smaller, so the order is `(time, slot)`.
 #[inline(always)]
-fn play(a: Node, b: Node) -> Node {
-    let take = (b.time < a.time) | ((b.time == a.time) & (b.slot < a.slot));
+fn play(left: Node, right: Node) -> Node {
     Node {
-        time: if b.time < a.time { b.time } else { a.time },
-        slot: if take { b.slot } else { a.slot },
+        time: if right.time < left.time {
+            right.time
+        } else {
+            left.time
+        },
+        slot: if right.time < left.time {
+            right.slot
+        } else {
+            left.slot
+        },
+    }
+}
+
+/// [`play`] on the way up a path: `cur` is the new winner of a node, `sib` that of its
+/// sibling, `cur_is_right` tells which is left. The tie rule then depends on times
+/// only, not on comparing slots, so the slot's conditional move is not part of the
+/// chain of dependencies from one level to the next: per level the chain is one
+/// `minsd` (time) and one compare feeding a move (slot).
+#[inline(always)]
+fn climb(cur: Node, sib: Node, cur_is_right: bool) -> Node {
+    let take = (sib.time < cur.time) | (cur_is_right & (sib.time == cur.time));
+    Node {
+        time: if sib.time < cur.time {
+            sib.time
+        } else {
+            cur.time
+        },
+        slot: if take { sib.slot } else { cur.slot },
     }
 }
 
@@ -120,13 +146,19 @@ impl Tournament {
         let node = &mut self.node[..];
         let m = node.len() - 1;
         let leaf = self.p + k;
-        let (mut u, mut v) = ((leaf - 1) >> 1, leaf >> 1);
+        // The parents of `k - 1` and `k + 1` are recomputed unconditionally (one of them
+        // is `k`'s own parent, which the main path recomputes anyway): whether `k` is
+        // even is a coin toss, a test would be mispredicted half the time.
+        for u in [(leaf - 1) >> 1, (leaf + 1) >> 1] {
+            node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
+        }
+        let (mut u, mut v) = ((leaf - 1) >> 2, leaf >> 2);
         while u != v {
             node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
             u >>= 1;
             v >>= 1;
         }
-        let (mut u, mut v) = ((leaf + 1) >> 1, leaf >> 1);
+        let (mut u, mut v) = ((leaf + 1) >> 2, leaf >> 2);
         while u != v {
             node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
             u >>= 1;
@@ -135,11 +167,25 @@ impl Tournament {
         let mut v = leaf;
         let mut w = node[v & m];
         while v > 1 {
-            w = play(w, node[(v ^ 1) & m]);
+            w = climb(w, node[(v ^ 1) & m], v & 1 == 1);
             v >>= 1;
             node[v & m] = w;
         }
     }
+}
+
+/// [`predict`] without data-dependent branches, bit for bit the same result.
+///
+/// Whether a neighbouring gap is closing after a collision is close to a coin toss, so
+/// `predict`'s early return is mispredicted about half the time; here the division is
+/// always done (a few cycles of throughput) and the answer picked by selects:
+/// `+inf` if `!(g > 0)`, `now` if the computed gap is `<= 0`, else `now + gap / g`.
+#[inline(always)]
+fn predict_branch_free(left: &Particle, right: &Particle, offset: f64, now: f64) -> f64 {
+    let g = left.u - right.u;
+    let gap = (right.at(now) + offset) - left.at(now);
+    let t = if gap <= 0.0 { now } else { now + gap / g };
+    if g > 0.0 { t } else { f64::INFINITY }
 }
 
 /// Tournament-tree engine (see the module docs).
@@ -186,7 +232,7 @@ impl<R: Restitution> FastEngine<R> {
     fn rekey(&mut self, k: usize) {
         let n = self.particles.len();
         let (i, j, offset) = gap_particles(k, n, self.length);
-        let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
+        let time = predict_branch_free(&self.particles[i], &self.particles[j], offset, self.now);
         self.tree.set(k, time);
     }
 }

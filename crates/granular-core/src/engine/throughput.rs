@@ -30,7 +30,36 @@ use super::{
 use crate::init::InitialState;
 use crate::restitution::Step;
 use crate::ring::{Ring, RingError};
+use std::sync::OnceLock;
 use std::time::Instant;
+
+/// Where times come from: a name for the report and a function returning seconds
+/// since some fixed origin. [`Clock::wall`] is the default; on a shared machine a
+/// caller may pass the CPU time of the measuring thread instead (the `engines` example
+/// reads it from `/proc/thread-self/schedstat`), which does not count the time other
+/// jobs hold the core. The library itself does no I/O.
+#[derive(Debug, Clone, Copy)]
+pub struct Clock {
+    /// Shown next to the numbers, e.g. `wall` or `thread-cpu`.
+    pub name: &'static str,
+    /// Seconds since an arbitrary fixed origin.
+    pub seconds: fn() -> f64,
+}
+
+impl Clock {
+    /// Wall-clock time (`std::time::Instant`).
+    #[must_use]
+    pub fn wall() -> Self {
+        fn seconds() -> f64 {
+            static ORIGIN: OnceLock<Instant> = OnceLock::new();
+            ORIGIN.get_or_init(Instant::now).elapsed().as_secs_f64()
+        }
+        Clock {
+            name: "wall",
+            seconds,
+        }
+    }
+}
 
 /// One benchmark case: an initial state, a law and a final time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,6 +129,8 @@ pub struct Comparison {
     pub workload: Workload,
     /// Number of repeats per engine.
     pub repeats: usize,
+    /// Name of the [`Clock`] that timed the runs.
+    pub clock: &'static str,
     /// One entry per requested engine, in the requested order; the first is the
     /// baseline of the ratios.
     pub runs: Vec<EngineRun>,
@@ -132,15 +163,15 @@ struct Timed {
     state_bytes: usize,
 }
 
-fn time_one<E: Engine>(mut engine: E, t_max: f64) -> Result<Timed, ThroughputError> {
-    let start = Instant::now();
+fn time_one<E: Engine>(mut engine: E, t_max: f64, clock: Clock) -> Result<Timed, ThroughputError> {
+    let start = (clock.seconds)();
     engine
         .advance(t_max)
         .map_err(|source| ThroughputError::Engine {
             engine: engine.name(),
             source,
         })?;
-    let seconds = start.elapsed().as_secs_f64();
+    let seconds = (clock.seconds)() - start;
     Ok(Timed {
         counters: engine.counters(),
         events: engine.events(),
@@ -150,10 +181,16 @@ fn time_one<E: Engine>(mut engine: E, t_max: f64) -> Result<Timed, ThroughputErr
 }
 
 /// Builds engine `kind` on `ring` and times one run to `t_max`.
-fn run_kind(kind: EngineKind, ring: Ring, law: Step, t_max: f64) -> Result<Timed, ThroughputError> {
+fn run_kind(
+    kind: EngineKind,
+    ring: Ring,
+    law: Step,
+    t_max: f64,
+    clock: Clock,
+) -> Result<Timed, ThroughputError> {
     match kind {
-        EngineKind::Reference => time_one(ReferenceEngine::new(ring, law), t_max),
-        EngineKind::Fast => time_one(FastEngine::new(ring, law), t_max),
+        EngineKind::Reference => time_one(ReferenceEngine::new(ring, law), t_max, clock),
+        EngineKind::Fast => time_one(FastEngine::new(ring, law), t_max, clock),
     }
 }
 
@@ -173,11 +210,22 @@ pub fn median(values: &[f64]) -> f64 {
 }
 
 /// Times each engine of `engines` on `workload`, `repeats` times, interleaved (see the
-/// module docs). The first engine is the baseline of [`EngineRun::ratio`].
+/// module docs), by the wall clock. The first engine is the baseline of
+/// [`EngineRun::ratio`].
 pub fn compare(
     workload: &Workload,
     engines: &[EngineKind],
     repeats: usize,
+) -> Result<Comparison, ThroughputError> {
+    compare_with(workload, engines, repeats, Clock::wall())
+}
+
+/// [`compare`] with a caller-chosen [`Clock`].
+pub fn compare_with(
+    workload: &Workload,
+    engines: &[EngineKind],
+    repeats: usize,
+    clock: Clock,
 ) -> Result<Comparison, ThroughputError> {
     if engines.is_empty() || repeats == 0 {
         return Err(ThroughputError::Empty);
@@ -186,7 +234,13 @@ pub fn compare(
     let mut timed: Vec<Vec<Timed>> = engines.iter().map(|_| Vec::new()).collect();
     for _ in 0..repeats {
         for (e, &kind) in engines.iter().enumerate() {
-            timed[e].push(run_kind(kind, ring.clone(), workload.law, workload.t_max)?);
+            timed[e].push(run_kind(
+                kind,
+                ring.clone(),
+                workload.law,
+                workload.t_max,
+                clock,
+            )?);
         }
     }
     let rate = |t: &Timed| t.counters.collisions as f64 / t.seconds;
@@ -214,6 +268,7 @@ pub fn compare(
     Ok(Comparison {
         workload: *workload,
         repeats,
+        clock: clock.name,
         runs,
     })
 }
