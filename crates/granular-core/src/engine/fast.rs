@@ -19,7 +19,7 @@ use crate::ring::{Particle, Ring, Snapshot};
 /// with the smallest `(time, slot)` in `O(1)` and updates one in `O(log n)`.
 ///
 /// Layout: the implicit complete binary tree of a segment tree, padded to a power of
-/// two `p >= n` leaves (the padding holds `+inf` and never wins an event), so every leaf
+/// two `p >= n` leaves (the padding holds [`NEVER`] and never wins an event), so every leaf
 /// sits at the same depth and two paths from neighbouring leaves climb in lockstep.
 /// Node `v` has children `2v` and `2v + 1`; leaves are `p..2p`. Every node holds the
 /// smallest time of its subtree (`time`) and the slot that has it (`win`), ties going
@@ -67,29 +67,40 @@ fn play(left: Node, right: Node) -> Node {
 }
 
 /// [`play`] on the way up a path: `cur` is the new winner of a node, `sib` that of its
-/// sibling, `cur_is_right` tells which is left. The tie rule then depends on times
-/// only, not on comparing slots, so the slot's conditional move is not part of the
-/// chain of dependencies from one level to the next: per level the chain is one
-/// `minsd` (time) and one compare feeding a move (slot).
+/// sibling, `cur_is_right` tells which is left (the left one wins a tie).
+///
+/// The tie rule costs no branch: the sibling wins if `sib.time < bound`, where `bound`
+/// is `cur.time` when `cur` is the left child and the next float above it (bits + 1)
+/// when `cur` is the right child; no float lies strictly between the two, so that is
+/// `sib.time <= cur.time` exactly. Times in the tree are at most [`NEVER`] (`f64::MAX`),
+/// so bits + 1 is at most `+inf`, never a NaN.
 #[inline(always)]
 fn climb(cur: Node, sib: Node, cur_is_right: bool) -> Node {
-    let take = (sib.time < cur.time) | (cur_is_right & (sib.time == cur.time));
+    let bound = f64::from_bits(cur.time.to_bits() + u64::from(cur_is_right));
     Node {
         time: if sib.time < cur.time {
             sib.time
         } else {
             cur.time
         },
-        slot: if take { sib.slot } else { cur.slot },
+        // `select_unpredictable`: left to itself the compiler turns this select into a
+        // branch (loading `sib.slot` only when taken), mispredicted half the time.
+        slot: std::hint::select_unpredictable(sib.time < bound, sib.slot, cur.slot),
     }
 }
+
+/// "No event" inside the tree: the largest finite float rather than `+inf`, so that
+/// [`climb`]'s bits + 1 stays a number. Predictions at or beyond it (`+inf`) are stored
+/// as `NEVER` and reported as `+inf`.
+const NEVER: f64 = f64::MAX;
 
 impl Tournament {
     fn new(times: impl ExactSizeIterator<Item = f64>) -> Self {
         let p = times.len().next_power_of_two().max(2);
+        let times = times.map(|t| if t < NEVER { t } else { NEVER });
         let mut node: Vec<Node> = (0..2 * p)
             .map(|v| Node {
-                time: f64::INFINITY,
+                time: NEVER,
                 slot: (v % p) as u64,
             })
             .collect();
@@ -106,12 +117,17 @@ impl Tournament {
     #[inline(always)]
     fn min(&self) -> (f64, usize) {
         let top = self.node[1];
-        (top.time, top.slot as usize)
+        let time = if top.time < NEVER {
+            top.time
+        } else {
+            f64::INFINITY
+        };
+        (time, top.slot as usize)
     }
 
     #[inline(always)]
     fn set(&mut self, slot: usize, time: f64) {
-        self.node[self.p + slot].time = time;
+        self.node[self.p + slot].time = if time < NEVER { time } else { NEVER };
     }
 
     /// Recomputes the ancestors of the leaves of slots `lo..=hi`, level by level, each
@@ -132,37 +148,31 @@ impl Tournament {
     /// Recomputes the ancestors of the leaves of slots `k - 1, k, k + 1`
     /// (`1 <= k <= p - 2`), the three gaps a collision at gap `k` changes.
     ///
-    /// The ancestors of `k - 1` that are not ancestors of `k` (a short side branch: its
-    /// length is the number of trailing zeros of `k`, zero half of the time) are
-    /// recomputed first, and likewise for `k + 1`. Then the winner is carried up the
-    /// path of `k` in registers: a level costs the load of the sibling (whose address is
-    /// known in advance, so the loads of all levels can be in flight at once), one
-    /// match and one store, and the path always has `log2 p` levels, so the loop's exit
-    /// is predicted. Indices are masked with `len - 1` (a no-op, they are in range),
-    /// which lets the compiler drop the bounds checks.
+    /// The ancestors of the neighbour that is not `k`'s sibling, up to where its path
+    /// joins `k`'s (one level half of the time, two a quarter, ...), are recomputed
+    /// first. Then the winner is carried up the path of `k` in registers: a level costs
+    /// the load of the sibling, one match and one store, and the path always has
+    /// `log2 p` levels, so the loop's exit is predicted. Indices are masked with
+    /// `len - 1` (a no-op, they are in range), which lets the compiler drop the bounds
+    /// checks.
     #[inline(always)]
     fn repair_three(&mut self, k: usize) {
         debug_assert!(k >= 1 && k + 2 <= self.p);
         let node = &mut self.node[..];
         let m = node.len() - 1;
         let leaf = self.p + k;
-        // The parents of `k - 1` and `k + 1` are recomputed unconditionally (one of them
-        // is `k`'s own parent, which the main path recomputes anyway): whether `k` is
-        // even is a coin toss, a test would be mispredicted half the time.
-        for u in [(leaf - 1) >> 1, (leaf + 1) >> 1] {
-            node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
-        }
-        let (mut u, mut v) = ((leaf - 1) >> 2, leaf >> 2);
-        while u != v {
+        // Of `k - 1` and `k + 1`, one is `k`'s sibling, whose ancestors are `k`'s; the
+        // other, `o` (`k - 1` if `k` is even), has a parent of its own, and ancestors of
+        // its own until its path joins `k`'s: those are recomputed first.
+        let o = leaf - 1 + 2 * (leaf & 1);
+        let (mut u, mut v) = (o >> 1, leaf >> 1);
+        loop {
             node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
             u >>= 1;
             v >>= 1;
-        }
-        let (mut u, mut v) = ((leaf + 1) >> 2, leaf >> 2);
-        while u != v {
-            node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
-            u >>= 1;
-            v >>= 1;
+            if u == v {
+                break;
+            }
         }
         let mut v = leaf;
         let mut w = node[v & m];
