@@ -238,6 +238,17 @@ impl<R: Restitution> FastEngine<R> {
         &self.particles
     }
 
+    /// Re-predicts gap `k` right after its own collision, when its two particles are
+    /// separating (`g = -r g_before <= 0`) except in degenerate cases: the branch of
+    /// [`predict`] is then almost always the same, and the division is skipped.
+    #[inline(always)]
+    fn rekey_collided(&mut self, k: usize) {
+        let n = self.particles.len();
+        let (i, j, offset) = gap_particles(k, n, self.length);
+        let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
+        self.tree.set(k, time);
+    }
+
     #[inline(always)]
     fn rekey(&mut self, k: usize) {
         let n = self.particles.len();
@@ -301,7 +312,7 @@ impl<R: Restitution> Engine for FastEngine<R> {
                 self.tree.repair(0, 0);
             } else {
                 self.rekey(k - 1);
-                self.rekey(k);
+                self.rekey_collided(k);
                 self.rekey(k + 1);
                 self.tree.repair_three(k);
             }
