@@ -66,27 +66,23 @@ fn play(left: Node, right: Node) -> Node {
     }
 }
 
-/// [`play`] on the way up a path: `cur` is the new winner of a node, `sib` that of its
-/// sibling, `cur_is_right` tells which is left (the left one wins a tie).
+/// [`play`] on the way up a path, on the time's IEEE bits (which order like the times,
+/// as these are never negative): `cur` is the new winner of a node as `(bits, slot)`,
+/// `sib` its sibling, `cur_is_right` tells which is left (the left one wins a tie).
 ///
-/// The tie rule costs no branch: the sibling wins if `sib.time < bound`, where `bound`
-/// is `cur.time` when `cur` is the left child and the next float above it (bits + 1)
-/// when `cur` is the right child; no float lies strictly between the two, so that is
-/// `sib.time <= cur.time` exactly. Times in the tree are at most [`NEVER`] (`f64::MAX`),
-/// so bits + 1 is at most `+inf`, never a NaN.
+/// The tie rule costs no branch: the sibling wins if `sib_bits < cur_bits + 1` when
+/// `cur` is the right child (that is `sib <= cur`) and if `sib_bits < cur_bits` when it
+/// is the left one. Times in the tree are at most [`NEVER`], so `+ 1` cannot overflow.
+/// Both selects are `select_unpredictable`: left to itself the compiler turns them into
+/// branches, which which child wins (a coin toss) would mispredict half the time.
 #[inline(always)]
-fn climb(cur: Node, sib: Node, cur_is_right: bool) -> Node {
-    let bound = f64::from_bits(cur.time.to_bits() + u64::from(cur_is_right));
-    Node {
-        time: if sib.time < cur.time {
-            sib.time
-        } else {
-            cur.time
-        },
-        // `select_unpredictable`: left to itself the compiler turns this select into a
-        // branch (loading `sib.slot` only when taken), mispredicted half the time.
-        slot: std::hint::select_unpredictable(sib.time < bound, sib.slot, cur.slot),
-    }
+fn climb(cur: (u64, u64), sib: Node, cur_is_right: bool) -> (u64, u64) {
+    let sib_bits = sib.time.to_bits();
+    let take = sib_bits < cur.0 + u64::from(cur_is_right);
+    (
+        std::hint::select_unpredictable(take, sib_bits, cur.0),
+        std::hint::select_unpredictable(take, sib.slot, cur.1),
+    )
 }
 
 /// "No event" inside the tree: the largest finite float rather than `+inf`, so that
@@ -175,11 +171,14 @@ impl Tournament {
             }
         }
         let mut v = leaf;
-        let mut w = node[v & m];
+        let mut w = (node[v & m].time.to_bits(), node[v & m].slot);
         while v > 1 {
             w = climb(w, node[(v ^ 1) & m], v & 1 == 1);
             v >>= 1;
-            node[v & m] = w;
+            node[v & m] = Node {
+                time: f64::from_bits(w.0),
+                slot: w.1,
+            };
         }
     }
 }
