@@ -276,8 +276,11 @@ impl<R: Restitution> Engine for FastEngine<R> {
         let n = self.particles.len();
         loop {
             let (time, k) = self.tree.min();
-            // `+inf` means no gap is closing: never an event, even for `until = +inf`.
-            if !(time <= until) || time == f64::INFINITY {
+            // `+inf` means no gap is closing: never an event, even for `until = +inf`;
+            // a NaN `until` executes nothing.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let stop = !(time <= until) || time == f64::INFINITY;
+            if stop {
                 break;
             }
             self.guard.check(time)?;

@@ -176,6 +176,7 @@ impl std::str::FromStr for EngineKind {
 /// if it is closing but rounding has already made it zero or negative.
 #[inline(always)]
 #[must_use]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(g > 0)`: a NaN approach speed never closes
 pub fn predict(left: &Particle, right: &Particle, offset: f64, now: f64) -> f64 {
     let g = left.u - right.u;
     if !(g > 0.0) {
