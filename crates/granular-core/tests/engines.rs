@@ -268,6 +268,24 @@ fn inelastic_collapse_is_reported_not_hung() {
 }
 
 #[test]
+fn advancing_to_infinity_without_events_terminates() {
+    // Equal velocities: no gap ever closes. Both engines must return (not execute a
+    // "collision at +inf") and stand at t = +inf.
+    let r = ring(10.0, &[1.0, 4.0, 6.0], &[0.5, 0.5, 0.5]);
+    let law = Step {
+        r0: 0.1,
+        delta: 0.01,
+    };
+    let mut f = FastEngine::new(r.clone(), law);
+    let mut g = ReferenceEngine::new(r, law);
+    f.advance(f64::INFINITY).unwrap();
+    g.advance(f64::INFINITY).unwrap();
+    assert_eq!(f.counters().collisions, 0);
+    assert_eq!(g.counters().collisions, 0);
+    assert_eq!(f.now(), f64::INFINITY);
+}
+
+#[test]
 fn engines_refuse_to_go_backwards() {
     let mut e = FastEngine::new(
         random_ring(10, 1),

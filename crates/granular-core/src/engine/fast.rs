@@ -1,12 +1,22 @@
 //! The fast engine: one event slot per gap in a tournament tree.
 //!
-//! The tree is the implicit complete binary tree of a segment tree: node `v` has
-//! children `2v` and `2v+1`, the `N` leaves sit at `N..2N`, and every node holds the
-//! smallest key of its subtree. A key packs the predicted time (its IEEE bits, which
-//! order like the times because they are never negative) above the gap index, so one
-//! integer comparison orders events by `(time, gap)`, exactly as the reference engine
-//! does. A collision at gap `k` rewrites the keys of gaps `k-1, k, k+1` and then
-//! recomputes their common ancestors once per level.
+//! Same physics as [`super::reference`], bit for bit: the same [`predict`] (here in a
+//! branch-free form with identical results) and [`execute`], and the same event order
+//! `(time, gap)`. What differs is the queue: a complete binary tree over the gaps whose
+//! nodes hold the winner `(time, slot)` of their subtree, so the next event is the root
+//! and a collision at gap `k` rewrites the leaves `k - 1, k, k + 1` and one path to the
+//! root. The tree is tuned for what dominates a run, the `log2 N` levels of that path
+//! (see `docs/performance.md` for the measurements behind each choice):
+//!
+//! - power-of-two padding, so neighbouring leaves' paths climb in lockstep;
+//! - the winner carried up in registers (one sibling load, one match, one store per
+//!   level), with the path's length fixed so its loop exit is predicted;
+//! - matches without branches (which child wins is a coin toss): the times' IEEE bits
+//!   compared as integers, selects forced to conditional moves with
+//!   `std::hint::select_unpredictable`, the tie rule folded into the comparison;
+//! - indices masked with `len - 1` instead of bounds-checked;
+//! - the collided gap (separating, its prediction is "never" almost always) predicted
+//!   with the branchy `predict`, the two neighbours with the branch-free one.
 
 use super::{
     CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, execute, gap_particles,
@@ -341,7 +351,26 @@ impl<R: Restitution> Engine for FastEngine<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
     use rand::{Rng, SeedableRng};
+
+    proptest! {
+        /// The branch-free prediction is the shared one, bit for bit, including the
+        /// `now` of a gap that rounding closed and `+inf` for gaps that open.
+        #[test]
+        fn branch_free_prediction_is_predict(
+            x in -50.0f64..50.0, dx in -1e-9f64..3.0, ul in -3.0f64..3.0, du in -1.0f64..1.0,
+            tl in 0.0f64..5.0, tr in 0.0f64..5.0, ahead in 0.0f64..5.0, wrap: bool,
+        ) {
+            let offset = if wrap { 100.0 } else { 0.0 };
+            let left = Particle { x, u: ul, t: tl };
+            let right = Particle { x: x + dx - offset, u: ul - du, t: tr };
+            let now = tl.max(tr) + ahead;
+            let a = predict(&left, &right, offset, now);
+            let b = predict_branch_free(&left, &right, offset, now);
+            prop_assert_eq!(a.to_bits(), b.to_bits());
+        }
+    }
 
     /// Random updates of up to three neighbouring slots (wrapping like the ring's gaps),
     /// checked against a linear scan after each, for sizes around powers of two.
