@@ -70,8 +70,8 @@ fn main() -> ExitCode {
     let mut engine = FastEngine::new(ring, Step { r0: 0.1, delta });
     println!("N = {n}, r0 = 0.1, delta = {delta}");
     println!(
-        "{:>6} {:>10} {:>11} {:>13} {:>12} {:>14}",
-        "t", "runs", "mean size", "in size >= 8", "elastic %", "inside a run %"
+        "{:>6} {:>8} {:>10} {:>13} {:>10} {:>14} {:>16}",
+        "t", "runs", "mean size", "in size >= 8", "elastic %", "inside a run %", "inside size>=3 %"
     );
     for &t in &[16.0, 64.0, 256.0, 1024.0, 2048.0] {
         if let Err(e) = engine.advance(t) {
@@ -92,21 +92,26 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
         let elastic = log.iter().filter(|c| c.r == 1.0).count();
-        let inside = log
+        let same = |c: &&Collision| {
+            let i = c.gap as usize;
+            i + 1 < n && label[i] == label[i + 1]
+        };
+        let inside = log.iter().filter(same).count();
+        let inside3 = log
             .iter()
-            .filter(|c| {
-                let i = c.gap as usize;
-                i + 1 < n && label[i] == label[i + 1]
-            })
+            .filter(same)
+            .filter(|c| size[label[c.gap as usize] as usize] >= 3)
             .count();
+        let share = |k: usize| 100.0 * k as f64 / log.len().max(1) as f64;
         println!(
-            "{:>6} {:>10} {:>11.2} {:>12.1}% {:>11.1}% {:>13.1}%",
+            "{:>6} {:>8} {:>10.2} {:>12.1}% {:>9.1}% {:>13.1}% {:>15.1}%",
             t,
             count,
             n as f64 / count as f64,
             100.0 * big as f64 / n as f64,
-            100.0 * elastic as f64 / log.len().max(1) as f64,
-            100.0 * inside as f64 / log.len().max(1) as f64
+            share(elastic),
+            share(inside),
+            share(inside3)
         );
     }
     ExitCode::SUCCESS

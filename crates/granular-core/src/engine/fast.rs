@@ -301,7 +301,12 @@ impl<R: Restitution> Engine for FastEngine<R> {
             let event = execute(&mut left, &mut right, offset, time, &self.law);
             self.particles[i] = left;
             self.particles[j] = right;
-            self.counters.count(event.r);
+            // The counters of `Counters::count`, without its branch: whether a collision
+            // is elastic is a weighted coin toss (mispredicted ~0.3 times per event).
+            let elastic = u64::from(event.r == 1.0);
+            self.counters.collisions += 1;
+            self.counters.elastic += elastic;
+            self.counters.inelastic += 1 - elastic;
             sink.collision(&Collision {
                 gap: k as u32,
                 ..event
