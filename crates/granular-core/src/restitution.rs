@@ -22,7 +22,7 @@ pub trait Restitution: Copy + Send + Sync + std::fmt::Debug + 'static {
 }
 
 /// The paper's eq. 2: `r = r0` if `g > delta`, `r = 1` (elastic) if `g <= delta`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Step {
     /// Restitution above the velocity scale.
     pub r0: f64,

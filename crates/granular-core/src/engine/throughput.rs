@@ -30,6 +30,7 @@ use super::{
 use crate::init::InitialState;
 use crate::restitution::Step;
 use crate::ring::{Ring, RingError};
+use serde::Serialize;
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -62,7 +63,7 @@ impl Clock {
 }
 
 /// One benchmark case: an initial state, a law and a final time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Workload {
     /// System size, density, momentum convention.
     pub initial: InitialState,
@@ -97,7 +98,7 @@ impl Workload {
 }
 
 /// The measurements of one engine on one workload.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EngineRun {
     /// Which engine.
     pub engine: EngineKind,
@@ -122,8 +123,8 @@ pub struct EngineRun {
     pub state_bytes: usize,
 }
 
-/// The result of [`compare`].
-#[derive(Debug, Clone, PartialEq)]
+/// The result of [`compare`] (serializable, for a `--json` report).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Comparison {
     /// What was run.
     pub workload: Workload,
