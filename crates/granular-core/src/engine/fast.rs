@@ -1,12 +1,22 @@
 //! The fast engine: one event slot per gap in a tournament tree.
 //!
-//! The tree is the implicit complete binary tree of a segment tree: node `v` has
-//! children `2v` and `2v+1`, the `N` leaves sit at `N..2N`, and every node holds the
-//! smallest key of its subtree. A key packs the predicted time (its IEEE bits, which
-//! order like the times because they are never negative) above the gap index, so one
-//! integer comparison orders events by `(time, gap)`, exactly as the reference engine
-//! does. A collision at gap `k` rewrites the keys of gaps `k-1, k, k+1` and then
-//! recomputes their common ancestors once per level.
+//! Same physics as [`super::reference`], bit for bit: the same [`predict`] (here in a
+//! branch-free form with identical results) and [`execute`], and the same event order
+//! `(time, gap)`. What differs is the queue: a complete binary tree over the gaps whose
+//! nodes hold the winner `(time, slot)` of their subtree, so the next event is the root
+//! and a collision at gap `k` rewrites the leaves `k - 1, k, k + 1` and one path to the
+//! root. The tree is tuned for what dominates a run, the `log2 N` levels of that path
+//! (see `docs/performance.md` for the measurements behind each choice):
+//!
+//! - power-of-two padding, so neighbouring leaves' paths climb in lockstep;
+//! - the winner carried up in registers (one sibling load, one match, one store per
+//!   level), with the path's length fixed so its loop exit is predicted;
+//! - matches without branches (which child wins is a coin toss): the times' IEEE bits
+//!   compared as integers, selects forced to conditional moves with
+//!   `std::hint::select_unpredictable`, the tie rule folded into the comparison;
+//! - indices masked with `len - 1` instead of bounds-checked;
+//! - the collided gap (separating, its prediction is "never" almost always) predicted
+//!   with the branchy `predict`, the two neighbours with the branch-free one.
 
 use super::{
     CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, execute, gap_particles,
@@ -15,67 +25,186 @@ use super::{
 use crate::restitution::Restitution;
 use crate::ring::{Particle, Ring, Snapshot};
 
-#[inline(always)]
-fn key(time: f64, gap: usize) -> u128 {
-    debug_assert!(time >= 0.0 && !time.is_nan() && time.to_bits() >> 63 == 0);
-    (u128::from(time.to_bits()) << 32) | gap as u128
-}
-
-#[inline(always)]
-fn key_time(key: u128) -> f64 {
-    f64::from_bits((key >> 32) as u64)
-}
-
-#[inline(always)]
-fn key_gap(key: u128) -> usize {
-    (key as u32) as usize
-}
-
-/// A tournament tree over `n` keyed slots.
+/// A tournament tree over `n` slots, each holding a predicted time; it finds the slot
+/// with the smallest `(time, slot)` in `O(1)` and updates one in `O(log n)`.
+///
+/// Layout: the implicit complete binary tree of a segment tree, padded to a power of
+/// two `p >= n` leaves (the padding holds [`NEVER`] and never wins an event), so every leaf
+/// sits at the same depth and two paths from neighbouring leaves climb in lockstep.
+/// Node `v` has children `2v` and `2v + 1`; leaves are `p..2p`. Every node holds the
+/// smallest time of its subtree (`time`) and the slot that has it (`win`), ties going
+/// to the smaller slot, which is exactly the reference engine's `(time, gap)` order.
+///
+/// Times are compared as `f64` (the `minsd` instruction, branch-free) and the winner
+/// is chosen by a conditional move off the critical path: which child wins is close
+/// to a coin toss, so a branch would be mispredicted about half the time, and keeping
+/// the time in a floating-point register stops the compiler from turning the select
+/// back into a branch (which it does for integer keys in loops).
 #[derive(Debug, Clone)]
 struct Tournament {
-    n: usize,
-    node: Vec<u128>,
+    /// Number of leaves, a power of two.
+    p: usize,
+    /// `node[p + k]` is slot `k`'s own time; `node[v]` for `v < p` the winner of `v`'s
+    /// subtree.
+    node: Vec<Node>,
 }
 
+/// The winner of a subtree: its time and its slot (16 bytes, so one node is one aligned
+/// load and one bounds check).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
+struct Node {
+    time: f64,
+    slot: u64,
+}
+
+/// One match between the winners of two sibling subtrees: the smaller time wins, and a
+/// tie goes to the left one, whose slots are all smaller, so the order is `(time, slot)`.
+#[inline(always)]
+fn play(left: Node, right: Node) -> Node {
+    Node {
+        time: if right.time < left.time {
+            right.time
+        } else {
+            left.time
+        },
+        slot: if right.time < left.time {
+            right.slot
+        } else {
+            left.slot
+        },
+    }
+}
+
+/// [`play`] on the way up a path, on the time's IEEE bits (which order like the times,
+/// as these are never negative): `cur` is the new winner of a node as `(bits, slot)`,
+/// `sib` its sibling, `cur_is_right` tells which is left (the left one wins a tie).
+///
+/// The tie rule costs no branch: the sibling wins if `sib_bits < cur_bits + 1` when
+/// `cur` is the right child (that is `sib <= cur`) and if `sib_bits < cur_bits` when it
+/// is the left one. Times in the tree are at most [`NEVER`], so `+ 1` cannot overflow.
+/// Both selects are `select_unpredictable`: left to itself the compiler turns them into
+/// branches, which which child wins (a coin toss) would mispredict half the time.
+#[inline(always)]
+fn climb(cur: (u64, u64), sib: Node, cur_is_right: bool) -> (u64, u64) {
+    let sib_bits = sib.time.to_bits();
+    let take = sib_bits < cur.0 + u64::from(cur_is_right);
+    (
+        std::hint::select_unpredictable(take, sib_bits, cur.0),
+        std::hint::select_unpredictable(take, sib.slot, cur.1),
+    )
+}
+
+/// "No event" inside the tree: the largest finite float rather than `+inf`, so that
+/// [`climb`]'s bits + 1 stays a number. Predictions at or beyond it (`+inf`) are stored
+/// as `NEVER` and reported as `+inf`.
+const NEVER: f64 = f64::MAX;
+
 impl Tournament {
-    fn new(keys: impl ExactSizeIterator<Item = u128>) -> Self {
-        let n = keys.len();
-        let mut node = vec![u128::MAX; 2 * n];
-        for (k, key) in keys.enumerate() {
-            node[n + k] = key;
+    fn new(times: impl ExactSizeIterator<Item = f64>) -> Self {
+        let p = times.len().next_power_of_two().max(2);
+        let times = times.map(|t| if t < NEVER { t } else { NEVER });
+        let mut node: Vec<Node> = (0..2 * p)
+            .map(|v| Node {
+                time: NEVER,
+                slot: (v % p) as u64,
+            })
+            .collect();
+        for (k, t) in times.enumerate() {
+            node[p + k].time = t;
         }
-        for v in (1..n).rev() {
-            node[v] = node[2 * v].min(node[2 * v + 1]);
+        for v in (1..p).rev() {
+            node[v] = play(node[2 * v], node[2 * v + 1]);
         }
-        Tournament { n, node }
+        Tournament { p, node }
+    }
+
+    /// The next event: `(time, slot)`.
+    #[inline(always)]
+    fn min(&self) -> (f64, usize) {
+        let top = self.node[1];
+        let time = if top.time < NEVER {
+            top.time
+        } else {
+            f64::INFINITY
+        };
+        (time, top.slot as usize)
     }
 
     #[inline(always)]
-    fn min(&self) -> u128 {
-        self.node[1]
-    }
-
-    #[inline(always)]
-    fn set(&mut self, slot: usize, key: u128) {
-        self.node[self.n + slot] = key;
+    fn set(&mut self, slot: usize, time: f64) {
+        self.node[self.p + slot].time = if time < NEVER { time } else { NEVER };
     }
 
     /// Recomputes the ancestors of the leaves of slots `lo..=hi`, level by level, each
-    /// level from the right so a node's children are always done before it.
-    #[inline(always)]
+    /// level from the right so a node's children are always done before it. General
+    /// (any range); [`Tournament::repair_run`] is the fast path for short runs.
     fn repair(&mut self, lo: usize, hi: usize) {
-        let (mut lo, mut hi) = ((self.n + lo) >> 1, (self.n + hi) >> 1);
+        let node = &mut self.node[..];
+        let (mut lo, mut hi) = ((self.p + lo) >> 1, (self.p + hi) >> 1);
         while lo >= 1 {
-            let mut v = hi;
-            while v >= lo {
-                self.node[v] = self.node[2 * v].min(self.node[2 * v + 1]);
-                v -= 1;
+            for v in (lo..=hi).rev() {
+                node[v] = play(node[2 * v], node[2 * v + 1]);
             }
             lo >>= 1;
             hi >>= 1;
         }
     }
+
+    /// Recomputes the ancestors of the leaves of slots `k - 1, k, k + 1`
+    /// (`1 <= k <= p - 2`), the three gaps a collision at gap `k` changes.
+    ///
+    /// The ancestors of the neighbour that is not `k`'s sibling, up to where its path
+    /// joins `k`'s (one level half of the time, two a quarter, ...), are recomputed
+    /// first. Then the winner is carried up the path of `k` in registers: a level costs
+    /// the load of the sibling, one match and one store, and the path always has
+    /// `log2 p` levels, so the loop's exit is predicted. Indices are masked with
+    /// `len - 1` (a no-op, they are in range), which lets the compiler drop the bounds
+    /// checks.
+    #[inline(always)]
+    fn repair_three(&mut self, k: usize) {
+        debug_assert!(k >= 1 && k + 2 <= self.p);
+        let node = &mut self.node[..];
+        let m = node.len() - 1;
+        let leaf = self.p + k;
+        // Of `k - 1` and `k + 1`, one is `k`'s sibling, whose ancestors are `k`'s; the
+        // other, `o` (`k - 1` if `k` is even), has a parent of its own, and ancestors of
+        // its own until its path joins `k`'s: those are recomputed first.
+        let o = leaf - 1 + 2 * (leaf & 1);
+        let (mut u, mut v) = (o >> 1, leaf >> 1);
+        loop {
+            node[u & m] = play(node[(2 * u) & m], node[(2 * u + 1) & m]);
+            u >>= 1;
+            v >>= 1;
+            if u == v {
+                break;
+            }
+        }
+        let mut v = leaf;
+        let mut w = (node[v & m].time.to_bits(), node[v & m].slot);
+        while v > 1 {
+            w = climb(w, node[(v ^ 1) & m], v & 1 == 1);
+            v >>= 1;
+            node[v & m] = Node {
+                time: f64::from_bits(w.0),
+                slot: w.1,
+            };
+        }
+    }
+}
+
+/// [`predict`] without data-dependent branches, bit for bit the same result.
+///
+/// Whether a neighbouring gap is closing after a collision is close to a coin toss, so
+/// `predict`'s early return is mispredicted about half the time; here the division is
+/// always done (a few cycles of throughput) and the answer picked by selects:
+/// `+inf` if `!(g > 0)`, `now` if the computed gap is `<= 0`, else `now + gap / g`.
+#[inline(always)]
+fn predict_branch_free(left: &Particle, right: &Particle, offset: f64, now: f64) -> f64 {
+    let g = left.u - right.u;
+    let gap = (right.at(now) + offset) - left.at(now);
+    let t = if gap <= 0.0 { now } else { now + gap / g };
+    if g > 0.0 { t } else { f64::INFINITY }
 }
 
 /// Tournament-tree engine (see the module docs).
@@ -96,11 +225,11 @@ impl<R: Restitution> FastEngine<R> {
     pub fn new(ring: Ring, law: R) -> Self {
         let n = ring.len();
         let (length, particles) = ring.into_parts();
-        let keys = (0..n).map(|k| {
+        let times = (0..n).map(|k| {
             let (i, j, offset) = gap_particles(k, n, length);
-            key(predict(&particles[i], &particles[j], offset, 0.0), k)
+            predict(&particles[i], &particles[j], offset, 0.0)
         });
-        let tree = Tournament::new(keys);
+        let tree = Tournament::new(times);
         FastEngine {
             law,
             length,
@@ -118,12 +247,23 @@ impl<R: Restitution> FastEngine<R> {
         &self.particles
     }
 
+    /// Re-predicts gap `k` right after its own collision, when its two particles are
+    /// separating (`g = -r g_before <= 0`) except in degenerate cases: the branch of
+    /// [`predict`] is then almost always the same, and the division is skipped.
+    #[inline(always)]
+    fn rekey_collided(&mut self, k: usize) {
+        let n = self.particles.len();
+        let (i, j, offset) = gap_particles(k, n, self.length);
+        let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
+        self.tree.set(k, time);
+    }
+
     #[inline(always)]
     fn rekey(&mut self, k: usize) {
         let n = self.particles.len();
         let (i, j, offset) = gap_particles(k, n, self.length);
-        let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
-        self.tree.set(k, key(time, k));
+        let time = predict_branch_free(&self.particles[i], &self.particles[j], offset, self.now);
+        self.tree.set(k, time);
     }
 }
 
@@ -146,12 +286,14 @@ impl<R: Restitution> Engine for FastEngine<R> {
         }
         let n = self.particles.len();
         loop {
-            let top = self.tree.min();
-            let time = key_time(top);
-            if !(time <= until) {
+            let (time, k) = self.tree.min();
+            // `+inf` means no gap is closing: never an event, even for `until = +inf`;
+            // a NaN `until` executes nothing.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let stop = !(time <= until) || time == f64::INFINITY;
+            if stop {
                 break;
             }
-            let k = key_gap(top);
             self.guard.check(time)?;
             self.now = time;
             let (i, j, offset) = gap_particles(k, n, self.length);
@@ -160,7 +302,12 @@ impl<R: Restitution> Engine for FastEngine<R> {
             let event = execute(&mut left, &mut right, offset, time, &self.law);
             self.particles[i] = left;
             self.particles[j] = right;
-            self.counters.count(event.r);
+            // The counters of `Counters::count`, without its branch: whether a collision
+            // is elastic is a weighted coin toss (mispredicted ~0.3 times per event).
+            let elastic = u64::from(event.r == 1.0);
+            self.counters.collisions += 1;
+            self.counters.elastic += elastic;
+            self.counters.inelastic += 1 - elastic;
             sink.collision(&Collision {
                 gap: k as u32,
                 ..event
@@ -183,9 +330,9 @@ impl<R: Restitution> Engine for FastEngine<R> {
                 self.tree.repair(0, 0);
             } else {
                 self.rekey(k - 1);
-                self.rekey(k);
+                self.rekey_collided(k);
                 self.rekey(k + 1);
-                self.tree.repair(k - 1, k + 1);
+                self.tree.repair_three(k);
             }
         }
         self.now = until;
@@ -198,5 +345,80 @@ impl<R: Restitution> Engine for FastEngine<R> {
 
     fn counters(&self) -> Counters {
         self.counters
+    }
+
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self)
+            + self.particles.capacity() * std::mem::size_of::<Particle>()
+            + self.tree.node.capacity() * std::mem::size_of::<Node>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::{Rng, SeedableRng};
+
+    proptest! {
+        /// The branch-free prediction is the shared one, bit for bit, including the
+        /// `now` of a gap that rounding closed and `+inf` for gaps that open.
+        #[test]
+        fn branch_free_prediction_is_predict(
+            x in -50.0f64..50.0, dx in -1e-9f64..3.0, ul in -3.0f64..3.0, du in -1.0f64..1.0,
+            tl in 0.0f64..5.0, tr in 0.0f64..5.0, ahead in 0.0f64..5.0, wrap: bool,
+        ) {
+            let offset = if wrap { 100.0 } else { 0.0 };
+            let left = Particle { x, u: ul, t: tl };
+            let right = Particle { x: x + dx - offset, u: ul - du, t: tr };
+            let now = tl.max(tr) + ahead;
+            let a = predict(&left, &right, offset, now);
+            let b = predict_branch_free(&left, &right, offset, now);
+            prop_assert_eq!(a.to_bits(), b.to_bits());
+        }
+    }
+
+    /// Random updates of up to three neighbouring slots (wrapping like the ring's gaps),
+    /// checked against a linear scan after each, for sizes around powers of two.
+    /// Random updates of up to three neighbouring slots (wrapping like the ring's gaps),
+    /// with ties and infinities, checked against a linear scan after each, for sizes
+    /// around powers of two.
+    #[test]
+    fn tournament_tracks_the_minimum() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for n in [2usize, 3, 4, 5, 7, 8, 9, 16, 17, 31, 33, 100] {
+            let mut times: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
+            let mut t = Tournament::new(times.iter().copied());
+            for _ in 0..2000 {
+                let k = rng.random_range(0..n);
+                let touched = [(k + n - 1) % n, k, (k + 1) % n];
+                for &g in &touched {
+                    let x: f64 = rng.random();
+                    // a few coarse values so that equal times (ties) are common
+                    times[g] = if x < 0.2 {
+                        f64::INFINITY
+                    } else if x < 0.5 {
+                        (x * 10.0).floor()
+                    } else {
+                        x * 10.0
+                    };
+                    t.set(g, times[g]);
+                }
+                if k >= 1 && k + 1 < n {
+                    t.repair_three(k);
+                } else {
+                    for &g in &touched {
+                        t.repair(g, g);
+                    }
+                }
+                let best = (0..n)
+                    .min_by(|&a, &b| times[a].total_cmp(&times[b]).then(a.cmp(&b)))
+                    .unwrap();
+                assert_eq!(t.min(), (times[best], best), "n = {n}");
+            }
+            for v in 1..t.p {
+                assert_eq!(t.node[v], play(t.node[2 * v], t.node[2 * v + 1]));
+            }
+        }
     }
 }

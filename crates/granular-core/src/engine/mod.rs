@@ -19,6 +19,7 @@
 pub mod fast;
 pub mod reference;
 pub mod sticky;
+pub mod throughput;
 
 use crate::restitution::Restitution;
 use crate::ring::{Particle, Snapshot};
@@ -122,6 +123,18 @@ pub trait Engine {
     fn energy(&self) -> f64 {
         self.snapshot().energy()
     }
+    /// Events the engine has processed so far. For an engine that executes every
+    /// collision this is `counters().collisions` (the default); an engine that accounts
+    /// for some collisions without executing them one by one reports fewer.
+    fn events(&self) -> u64 {
+        self.counters().collisions
+    }
+    /// Bytes of memory the engine's state holds (the struct and its heap buffers, by
+    /// capacity). The default counts only the struct itself; engines with heap storage
+    /// override it.
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self)
+    }
 }
 
 /// Which engine to run.
@@ -163,7 +176,7 @@ impl std::str::FromStr for EngineKind {
 /// if it is closing but rounding has already made it zero or negative.
 #[inline(always)]
 #[must_use]
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(g > 0)` also rejects NaN
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(g > 0)`: a NaN approach speed never closes
 pub fn predict(left: &Particle, right: &Particle, offset: f64, now: f64) -> f64 {
     let g = left.u - right.u;
     if !(g > 0.0) {
