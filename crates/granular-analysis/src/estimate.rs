@@ -1358,12 +1358,12 @@ impl Ctx<'_> {
                         vals.push((r.params[k], r.se[k]));
                         est.parts.push(p);
                     }
-                    if let Some(rho) = r.correlation {
-                        if rho.abs() > self.cfg.max_correlation {
-                            reasons2.push(format!(
+                    if let Some(rho) = r.correlation
+                        && rho.abs() > self.cfg.max_correlation
+                    {
+                        reasons2.push(format!(
                                 "{who}: nearly degenerate collapse (parameter correlation {rho:.3}): the region is close to a pure power law, which collapses along a line of exponents"
                             ));
-                        }
                     }
                     for (k, b) in r.at_boundary.iter().enumerate() {
                         if *b {
@@ -1718,10 +1718,10 @@ impl Ctx<'_> {
             "no time with enough sizes below m*(t) (fragmentation regime not reached or too few clusters)",
         );
         for p in &mut e.parts {
-            if let Some((_, _, _, label)) = series.iter().find(|s| s.0 == p.case) {
-                if let Some(t) = label.strip_prefix("t=").and_then(|t| t.parse().ok()) {
-                    p.other.push(("t".into(), t));
-                }
+            if let Some((_, _, _, label)) = series.iter().find(|s| s.0 == p.case)
+                && let Some(t) = label.strip_prefix("t=").and_then(|t| t.parse().ok())
+            {
+                p.other.push(("t".into(), t));
             }
         }
         e

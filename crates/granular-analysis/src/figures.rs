@@ -270,27 +270,26 @@ pub fn build_figures(data: &StudyData, est: &Estimates) -> Vec<Figure> {
             }
         }
     }
-    if let Some(e) = est.get("x1_slope") {
-        if let Some(part) = e.parts.first() {
-            if let (Some(r), Some(a)) = (
-                &part.range,
-                part.other.iter().find(|o| o.0 == "amplitude_ln"),
-            ) {
-                let y0 = (a.1 + (-part.value) * r.lo.ln()).exp();
-                p.power_law(
-                    format!(
-                        "fit t^-{} ({})",
-                        short(part.value),
-                        part.case.clone().unwrap_or_default()
-                    ),
-                    -part.value,
-                    r.lo,
-                    y0,
-                    r.lo,
-                    r.hi,
-                );
-            }
-        }
+    if let Some(e) = est.get("x1_slope")
+        && let Some(part) = e.parts.first()
+        && let (Some(r), Some(a)) = (
+            &part.range,
+            part.other.iter().find(|o| o.0 == "amplitude_ln"),
+        )
+    {
+        let y0 = (a.1 + (-part.value) * r.lo.ln()).exp();
+        p.power_law(
+            format!(
+                "fit t^-{} ({})",
+                short(part.value),
+                part.case.clone().unwrap_or_default()
+            ),
+            -part.value,
+            r.lo,
+            y0,
+            r.lo,
+            r.hi,
+        );
     }
     if !p.has_data() {
         p.missing(if cases.is_empty() {

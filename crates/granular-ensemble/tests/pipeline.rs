@@ -208,48 +208,48 @@ fn one_realization_tables_equal_a_direct_computation() {
         assert!((rows(&largest_sigma)[0][1] - big.1).abs() <= 1e-12 * (1.0 + big.1));
         assert!((rows(&energy)[0][1] - snap.energy()).abs() <= 1e-12);
         // fragmentation between t0 and t0 + 1, by majority successor
-        if let Some((t0, before)) = &previous {
-            if t == t0 + 1.0 && study.schedule.is_base(ti - 1) {
-                checked_transitions += 1;
-                let mut owner = vec![0usize; n as usize];
-                for (k, c) in clusters.iter().enumerate() {
-                    for &i in &c.3 {
-                        owner[i] = k;
-                    }
+        if let Some((t0, before)) = &previous
+            && t == t0 + 1.0
+            && study.schedule.is_base(ti - 1)
+        {
+            checked_transitions += 1;
+            let mut owner = vec![0usize; n as usize];
+            for (k, c) in clusters.iter().enumerate() {
+                for &i in &c.3 {
+                    owner[i] = k;
                 }
-                let mut frag_by_m: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
-                for (m, _, _, labels) in before {
-                    let mut count: BTreeMap<usize, usize> = BTreeMap::new();
-                    for &i in labels {
-                        *count.entry(owner[i]).or_default() += 1;
-                    }
-                    // most particles, then larger successor, then first in ring order
-                    let best = count
-                        .iter()
-                        .max_by(|a, b| {
-                            (a.1, clusters[*a.0].0, std::cmp::Reverse(a.0)).cmp(&(
-                                b.1,
-                                clusters[*b.0].0,
-                                std::cmp::Reverse(b.0),
-                            ))
-                        })
-                        .map(|(k, _)| *k)
-                        .unwrap();
-                    let e = frag_by_m.entry(*m).or_default();
-                    e.0 += 1;
-                    e.1 += usize::from(clusters[best].0 < *m);
+            }
+            let mut frag_by_m: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
+            for (m, _, _, labels) in before {
+                let mut count: BTreeMap<usize, usize> = BTreeMap::new();
+                for &i in labels {
+                    *count.entry(owner[i]).or_default() += 1;
                 }
-                let frows: Vec<Vec<f64>> =
-                    frag.rows.iter().filter(|r| r[0] == *t0).cloned().collect();
-                assert_eq!(frows.len(), frag_by_m.len());
-                for (row, (m, (c, f))) in frows.iter().zip(&frag_by_m) {
-                    assert_eq!(row[1], *m as f64);
-                    assert_eq!(row[4], *c as f64);
-                    assert!(
-                        (row[2] - *f as f64 / *c as f64).abs() < 1e-15,
-                        "W_f m = {m}, t = {t0}"
-                    );
-                }
+                // most particles, then larger successor, then first in ring order
+                let best = count
+                    .iter()
+                    .max_by(|a, b| {
+                        (a.1, clusters[*a.0].0, std::cmp::Reverse(a.0)).cmp(&(
+                            b.1,
+                            clusters[*b.0].0,
+                            std::cmp::Reverse(b.0),
+                        ))
+                    })
+                    .map(|(k, _)| *k)
+                    .unwrap();
+                let e = frag_by_m.entry(*m).or_default();
+                e.0 += 1;
+                e.1 += usize::from(clusters[best].0 < *m);
+            }
+            let frows: Vec<Vec<f64>> = frag.rows.iter().filter(|r| r[0] == *t0).cloned().collect();
+            assert_eq!(frows.len(), frag_by_m.len());
+            for (row, (m, (c, f))) in frows.iter().zip(&frag_by_m) {
+                assert_eq!(row[1], *m as f64);
+                assert_eq!(row[4], *c as f64);
+                assert!(
+                    (row[2] - *f as f64 / *c as f64).abs() < 1e-15,
+                    "W_f m = {m}, t = {t0}"
+                );
             }
         }
         previous = Some((t, clusters));
