@@ -30,6 +30,8 @@ pub enum Command {
     Figures(FiguresArgs),
     /// Run a study, analyse it and draw its figures, in one go.
     Reproduce(ReproduceArgs),
+    /// The performance table: engines side by side, thread scaling, observation cost.
+    Bench(BenchArgs),
     /// Check the engines against exact results (sticky gas, Haff's law) and print a table.
     Validate(ValidateArgs),
 }
@@ -59,6 +61,25 @@ pub struct ReproduceArgs {
     /// Worker threads; default: all available cores.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Run the engines to this time (default 2048; 256 with --quick).
+    #[arg(long, value_name = "T")]
+    pub t_max: Option<f64>,
+    /// Interleaved repeats of each measurement (medians are reported).
+    #[arg(long, default_value_t = 1)]
+    pub repeats: usize,
+    /// A short version (seconds instead of minutes).
+    #[arg(long)]
+    pub quick: bool,
+    /// Time by the wall clock instead of the measuring thread's CPU time.
+    #[arg(long)]
+    pub wall: bool,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -186,6 +207,7 @@ pub fn main() -> anyhow::Result<()> {
         Command::Merge(a) => commands::merge::run(a),
         Command::Presets(a) => commands::presets(a),
         Command::Validate(a) => commands::validate::run(a),
+        Command::Bench(a) => commands::bench::run(a),
         Command::Analyze(a) => commands::analyze::run_analyze(a),
         Command::Figures(a) => commands::analyze::run_figures(a),
         Command::Reproduce(a) => commands::analyze::run_reproduce(a),

@@ -1,6 +1,7 @@
 //! One module per command.
 
 pub mod analyze;
+pub mod bench;
 pub mod merge;
 pub mod run;
 pub mod simulate;

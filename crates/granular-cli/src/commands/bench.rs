@@ -1,0 +1,258 @@
+//! `granular bench`: the performance table. The reference and the fast engine side by
+//! side on the same realization (collisions per second and their ratio), the ensemble
+//! speed-up from one thread to all, the cost of observation, and memory per
+//! realization. Benchmarks print throughput beside a baseline measured in the same run.
+
+use crate::cli::BenchArgs;
+use crate::commands::program;
+use crate::failure::input;
+use granular_core::engine::throughput::{Clock, Comparison, Workload, compare_with, median};
+use granular_core::engine::{Engine, EngineKind, fast::FastEngine};
+use granular_core::restitution::Step;
+use granular_ensemble::config::Config;
+use granular_ensemble::driver::{self, Launch};
+use granular_ensemble::run::Silent;
+use granular_ensemble::study::Study;
+use granular_observe::observer::Observer;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+/// CPU time of the calling thread (`/proc/thread-self/schedstat`, nanoseconds on the
+/// CPU); NaN where the system does not offer it.
+fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+fn clock(wall: bool) -> Clock {
+    if !wall && thread_cpu_seconds().is_finite() {
+        Clock {
+            name: "thread-cpu",
+            seconds: thread_cpu_seconds,
+        }
+    } else {
+        Clock::wall()
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct Scaling {
+    realizations: u64,
+    t_max: f64,
+    threads: usize,
+    seconds_one_thread: f64,
+    seconds_all_threads: f64,
+    speedup: f64,
+    tables_identical: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct Observation {
+    t_max: f64,
+    observation_times: usize,
+    seconds_engine_only: f64,
+    seconds_with_observation: f64,
+    overhead: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    program: granular_ensemble::study::ProgramInfo,
+    clock: &'static str,
+    engines: Vec<Comparison>,
+    scaling: Scaling,
+    observation: Observation,
+}
+
+fn scaling_study(n: u64, realizations: u64, t_max: f64) -> Result<Study, anyhow::Error> {
+    let text = format!(
+        "version = 1\nname = \"bench\"\n[system]\nn = {n}\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\ndelta = 0.004\n\
+         [ensemble]\nrealizations = {realizations}\nseed = 99\nblocks = 4\n\
+         [observe]\ntimes = {{ kind = \"powers_of_two\", t_max = {t_max} }}\n"
+    );
+    let config = Config::from_toml(&text, "bench").map_err(|e| input(e.0))?;
+    Study::new(&config, program()).map_err(|e| input(e.0))
+}
+
+fn tables(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let Ok(cases) = std::fs::read_dir(dir.join("tables")) else {
+        return out;
+    };
+    for case in cases.flatten() {
+        for f in std::fs::read_dir(case.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if let Ok(bytes) = std::fs::read(f.path()) {
+                out.insert(
+                    format!(
+                        "{}/{}",
+                        case.file_name().to_string_lossy(),
+                        f.file_name().to_string_lossy()
+                    ),
+                    bytes,
+                );
+            }
+        }
+    }
+    out
+}
+
+fn scaling(realizations: u64, t_max: f64) -> anyhow::Result<Scaling> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let study = scaling_study(20_000, realizations, t_max)?;
+    let tmp = std::env::temp_dir().join(format!("granular-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let cancel = AtomicBool::new(false);
+    let mut seconds = Vec::new();
+    for (k, th) in [1, threads].into_iter().enumerate() {
+        let dir = tmp.join(format!("run{k}"));
+        let launch = Launch {
+            threads: th,
+            shard: None,
+            checkpoint: Duration::from_secs(3600),
+            cancel: &cancel,
+        };
+        let start = Instant::now();
+        driver::run_new(&study, &dir, &launch, &Silent).map_err(crate::failure::from_driver)?;
+        seconds.push(start.elapsed().as_secs_f64());
+    }
+    let identical = tables(&tmp.join("run0")) == tables(&tmp.join("run1"));
+    let _ = std::fs::remove_dir_all(&tmp);
+    Ok(Scaling {
+        realizations,
+        t_max,
+        threads,
+        seconds_one_thread: seconds[0],
+        seconds_all_threads: seconds[1],
+        speedup: seconds[0] / seconds[1],
+        tables_identical: identical,
+    })
+}
+
+fn observation(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Observation> {
+    let study = scaling_study(20_000, 1, t_max)?;
+    let ring = study
+        .init
+        .sample(study.seed(), 0)
+        .map_err(|e| input(e.to_string()))?;
+    let law = Step {
+        r0: 0.1,
+        delta: 0.004,
+    };
+    let times = study.schedule.times().to_vec();
+    let (mut bare, mut observed) = (Vec::new(), Vec::new());
+    for _ in 0..repeats.max(1) {
+        for with in [false, true] {
+            let mut engine = FastEngine::new(ring.clone(), law);
+            let mut observer = Observer::new(&study.schedule, study.boxes);
+            let start = (clock.seconds)();
+            for (i, &t) in times.iter().enumerate() {
+                engine.advance(t)?;
+                if with {
+                    observer.observe(i, &engine.snapshot(), &engine.counters());
+                }
+            }
+            let s = (clock.seconds)() - start;
+            if with {
+                observed.push(s)
+            } else {
+                bare.push(s)
+            }
+            std::hint::black_box(observer.finish());
+        }
+    }
+    let (a, b) = (median(&bare), median(&observed));
+    Ok(Observation {
+        t_max,
+        observation_times: times.len(),
+        seconds_engine_only: a,
+        seconds_with_observation: b,
+        overhead: b / a - 1.0,
+    })
+}
+
+pub fn run(a: BenchArgs) -> anyhow::Result<()> {
+    let t_max = a.t_max.unwrap_or(if a.quick { 256.0 } else { 2048.0 });
+    if !(t_max.is_finite() && t_max >= 1.0) {
+        return Err(input(format!("--t-max {t_max}: need t_max >= 1")));
+    }
+    if a.repeats == 0 {
+        return Err(input("--repeats 0: need at least 1"));
+    }
+    let clock = clock(a.wall);
+    let say = |s: String| {
+        if !a.json {
+            println!("{s}");
+        }
+    };
+    say(format!(
+        "# granular bench: N = 20000, r0 = 0.1, t = 0..{t_max}, clock {}, {} repeat(s)",
+        clock.name, a.repeats
+    ));
+    say("## engines (single thread, same realization, interleaved)".into());
+    say(format!(
+        "{:>8} {:>14} {:>16} {:>14} {:>8} {:>14}",
+        "delta", "collisions", "reference M/s", "fast M/s", "ratio", "fast bytes"
+    ));
+    let mut engines = Vec::new();
+    for delta in [0.004, 0.001] {
+        let c = compare_with(
+            &Workload::paper(delta, t_max),
+            &[EngineKind::Reference, EngineKind::Fast],
+            a.repeats,
+            clock,
+        )?;
+        let (r, f) = (&c.runs[0], &c.runs[1]);
+        say(format!(
+            "{:>8} {:>14} {:>16.2} {:>14.2} {:>8.2} {:>14}",
+            delta,
+            f.counters.collisions,
+            r.collisions_per_second / 1e6,
+            f.collisions_per_second / 1e6,
+            f.ratio,
+            f.state_bytes
+        ));
+        engines.push(c);
+    }
+    let (realizations, scale_t) = if a.quick { (4, 64.0) } else { (8, 256.0) };
+    say(format!(
+        "## ensemble: {realizations} realizations to t = {scale_t}, wall clock"
+    ));
+    let s = scaling(realizations, scale_t)?;
+    say(format!(
+        "1 thread {:.2} s, {} threads {:.2} s: speed-up {:.2}x; tables bitwise identical: {}",
+        s.seconds_one_thread, s.threads, s.seconds_all_threads, s.speedup, s.tables_identical
+    ));
+    let obs_t = if a.quick { 256.0 } else { t_max };
+    say(format!(
+        "## observation: one realization to t = {obs_t} at every scheduled time ({} clock)",
+        clock.name
+    ));
+    let o = observation(obs_t, a.repeats, clock)?;
+    say(format!(
+        "engine only {:.3} s, with observation at {} times {:.3} s: overhead {:+.2}%",
+        o.seconds_engine_only,
+        o.observation_times,
+        o.seconds_with_observation,
+        100.0 * o.overhead
+    ));
+    if a.json {
+        let report = Report {
+            program: program(),
+            clock: clock.name,
+            engines,
+            scaling: s,
+            observation: o,
+        };
+        println!("{}", serde_json::to_string(&report)?);
+    }
+    Ok(())
+}
