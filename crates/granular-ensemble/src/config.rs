@@ -197,9 +197,12 @@ impl Config {
     /// Parses TOML text; `origin` names the file in error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
         toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+            // 1-based line of the error's first byte (bytes, not chars: a span need not
+            // fall on a char boundary)
+            let line = e.span().map(|s| {
+                let upto = &text.as_bytes()[..s.start.min(text.len())];
+                upto.iter().filter(|&&b| b == b'\n').count() + 1
+            });
             let msg = e.message().replace('\n', " ");
             match line {
                 Some(l) => ConfigError(format!("{origin}: line {l}: {msg}")),
@@ -466,7 +469,8 @@ times = { kind = "powers_of_two", t_max = 64 }
                 .contains("dynamics.r0 is not used")
         );
         let e = error_of(&GOOD.replace("n = 100", "n = \"many\""));
-        assert!(e.starts_with("bad.toml: line "), "{e}");
+        // GOOD starts with an empty line: `n` is on line 5
+        assert!(e.starts_with("bad.toml: line 5: "), "{e}");
         assert!(!e.contains('\n'));
     }
 }

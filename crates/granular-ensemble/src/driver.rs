@@ -67,33 +67,8 @@ pub struct Launch<'a> {
     pub cancel: &'a AtomicBool,
 }
 
-/// Runs `study` into a new directory `dir`.
-pub fn run_new(
-    study: &Study,
-    dir: &Path,
-    launch: &Launch<'_>,
-    progress: &dyn Progress,
-) -> Result<Summary, DriverError> {
-    if let Some(s) = launch.shard {
-        if s.count == 0 || s.index >= s.count {
-            return Err(ConfigError(format!(
-                "--shard {}/{}: the index must be below the count (shards are 0-based)",
-                s.index, s.count
-            ))
-            .into());
-        }
-        if s.count > study.realizations() {
-            return Err(ConfigError(format!(
-                "--shard {}/{}: more shards than realizations ({})",
-                s.index,
-                s.count,
-                study.realizations()
-            ))
-            .into());
-        }
-    }
-    let rundir = RunDir::create(dir, study)?;
-    let states: Vec<CaseState> = study
+fn empty_states(study: &Study) -> Vec<CaseState> {
+    study
         .cases
         .iter()
         .map(|c| {
@@ -104,28 +79,78 @@ pub fn run_new(
                 study.schedule.len(),
             )
         })
-        .collect();
-    drive(study, &rundir, states, Vec::new(), "run", launch, progress)
+        .collect()
 }
 
-/// Continues the run in `dir`.
+fn shard_range(study: &Study, shard: Option<Shard>) -> std::ops::Range<u64> {
+    shard.map_or(0..study.realizations(), |s| s.range(study.realizations()))
+}
+
+fn shard_name(shard: Option<Shard>) -> String {
+    shard.map_or_else(
+        || "the whole study".to_string(),
+        |s| format!("shard {}/{}", s.index, s.count),
+    )
+}
+
+/// Runs `study` into a new directory `dir` (which must not exist).
+pub fn run_new(
+    study: &Study,
+    dir: &Path,
+    launch: &Launch<'_>,
+    progress: &dyn Progress,
+) -> Result<Summary, DriverError> {
+    if let Some(s) = launch.shard {
+        s.check(study.realizations()).map_err(ConfigError)?;
+    }
+    let states = empty_states(study);
+    let sessions = vec![Session::start("run", launch.threads)];
+    let first = manifest(
+        study,
+        &states,
+        Status::Running,
+        shard_range(study, launch.shard),
+        launch.shard,
+        sessions.clone(),
+    );
+    let rundir = RunDir::create(dir, study, &first, &states, false)?;
+    drive(study, &rundir, states, sessions, launch, progress)
+}
+
+/// Continues the run in `dir` with its own configuration and shard. The state files
+/// are the record of what is done: realizations they hold are kept, every other
+/// realization of the directory's share is run.
 pub fn resume(
     dir: &Path,
     program: &ProgramInfo,
     launch: &Launch<'_>,
     progress: &dyn Progress,
 ) -> Result<Summary, DriverError> {
-    let (rundir, old) = RunDir::open(dir)?;
+    let (rundir, old) = RunDir::open_for_update(dir)?;
     let study = Study::new(&old.config, program.clone())?;
     if study.fingerprint != old.fingerprint {
-        return Err(DriverError::Mismatch(format!(
-            "{} was made by {} {}, this is {}: resume it with that version",
-            dir.display(),
-            old.program.name,
-            old.program.version,
-            program.version
-        )));
+        return Err(DriverError::Mismatch(
+            if old.program.version != program.version {
+                format!(
+                    "{} was made by {} {}, this is {}: resume it with that version",
+                    dir.display(),
+                    old.program.name,
+                    old.program.version,
+                    program.version
+                )
+            } else {
+                format!(
+                    "{}/manifest.json: its fingerprint does not match its configuration (edited?)",
+                    dir.display()
+                )
+            },
+        ));
     }
+    let shard = old.realizations.shard;
+    if let Some(s) = shard {
+        s.check(study.realizations()).map_err(ConfigError)?;
+    }
+    let range = shard_range(&study, shard);
     let mut states = Vec::new();
     for case in &study.cases {
         let state = match rundir.read_state(case)? {
@@ -137,27 +162,69 @@ pub fn resume(
                 study.schedule.len(),
             ),
         };
-        if state.fingerprint != study.fingerprint || state.case != case.name {
+        if state.fingerprint != study.fingerprint
+            || state.case != case.name
+            || state.blocks.len() != study.blocks
+        {
             return Err(DriverError::Mismatch(format!(
-                "state of case {} belongs to another study",
+                "{}/state/{}.acc belongs to another study or case",
+                dir.display(),
                 case.name
+            )));
+        }
+        if let Some(&(lo, hi)) = state
+            .done
+            .ranges()
+            .iter()
+            .find(|&&(lo, hi)| lo < range.start || hi > range.end)
+        {
+            return Err(DriverError::Mismatch(format!(
+                "{}/state/{}.acc holds realizations {lo}..{hi}, outside this run's share {}..{}",
+                dir.display(),
+                case.name,
+                range.start,
+                range.end
             )));
         }
         states.push(state);
     }
-    let launch = Launch {
-        shard: old.realizations.shard,
-        ..*launch
-    };
-    drive(
-        &study,
-        &rundir,
-        states,
-        old.sessions,
-        "resume",
-        &launch,
-        progress,
-    )
+    let launch = Launch { shard, ..*launch };
+    let mut sessions = old.sessions;
+    sessions.push(Session::start("resume", launch.threads));
+    drive(&study, &rundir, states, sessions, &launch, progress)
+}
+
+/// Starts `study` in `dir`, or continues it if `dir` already holds this study's run
+/// with the same shard: the idempotent form a batch system can repeat after
+/// requeueing a task. A `dir` holding anything else is refused.
+pub fn run_or_resume(
+    study: &Study,
+    dir: &Path,
+    launch: &Launch<'_>,
+    progress: &dyn Progress,
+) -> Result<Summary, DriverError> {
+    if !dir.exists() {
+        return run_new(study, dir, launch, progress);
+    }
+    let (_, m) = RunDir::open(dir).map_err(|e| match e {
+        RunDirError::NotRun(p) => RunDirError::ExistsOther(p),
+        other => other,
+    })?;
+    if m.fingerprint != study.fingerprint {
+        return Err(DriverError::Mismatch(format!(
+            "{} holds another study (its configuration or program version differ): choose another --out",
+            dir.display()
+        )));
+    }
+    if m.realizations.shard != launch.shard {
+        return Err(DriverError::Mismatch(format!(
+            "{} holds {}, not {}: choose another --out",
+            dir.display(),
+            shard_name(m.realizations.shard),
+            shard_name(launch.shard)
+        )));
+    }
+    resume(dir, &study.program, launch, progress)
 }
 
 fn drive(
@@ -165,19 +232,16 @@ fn drive(
     rundir: &RunDir,
     mut states: Vec<CaseState>,
     mut sessions: Vec<Session>,
-    kind: &str,
     launch: &Launch<'_>,
     progress: &dyn Progress,
 ) -> Result<Summary, DriverError> {
-    let range = launch
-        .shard
-        .map_or(0..study.realizations(), |s| s.range(study.realizations()));
-    sessions.push(Session::start(kind, launch.threads));
+    let range = shard_range(study, launch.shard);
     let write = |states: &[CaseState],
                  sessions: &[Session],
                  status: Status,
                  error: Option<String>|
      -> Result<(), RunDirError> {
+        // the states first: they are the record of what is done
         rundir.write_states(study, states)?;
         let mut m: Manifest = manifest(
             study,
@@ -239,39 +303,92 @@ fn drive(
     })
 }
 
+/// The first line where two TOML texts differ, as `a` vs `b`.
+fn first_difference(a: &str, b: &str) -> String {
+    let mut la = a.lines();
+    let mut lb = b.lines();
+    loop {
+        match (la.next(), lb.next()) {
+            (Some(x), Some(y)) if x == y => {}
+            (None, None) => return "same configuration".into(),
+            (x, y) => {
+                return format!(
+                    "`{}` vs `{}`",
+                    x.unwrap_or("(nothing)").trim(),
+                    y.unwrap_or("(nothing)").trim()
+                );
+            }
+        }
+    }
+}
+
 /// Merges shard directories into a new run directory `out`; the result is identical to
-/// one run of the whole ensemble.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, DriverError> {
+/// one run of the whole ensemble. The directories must be runs of one study (same
+/// resolved configuration and program version, which must be this `program`'s),
+/// hold disjoint realizations, and together hold every realization of the study.
+/// Nothing is written unless all of that holds.
+pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summary, DriverError> {
     let Some(first) = dirs.first() else {
         return Err(DriverError::Mismatch(
             "merge needs at least one run directory".into(),
         ));
     };
-    let (_, m0) = RunDir::open(first)?;
-    let study = Study::new(&m0.config, m0.program.clone())?;
-    let mut states: Vec<CaseState> = study
-        .cases
-        .iter()
-        .map(|c| {
-            CaseState::new(
-                &study.fingerprint,
-                &c.name,
-                study.blocks,
-                study.schedule.len(),
-            )
-        })
-        .collect();
-    let mut sessions = Vec::new();
+    let mut opened = Vec::new();
+    let mut seen: Vec<PathBuf> = Vec::new();
     for dir in dirs {
-        let (rundir, m) = RunDir::open(dir)?;
-        if m.fingerprint != m0.fingerprint {
+        let key = dir.canonicalize().unwrap_or_else(|_| dir.clone());
+        if seen.contains(&key) {
             return Err(DriverError::Mismatch(format!(
-                "{} and {} belong to different studies (configuration or program version differ)",
+                "{} is given twice",
+                dir.display()
+            )));
+        }
+        seen.push(key);
+        opened.push(RunDir::open(dir)?);
+    }
+    let m0 = &opened[0].1;
+    for (dir, (_, m)) in dirs.iter().zip(&opened).skip(1) {
+        if m.fingerprint != m0.fingerprint {
+            let why = if m.program.version != m0.program.version {
+                format!(
+                    "made by {} {} and {}",
+                    m0.program.name, m0.program.version, m.program.version
+                )
+            } else {
+                format!(
+                    "configurations differ: {}",
+                    first_difference(&m0.config.to_toml(), &m.config.to_toml())
+                )
+            };
+            return Err(DriverError::Mismatch(format!(
+                "{} and {} belong to different studies ({why})",
                 first.display(),
                 dir.display()
             )));
         }
-        for (case, state) in study.cases.iter().zip(states.iter_mut()) {
+    }
+    if m0.program.version != program.version {
+        return Err(DriverError::Mismatch(format!(
+            "{} was made by {} {}, this is {}: merge with that version",
+            first.display(),
+            m0.program.name,
+            m0.program.version,
+            program.version
+        )));
+    }
+    let study = Study::new(&m0.config, program.clone())?;
+    if study.fingerprint != m0.fingerprint {
+        return Err(DriverError::Mismatch(format!(
+            "{}/manifest.json: its fingerprint does not match its configuration (edited?)",
+            first.display()
+        )));
+    }
+    let mut states = empty_states(&study);
+    // per case, what each directory brought, to name both sides of a duplicate
+    let mut brought: Vec<Vec<(usize, CaseState)>> = vec![Vec::new(); study.cases.len()];
+    let mut sessions = Vec::new();
+    for (k, (dir, (rundir, m))) in dirs.iter().zip(&opened).enumerate() {
+        for (c, case) in study.cases.iter().enumerate() {
             let Some(s) = rundir.read_state(case)? else {
                 return Err(DriverError::Mismatch(format!(
                     "{} has no state for case {}",
@@ -279,33 +396,79 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, DriverError> {
                     case.name
                 )));
             };
-            state.merge(&s).map_err(|e| match e {
+            for (j, earlier) in &brought[c] {
+                if let Some(r) = earlier.done.first_common(&s.done) {
+                    return Err(DriverError::Mismatch(format!(
+                        "realization {r} of case {} is in both {} and {}: each shard once",
+                        case.name,
+                        dirs[*j].display(),
+                        dir.display()
+                    )));
+                }
+            }
+            states[c].merge(&s).map_err(|e| match e {
                 StateError::Duplicate(r) => DriverError::Mismatch(format!(
-                    "realization {r} of case {} appears twice (in {} and an earlier directory)",
-                    case.name,
-                    dir.display()
+                    "realization {r} of case {} appears twice",
+                    case.name
                 )),
-                other => DriverError::Mismatch(format!("{}: {other}", dir.display())),
+                other => DriverError::Mismatch(format!(
+                    "{}/state/{}.acc: {other}",
+                    dir.display(),
+                    case.name
+                )),
             })?;
+            brought[c].push((k, s));
         }
-        sessions.extend(m.sessions);
+        sessions.extend(m.sessions.iter().cloned());
     }
     for (case, state) in study.cases.iter().zip(&states) {
-        if let Some(&r) = state.done.missing(0, study.realizations()).first() {
-            return Err(DriverError::Mismatch(format!(
-                "realization {r} of case {} is in none of the directories ({} of {} present)",
+        let missing = state.done.missing(0, study.realizations());
+        let Some(&r) = missing.first() else {
+            continue;
+        };
+        // a directory that should have it, by its declared share
+        let owner = dirs.iter().zip(&opened).find(|(_, (_, m))| {
+            let [lo, hi] = m.realizations.range;
+            (lo..hi).contains(&r)
+        });
+        return Err(DriverError::Mismatch(match owner {
+            Some((dir, (_, m))) => format!(
+                "{} is incomplete (status {}): realization {r} of case {} is missing; finish it with granular run --resume {}",
+                dir.display(),
+                m.status.name(),
                 case.name,
-                state.done.len(),
-                study.realizations()
-            )));
-        }
+                dir.display()
+            ),
+            None => {
+                let hint = m0
+                    .realizations
+                    .shard
+                    .map(|s| {
+                        let i = (0..s.count)
+                            .find(|&i| {
+                                Shard {
+                                    index: i,
+                                    count: s.count,
+                                }
+                                .range(study.realizations())
+                                .contains(&r)
+                            })
+                            .unwrap_or(0);
+                        format!(" (shard {i}/{} is missing)", s.count)
+                    })
+                    .unwrap_or_default();
+                format!(
+                    "realization {r} of case {} is in none of the directories: {} of {} present{hint}",
+                    case.name,
+                    state.done.len(),
+                    study.realizations()
+                )
+            }
+        }));
     }
-    let rundir = RunDir::create(out, &study)?;
     let mut session = Session::start("merge", 1);
     session.finished = Some(crate::rundir::now_rfc3339());
     sessions.push(session);
-    rundir.write_states(&study, &states)?;
-    rundir.write_tables(&study, &states)?;
     let m = manifest(
         &study,
         &states,
@@ -314,7 +477,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, DriverError> {
         None,
         sessions,
     );
-    rundir.write_manifest(&m)?;
+    RunDir::create(out, &study, &m, &states, true)?;
     Ok(Summary {
         dir: out.to_path_buf(),
         status: Status::Complete,

@@ -89,8 +89,10 @@ pub enum RunError {
 }
 
 /// Runs what is missing of `opts.range` for every case into `states` (one per case, in
-/// the study's case order). `checkpoint(states, totals)` is called periodically and once
-/// at the end, also when stopping early.
+/// the study's case order). `checkpoint(states, totals)` is called every
+/// `opts.checkpoint` while new realizations come in, and once at the end, also when
+/// stopping early. The first failure (a realization, the bookkeeping, a checkpoint)
+/// stops the workers and is returned after the final checkpoint.
 pub fn run<P, C>(
     study: &Study,
     states: &mut [CaseState],
@@ -122,7 +124,8 @@ where
     let mut totals = RunTotals::default();
     let mut failure: Option<RunError> = None;
     let mut last_checkpoint = Instant::now();
-    std::thread::scope(|scope| -> Result<(), RunError> {
+    let mut saved = 0u64; // realizations in the last checkpoint
+    std::thread::scope(|scope| {
         let (tx, rx) = mpsc::channel();
         let stop = &stop;
         let jobs = &jobs;
@@ -139,45 +142,59 @@ where
                 });
             });
         });
+        // every failure stops the workers and is kept; the loop drains what they
+        // still send until they are all done
+        let fail = |e: RunError, failure: &mut Option<RunError>| {
+            stop.store(true, Ordering::Relaxed);
+            failure.get_or_insert(e);
+        };
         loop {
             // workers watch `stop` only; a cancellation reaches them through here
             if opts.cancel.load(Ordering::Relaxed) {
                 stop.store(true, Ordering::Relaxed);
             }
             match rx.recv_timeout(Duration::from_millis(200)) {
-                Ok((r, c, Ok(outcome))) => {
-                    states[c].add(r, &outcome.tally)?;
-                    totals.realizations += 1;
-                    totals.collisions += outcome.counters.collisions;
-                    totals.realization_seconds += outcome.seconds;
-                    progress.tick(totals.realizations);
-                }
-                Ok((_, _, Err(RealizationError::Cancelled))) => {}
-                Ok((r, c, Err(e))) => {
-                    stop.store(true, Ordering::Relaxed);
-                    if failure.is_none() {
-                        failure = Some(RunError::Realization {
-                            case: study.cases[c].name.clone(),
-                            realization: r,
-                            source: e,
-                        });
+                Ok((r, c, Ok(outcome))) => match states[c].add(r, &outcome.tally) {
+                    Ok(()) => {
+                        totals.realizations += 1;
+                        totals.collisions += outcome.counters.collisions;
+                        totals.realization_seconds += outcome.seconds;
+                        progress.tick(totals.realizations);
                     }
-                }
+                    Err(e) => fail(e.into(), &mut failure),
+                },
+                Ok((_, _, Err(RealizationError::Cancelled))) => {}
+                Ok((r, c, Err(e))) => fail(
+                    RunError::Realization {
+                        case: study.cases[c].name.clone(),
+                        realization: r,
+                        source: e,
+                    },
+                    &mut failure,
+                ),
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             }
-            if last_checkpoint.elapsed() >= opts.checkpoint {
+            // a checkpoint only when there is something new to save
+            if failure.is_none()
+                && totals.realizations > saved
+                && last_checkpoint.elapsed() >= opts.checkpoint
+            {
                 totals.wall_seconds = start.elapsed().as_secs_f64();
-                checkpoint(states, &totals).map_err(RunError::Checkpoint)?;
+                match checkpoint(states, &totals) {
+                    Ok(()) => saved = totals.realizations,
+                    Err(e) => fail(RunError::Checkpoint(e), &mut failure),
+                }
                 last_checkpoint = Instant::now();
             }
         }
-        Ok(())
-    })?;
+    });
     totals.wall_seconds = start.elapsed().as_secs_f64();
     totals.interrupted = opts.cancel.load(Ordering::Relaxed) || failure.is_some();
     progress.finish();
-    checkpoint(states, &totals).map_err(RunError::Checkpoint)?;
+    if let Err(e) = checkpoint(states, &totals) {
+        failure.get_or_insert(RunError::Checkpoint(e));
+    }
     match failure {
         Some(e) => Err(e),
         None => Ok(totals),

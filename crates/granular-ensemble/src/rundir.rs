@@ -52,6 +52,9 @@ pub enum RunDirError {
         /// What is wrong.
         source: StateError,
     },
+    /// Another process works on the directory.
+    #[error("{0} is in use by another granular process (it holds {0}/.lock)")]
+    Locked(PathBuf),
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunDirError + '_ {
@@ -96,6 +99,19 @@ pub enum Status {
     Complete,
 }
 
+impl Status {
+    /// The name used in `manifest.json`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Running => "running",
+            Status::Interrupted => "interrupted",
+            Status::Failed => "failed",
+            Status::Complete => "complete",
+        }
+    }
+}
+
 /// One case in the manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseEntry {
@@ -123,12 +139,40 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// The realizations of this shard out of `total`: a contiguous block.
+    /// The realizations of this shard out of `total`: the contiguous block
+    /// `[index * total / count, (index + 1) * total / count)`. Shards `0..count`
+    /// partition `0..total`. Computed in 128 bits, so it never overflows.
+    ///
+    /// ```
+    /// use granular_ensemble::rundir::Shard;
+    /// let ranges: Vec<_> = (0..3).map(|i| Shard { index: i, count: 3 }.range(10)).collect();
+    /// assert_eq!(ranges, [0..3, 3..6, 6..10]);
+    /// ```
     #[must_use]
     pub fn range(&self, total: u64) -> std::ops::Range<u64> {
-        let lo = total * self.index / self.count;
-        let hi = total * (self.index + 1) / self.count;
-        lo..hi
+        let at = |i: u64| {
+            let v = u128::from(total) * u128::from(i) / u128::from(self.count.max(1));
+            u64::try_from(v).unwrap_or(total)
+        };
+        at(self.index)..at(self.index.saturating_add(1))
+    }
+
+    /// Checks that this is shard `index` of `count`, with every shard of a study of
+    /// `total` realizations non-empty.
+    pub fn check(&self, total: u64) -> Result<(), String> {
+        let (i, n) = (self.index, self.count);
+        if n == 0 || i >= n {
+            return Err(format!(
+                "--shard {i}/{n}: the index must be below the count (shards are 0-based: 0/{n} .. {}/{n})",
+                n.saturating_sub(1)
+            ));
+        }
+        if n > total {
+            return Err(format!(
+                "--shard {i}/{n}: more shards than realizations ({total}): use at most {total} shards"
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -259,9 +303,63 @@ pub fn now_rfc3339() -> String {
 }
 
 /// A run directory on disk.
+///
+/// A directory opened to be written ([`RunDir::create`], [`RunDir::open_for_update`])
+/// holds an exclusive advisory lock on `DIR/.lock` for as long as any clone of it lives,
+/// so two processes never work on one run. Where the file system cannot lock (some
+/// network file systems), the run goes on unlocked.
 #[derive(Debug, Clone)]
 pub struct RunDir {
     path: PathBuf,
+    _lock: Option<std::sync::Arc<fs::File>>,
+}
+
+/// Takes the lock of the run directory `dir` (creating `dir/.lock` if needed).
+fn lock(dir: &Path) -> Result<Option<std::sync::Arc<fs::File>>, RunDirError> {
+    let p = dir.join(".lock");
+    let f = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&p)
+        .map_err(io(&p))?;
+    #[cfg(unix)]
+    {
+        use rustix::fs::{FlockOperation, flock};
+        match flock(&f, FlockOperation::NonBlockingLockExclusive) {
+            Ok(()) => Ok(Some(std::sync::Arc::new(f))),
+            Err(e) if e == rustix::io::Errno::WOULDBLOCK => {
+                Err(RunDirError::Locked(dir.to_path_buf()))
+            }
+            // locking not supported here (ENOLCK, ENOSYS, ...): go on without
+            Err(_) => Ok(None),
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        Ok(Some(std::sync::Arc::new(f)))
+    }
+}
+
+/// Removes the temporary files that writers killed mid-write left behind
+/// (`.NAME.tmp-PID`); call only while holding the directory's lock.
+fn remove_stale_temporaries(dir: &Path) {
+    let mut dirs = vec![dir.to_path_buf(), dir.join("state")];
+    if let Ok(cases) = fs::read_dir(dir.join("tables")) {
+        dirs.extend(cases.flatten().map(|e| e.path()));
+    }
+    for sub in dirs {
+        let Ok(entries) = fs::read_dir(&sub) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with('.') && name.contains(".tmp-") {
+                let _ = fs::remove_file(e.path());
+            }
+        }
+    }
 }
 
 impl RunDir {
@@ -277,9 +375,18 @@ impl RunDir {
         read_manifest(path).is_ok()
     }
 
-    /// Creates a fresh run directory and writes the resolved configuration. Fails if
-    /// `path` exists.
-    pub fn create(path: &Path, study: &Study) -> Result<Self, RunDirError> {
+    /// Creates the run directory `path` with its resolved configuration, its first
+    /// `manifest` and the case `states`, all at once: everything is written into a
+    /// hidden sibling directory that is then renamed to `path`, so `path` either does
+    /// not exist or is a complete run directory, whenever the process dies. With
+    /// `tables`, the tables of `states` are written too. Fails if `path` exists.
+    pub fn create(
+        path: &Path,
+        study: &Study,
+        manifest: &Manifest,
+        states: &[CaseState],
+        tables: bool,
+    ) -> Result<Self, RunDirError> {
         if path.exists() {
             return Err(if Self::is_run(path) {
                 RunDirError::ExistsRun(path.to_path_buf())
@@ -287,30 +394,99 @@ impl RunDir {
                 RunDirError::ExistsOther(path.to_path_buf())
             });
         }
-        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            fs::create_dir_all(parent).map_err(io(parent))?;
-        }
-        fs::create_dir(path).map_err(io(path))?;
-        for sub in ["state", "tables"] {
-            let p = path.join(sub);
-            fs::create_dir(&p).map_err(io(&p))?;
-        }
-        let dir = RunDir {
-            path: path.to_path_buf(),
+        let Some(name) = path.file_name() else {
+            return Err(RunDirError::Invalid {
+                path: path.to_path_buf(),
+                message: "not a directory name".into(),
+            });
         };
-        write_atomic(
-            &dir.path.join("config.toml"),
-            study.config.to_toml().as_bytes(),
-        )?;
-        Ok(dir)
+        let parent = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        fs::create_dir_all(parent).map_err(io(parent))?;
+        let tmp = parent.join(format!(
+            ".{}.creating-{}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        if tmp.exists() {
+            fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+        }
+        let built = (|| {
+            fs::create_dir(&tmp).map_err(io(&tmp))?;
+            for sub in ["state", "tables"] {
+                let p = tmp.join(sub);
+                fs::create_dir(&p).map_err(io(&p))?;
+            }
+            let dir = RunDir {
+                path: tmp.clone(),
+                _lock: lock(&tmp)?,
+            };
+            write_atomic(
+                &dir.path.join("config.toml"),
+                study.config.to_toml().as_bytes(),
+            )?;
+            dir.write_states(study, states)?;
+            if tables {
+                dir.write_tables(study, states)?;
+            }
+            dir.write_manifest(manifest)?;
+            Ok(dir)
+        })();
+        let dir = match built {
+            Ok(d) => d,
+            Err(e) => {
+                let _ = fs::remove_dir_all(&tmp);
+                return Err(e);
+            }
+        };
+        // rename refuses a non-empty target: a racing creator loses here
+        if let Err(e) = fs::rename(&tmp, path) {
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(if path.exists() {
+                RunDirError::ExistsOther(path.to_path_buf())
+            } else {
+                RunDirError::Io {
+                    path: path.to_path_buf(),
+                    source: e,
+                }
+            });
+        }
+        if let Ok(d) = fs::File::open(parent) {
+            let _ = d.sync_all();
+        }
+        Ok(RunDir {
+            path: path.to_path_buf(),
+            _lock: dir._lock,
+        })
     }
 
-    /// Opens an existing run directory, returning it with its manifest.
+    /// Opens an existing run directory to read it, returning it with its manifest.
     pub fn open(path: &Path) -> Result<(Self, Manifest), RunDirError> {
         let manifest = read_manifest(path)?;
         Ok((
             RunDir {
                 path: path.to_path_buf(),
+                _lock: None,
+            },
+            manifest,
+        ))
+    }
+
+    /// Opens an existing run directory to continue it: takes its lock (failing if
+    /// another process holds it) and removes temporary files of killed writers.
+    pub fn open_for_update(path: &Path) -> Result<(Self, Manifest), RunDirError> {
+        // a run directory first (no lock file appears in anything else), then the lock,
+        // then the manifest as it stands under the lock
+        read_manifest(path)?;
+        let lock = lock(path)?;
+        remove_stale_temporaries(path);
+        let manifest = read_manifest(path)?;
+        Ok((
+            RunDir {
+                path: path.to_path_buf(),
+                _lock: lock,
             },
             manifest,
         ))

@@ -320,6 +320,7 @@ fn tables_do_not_depend_on_threads_or_shards() {
     driver::merge(
         &[shards[2].clone(), shards[0].clone(), shards[1].clone()],
         &merged,
+        &program(),
     )
     .unwrap();
     assert!(
@@ -327,12 +328,203 @@ fn tables_do_not_depend_on_threads_or_shards() {
         "merged shards differ from one run"
     );
     // an incomplete or duplicated set of shards is refused
-    assert!(driver::merge(&shards[..2], &tmp.path().join("gap")).is_err());
+    assert!(driver::merge(&shards[..2], &tmp.path().join("gap"), &program()).is_err());
     assert!(
         driver::merge(
             &[shards[0].clone(), shards[0].clone()],
-            &tmp.path().join("dup")
+            &tmp.path().join("dup"),
+            &program()
         )
         .is_err()
     );
+}
+
+fn launch(cancel: &AtomicBool, shard: Option<Shard>) -> Launch<'_> {
+    Launch {
+        threads: 2,
+        shard,
+        checkpoint: Duration::from_secs(3600),
+        cancel,
+    }
+}
+
+fn message<T: std::fmt::Debug>(r: Result<T, driver::DriverError>) -> String {
+    let e = r.expect_err("must fail");
+    assert!(e.is_input_error(), "{e}");
+    let m = e.to_string();
+    assert!(!m.contains('\n'), "{m}");
+    m
+}
+
+#[test]
+fn merge_names_what_is_wrong_and_writes_nothing() {
+    let study = Study::new(&config(200, 6, 8.0, 200), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let p = |s: &str| tmp.path().join(s);
+    let shards: Vec<_> = (0..3)
+        .map(|i| {
+            let d = p(&format!("s{i}"));
+            run_into(&study, &d, 1, Some(Shard { index: i, count: 3 }));
+            d
+        })
+        .collect();
+    let out = p("out");
+    // a missing shard: named by its index
+    let m = message(driver::merge(
+        &[shards[0].clone(), shards[2].clone()],
+        &out,
+        &program(),
+    ));
+    assert!(m.contains("shard 1/3 is missing"), "{m}");
+    // the same directory twice
+    let m = message(driver::merge(
+        &[shards[0].clone(), shards[1].clone(), shards[0].clone()],
+        &out,
+        &program(),
+    ));
+    assert!(m.contains("is given twice"), "{m}");
+    // overlapping shards of another split: both directories named
+    let other = p("half");
+    run_into(&study, &other, 1, Some(Shard { index: 0, count: 2 }));
+    let m = message(driver::merge(
+        &[shards[0].clone(), other.clone()],
+        &out,
+        &program(),
+    ));
+    assert!(
+        m.contains("is in both") && m.contains("s0") && m.contains("half"),
+        "{m}"
+    );
+    // a shard of another study: the differing key is named
+    let mut c = config(200, 6, 8.0, 200);
+    c.ensemble.seed = 78;
+    let foreign = Study::new(&c, program()).unwrap();
+    let f = p("foreign");
+    run_into(&foreign, &f, 1, Some(Shard { index: 1, count: 3 }));
+    let m = message(driver::merge(
+        &[shards[0].clone(), f, shards[2].clone()],
+        &out,
+        &program(),
+    ));
+    assert!(
+        m.contains("different studies") && m.contains("seed = 78"),
+        "{m}"
+    );
+    // another program version
+    let newer = ProgramInfo {
+        version: "newer".into(),
+        ..program()
+    };
+    let m = message(driver::merge(&shards, &out, &newer));
+    assert!(m.contains("merge with that version"), "{m}");
+    assert!(!out.exists(), "a refused merge wrote {}", out.display());
+    // an interrupted shard is named, with how to finish it
+    let (rd, _) = granular_ensemble::rundir::RunDir::open(&shards[1]).unwrap();
+    let mut state = rd.read_state(&study.cases[0]).unwrap().unwrap();
+    state.done = granular_observe::state::RealizationSet::default();
+    std::fs::write(
+        shards[1]
+            .join("state")
+            .join(format!("{}.acc", study.cases[0].name)),
+        state.encode(),
+    )
+    .unwrap();
+    let m = message(driver::merge(&shards, &out, &program()));
+    assert!(
+        m.contains("s1 is incomplete") && m.contains("--resume"),
+        "{m}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn cancelled_run_resumes_to_the_same_tables() {
+    let study = Study::new(&config(300, 8, 32.0, 300), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    run_into(&study, &whole, 2, None);
+    // cancelled before it starts: nothing done, resumable
+    let dir = tmp.path().join("cut");
+    let cancel = AtomicBool::new(true);
+    let s = driver::run_new(&study, &dir, &launch(&cancel, None), &Silent).unwrap();
+    assert_eq!(s.status, granular_ensemble::rundir::Status::Interrupted);
+    let (_, m) = granular_ensemble::rundir::RunDir::open(&dir).unwrap();
+    assert_eq!(m.status, granular_ensemble::rundir::Status::Interrupted);
+    let go = AtomicBool::new(false);
+    let s = driver::resume(&dir, &program(), &launch(&go, None), &Silent).unwrap();
+    assert_eq!(s.status, granular_ensemble::rundir::Status::Complete);
+    assert!(all_tables(&dir) == all_tables(&whole));
+    // resuming a complete run does nothing and changes no table
+    let s = driver::resume(&dir, &program(), &launch(&go, None), &Silent).unwrap();
+    assert_eq!(s.totals.realizations, 0);
+    assert!(all_tables(&dir) == all_tables(&whole));
+}
+
+#[test]
+fn start_or_continue_checks_study_and_shard() {
+    let study = Study::new(&config(200, 4, 8.0, 200), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s0");
+    let go = AtomicBool::new(false);
+    let shard = Some(Shard { index: 0, count: 2 });
+    let s = driver::run_or_resume(&study, &dir, &launch(&go, shard), &Silent).unwrap();
+    assert_eq!(s.totals.realizations, 2 * study.cases.len() as u64);
+    // again: continues (nothing left to do)
+    let s = driver::run_or_resume(&study, &dir, &launch(&go, shard), &Silent).unwrap();
+    assert_eq!(s.totals.realizations, 0);
+    let (_, m) = granular_ensemble::rundir::RunDir::open(&dir).unwrap();
+    let kinds: Vec<_> = m.sessions.iter().map(|s| s.kind.as_str()).collect();
+    assert_eq!(kinds, ["run", "resume"]);
+    // another shard or another study in the same directory: refused
+    let m = message(driver::run_or_resume(
+        &study,
+        &dir,
+        &launch(&go, Some(Shard { index: 1, count: 2 })),
+        &Silent,
+    ));
+    assert!(m.contains("holds shard 0/2, not shard 1/2"), "{m}");
+    let mut c = config(200, 4, 8.0, 200);
+    c.ensemble.seed = 1;
+    let other = Study::new(&c, program()).unwrap();
+    let m = message(driver::run_or_resume(
+        &other,
+        &dir,
+        &launch(&go, shard),
+        &Silent,
+    ));
+    assert!(m.contains("holds another study"), "{m}");
+}
+
+#[test]
+fn a_run_directory_is_locked_while_in_use() {
+    let study = Study::new(&config(200, 2, 4.0, 200), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    run_into(&study, &dir, 1, None);
+    let held = granular_ensemble::rundir::RunDir::open_for_update(&dir).unwrap();
+    let go = AtomicBool::new(false);
+    let m = message(driver::resume(
+        &dir,
+        &program(),
+        &launch(&go, None),
+        &Silent,
+    ));
+    assert!(m.contains("in use by another granular process"), "{m}");
+    drop(held);
+    driver::resume(&dir, &program(), &launch(&go, None), &Silent).unwrap();
+}
+
+#[test]
+fn resume_refuses_states_outside_the_share() {
+    let study = Study::new(&config(200, 4, 4.0, 200), program()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    run_into(&study, &a, 1, Some(Shard { index: 0, count: 2 }));
+    run_into(&study, &b, 1, Some(Shard { index: 1, count: 2 }));
+    // shard 1's state copied into shard 0
+    let name = format!("{}.acc", study.cases[0].name);
+    std::fs::copy(b.join("state").join(&name), a.join("state").join(&name)).unwrap();
+    let go = AtomicBool::new(false);
+    let m = message(driver::resume(&a, &program(), &launch(&go, None), &Silent));
+    assert!(m.contains("outside this run's share 0..2"), "{m}");
 }
