@@ -42,7 +42,9 @@ pub struct RunArgs {
     /// Run only shard I of N (0-based): realizations [I*R/N, (I+1)*R/N).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Continue an interrupted run in DIR (or in --out).
+    /// Continue the run in DIR (or in --out) with its own configuration and shard.
+    /// With a CONFIG (or --preset): start the study in DIR, or continue it if DIR
+    /// already holds this study and shard (what a requeued batch job does).
     #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "")]
     pub resume: Option<PathBuf>,
     /// Seconds between checkpoints of finished realizations.

@@ -1,5 +1,6 @@
-//! Errors as the command line reports them: one line, and an exit code (2 for bad
-//! input, 1 for a computation that failed).
+//! Errors as the command line reports them: one line on stderr, and an exit code:
+//! 1 for a computation that failed, 2 for bad input (nothing was written), 3 for a run
+//! that stopped early on a signal and saved its state (continue it with `--resume`).
 
 use std::fmt;
 
@@ -15,6 +16,18 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
+/// A run stopped by a signal after saving its state: exit code 3.
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
 /// Shorthand for an input error.
 pub fn input(msg: impl Into<String>) -> anyhow::Error {
     InputError(msg.into()).into()
@@ -29,13 +42,14 @@ pub fn from_driver(e: granular_ensemble::driver::DriverError) -> anyhow::Error {
     }
 }
 
-/// The exit code and the one-line message for an error.
+/// The exit code and the one line to print for an error.
 pub fn report(e: &anyhow::Error) -> (u8, String) {
-    let code = if e.chain().any(|c| c.is::<InputError>()) {
-        2
-    } else {
-        1
-    };
     let msg = format!("{e:#}").replace('\n', " ");
-    (code, msg)
+    if e.chain().any(|c| c.is::<Interrupted>()) {
+        (3, format!("granular: {msg}"))
+    } else if e.chain().any(|c| c.is::<InputError>()) {
+        (2, format!("error: {msg}"))
+    } else {
+        (1, format!("error: {msg}"))
+    }
 }

@@ -14,7 +14,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let (code, msg) = failure::report(&e);
-            eprintln!("error: {msg}");
+            eprintln!("{msg}");
             ExitCode::from(code)
         }
     }

@@ -1,15 +1,38 @@
-//! The progress bar of `granular run`: realizations done, rate and ETA on stderr, and
-//! nothing at all when stderr is not a terminal.
+//! Progress of `granular run` on stderr: a bar with rate and ETA on a terminal; in a
+//! log file (a batch job's output, stderr not a terminal) one plain line at most every
+//! [`LOG_EVERY`], so a job can be followed with `tail -f`.
 
 use granular_ensemble::run::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Interval between progress lines when stderr is not a terminal.
+pub const LOG_EVERY: Duration = Duration::from_secs(60);
 
 pub struct Bar {
-    bar: ProgressBar,
+    bar: Option<ProgressBar>,
+    log: Mutex<Log>,
+}
+
+struct Log {
+    total: u64,
+    start: Instant,
+    last: Instant,
 }
 
 impl Bar {
     pub fn new() -> Self {
+        let now = Instant::now();
+        let log = Mutex::new(Log {
+            total: 0,
+            start: now,
+            last: now,
+        });
+        if !std::io::stderr().is_terminal() {
+            return Bar { bar: None, log };
+        }
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
         let style = ProgressStyle::with_template(
             "{elapsed_precise} [{bar:32}] {pos}/{len} realizations  {per_sec}  ETA {eta}",
@@ -17,19 +40,51 @@ impl Bar {
         .map(|s| s.progress_chars("=> "))
         .unwrap_or_else(|_| ProgressStyle::default_bar());
         bar.set_style(style);
-        Bar { bar }
+        Bar {
+            bar: Some(bar),
+            log,
+        }
     }
 }
 
 impl Progress for Bar {
     fn start(&self, total: u64) {
-        self.bar.set_length(total);
-        self.bar.reset_eta();
+        if let Some(bar) = &self.bar {
+            bar.set_length(total);
+            bar.reset_eta();
+        }
+        if let Ok(mut log) = self.log.lock() {
+            log.total = total;
+            log.start = Instant::now();
+            log.last = log.start;
+        }
     }
     fn tick(&self, done: u64) {
-        self.bar.set_position(done);
+        if let Some(bar) = &self.bar {
+            bar.set_position(done);
+            return;
+        }
+        let Ok(mut log) = self.log.lock() else {
+            return;
+        };
+        if log.last.elapsed() < LOG_EVERY {
+            return;
+        }
+        log.last = Instant::now();
+        let secs = log.start.elapsed().as_secs_f64();
+        let eta = if done > 0 {
+            secs / done as f64 * log.total.saturating_sub(done) as f64
+        } else {
+            f64::NAN
+        };
+        eprintln!(
+            "granular: {done}/{} realizations in this session, {secs:.0} s, about {eta:.0} s to go",
+            log.total
+        );
     }
     fn finish(&self) {
-        self.bar.finish_and_clear();
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
     }
 }

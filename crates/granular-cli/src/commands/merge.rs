@@ -1,11 +1,12 @@
 //! `granular merge`: combine shards.
 
 use crate::cli::MergeArgs;
+use crate::commands::program;
 use crate::failure::from_driver;
 use granular_ensemble::driver;
 
 pub fn run(a: MergeArgs) -> anyhow::Result<()> {
-    let s = driver::merge(&a.dirs, &a.out).map_err(from_driver)?;
+    let s = driver::merge(&a.dirs, &a.out, &program()).map_err(from_driver)?;
     println!(
         "merged {} director(y/ies) into {}",
         a.dirs.len(),

@@ -2,7 +2,7 @@
 
 use crate::cli::RunArgs;
 use crate::commands::program;
-use crate::failure::{from_driver, input};
+use crate::failure::{Interrupted, from_driver, input};
 use crate::presets;
 use crate::progress::Bar;
 use granular_ensemble::config::Config;
@@ -24,13 +24,10 @@ pub fn parse_shard(s: &str) -> anyhow::Result<Shard> {
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let index: u64 = i.trim().parse().map_err(|_| bad())?;
     let count: u64 = n.trim().parse().map_err(|_| bad())?;
-    if count == 0 || index >= count {
-        return Err(input(format!(
-            "--shard {s}: the index must be below the count (shards are 0-based: 0/{n} .. {}/{n})",
-            count.saturating_sub(1)
-        )));
-    }
-    Ok(Shard { index, count })
+    let shard = Shard { index, count };
+    // the range check without a study; the count is checked against it later
+    shard.check(u64::MAX).map_err(input)?;
+    Ok(shard)
 }
 
 /// The configuration named by a file or preset (default `quick`).
@@ -86,7 +83,8 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     execute(a).map(|_| ())
 }
 
-/// Runs (or resumes) a study and returns its summary.
+/// Runs (or resumes) a study and returns its summary; an interrupted run is an
+/// [`Interrupted`] error (exit code 3) after its summary is printed.
 pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
     let threads = match a.threads {
         Some(0) => return Err(input("--threads 0: need at least 1")),
@@ -99,22 +97,34 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
             a.checkpoint_seconds
         )));
     }
-    let cancel = stop_flag();
     let checkpoint = Duration::from_secs_f64(a.checkpoint_seconds);
-    let bar = Bar::new();
-    let summary = if let Some(resume) = a.resume {
-        if a.config.is_some() || a.preset.is_some() || a.shard.is_some() {
+    let has_study = a.config.is_some() || a.preset.is_some();
+    // `--resume DIR` / `--resume --out DIR`: the directory to continue
+    let resume_dir = match (a.resume, &a.out) {
+        (None, _) => None,
+        (Some(d), None) if d.as_os_str().is_empty() => {
             return Err(input(
-                "--resume continues a run with its own configuration and shard; give only the directory",
+                "--resume needs the run directory: --resume DIR (or --out DIR)",
             ));
         }
-        let dir = if resume.as_os_str().is_empty() {
-            a.out.ok_or_else(|| {
-                input("--resume needs the run directory: --resume DIR (or --out DIR)")
-            })?
-        } else {
-            resume
-        };
+        (Some(d), Some(out)) if d.as_os_str().is_empty() => Some(out.clone()),
+        (Some(d), Some(out)) if d != *out => {
+            return Err(input(format!(
+                "--resume {} and --out {} name different directories",
+                d.display(),
+                out.display()
+            )));
+        }
+        (Some(d), _) => Some(d),
+    };
+    if let Some(dir) = resume_dir.as_ref().filter(|_| !has_study) {
+        if a.shard.is_some() {
+            return Err(input(
+                "--resume DIR continues the run with its own configuration and shard: drop --shard (or give the CONFIG too)",
+            ));
+        }
+        let cancel = stop_flag();
+        let bar = Bar::new();
         eprintln!("granular: resuming {}", dir.display());
         let launch = Launch {
             threads,
@@ -122,39 +132,66 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
             checkpoint,
             cancel: &cancel,
         };
-        driver::resume(&dir, &program(), &launch, &bar).map_err(from_driver)?
+        let summary = driver::resume(dir, &program(), &launch, &bar).map_err(from_driver)?;
+        return finish(summary);
+    }
+    let config = load(a.config.as_deref(), a.preset.as_deref())?;
+    let study = Study::new(&config, program()).map_err(|e| input(e.0))?;
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    if let Some(s) = shard {
+        s.check(study.realizations()).map_err(input)?;
+    }
+    let out = resume_dir
+        .clone()
+        .or(a.out)
+        .unwrap_or_else(|| default_out(study.name()));
+    let range = shard.map_or(0..study.realizations(), |s| s.range(study.realizations()));
+    let cancel = stop_flag();
+    let bar = Bar::new();
+    eprintln!(
+        "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, t <= {}), {} thread(s)",
+        study.name(),
+        study.cases.len(),
+        study
+            .cases
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        range.end - range.start,
+        study.init.n,
+        study.schedule.t_max(),
+        threads
+    );
+    let launch = Launch {
+        threads,
+        shard,
+        checkpoint,
+        cancel: &cancel,
+    };
+    let summary = if resume_dir.is_some() {
+        eprintln!("granular: starting or continuing {}", out.display());
+        driver::run_or_resume(&study, &out, &launch, &bar).map_err(from_driver)?
     } else {
-        let config = load(a.config.as_deref(), a.preset.as_deref())?;
-        let shard = a.shard.as_deref().map(parse_shard).transpose()?;
-        let study = Study::new(&config, program()).map_err(|e| input(e.0))?;
-        let out = a.out.unwrap_or_else(|| default_out(study.name()));
-        let range = shard.map_or(0..study.realizations(), |s| s.range(study.realizations()));
-        eprintln!(
-            "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, t <= {}), {} thread(s)",
-            study.name(),
-            study.cases.len(),
-            study
-                .cases
-                .iter()
-                .map(|c| c.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            range.end - range.start,
-            study.init.n,
-            study.schedule.t_max(),
-            threads
-        );
         eprintln!("granular: writing to {}", out.display());
-        let launch = Launch {
-            threads,
-            shard,
-            checkpoint,
-            cancel: &cancel,
-        };
         driver::run_new(&study, &out, &launch, &bar).map_err(from_driver)?
     };
+    finish(summary)
+}
+
+fn finish(summary: Summary) -> anyhow::Result<Summary> {
     print_summary(&summary);
-    Ok(summary)
+    if summary.status == Status::Complete {
+        return Ok(summary);
+    }
+    let done: u64 = summary.cases.iter().map(|(_, d)| d).sum();
+    Err(Interrupted(format!(
+        "interrupted: {done} of {} realization(s) saved in {}; continue with: granular run --resume {}",
+        summary.planned * summary.cases.len() as u64,
+        summary.dir.display(),
+        summary.dir.display()
+    ))
+    .into())
 }
 
 fn print_summary(s: &Summary) {
@@ -164,23 +201,21 @@ fn print_summary(s: &Summary) {
     } else {
         0.0
     };
-    match s.status {
-        Status::Complete => println!(
+    if s.status == Status::Complete {
+        println!(
             "done: {} realization(s) in {:.1} s ({:.3e} collisions/s); run directory {}",
             t.realizations,
             t.wall_seconds,
             rate,
             s.dir.display()
-        ),
-        _ => {
-            let done: u64 = s.cases.iter().map(|(_, d)| d).sum();
-            println!(
-                "interrupted: {done} of {} realization(s) saved in {}; continue with: granular run --resume {}",
-                s.planned * s.cases.len() as u64,
-                s.dir.display(),
-                s.dir.display()
-            );
-        }
+        );
+    } else {
+        println!(
+            "stopped: {} realization(s) in {:.1} s; run directory {}",
+            t.realizations,
+            t.wall_seconds,
+            s.dir.display()
+        );
     }
     for (case, done) in &s.cases {
         println!(
