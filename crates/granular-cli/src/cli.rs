@@ -22,6 +22,10 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Combine shard run directories into one run directory.
     Merge(MergeArgs),
+    /// Write Slurm batch scripts for a study: a job array of shards and a merge job.
+    Slurm(SlurmArgs),
+    /// Where runs (and `granular slurm` studies) stand: status, realizations done.
+    Status(StatusArgs),
     /// List the embedded presets, or print one.
     Presets(PresetsArgs),
 }
@@ -45,8 +49,8 @@ pub struct RunArgs {
     /// Continue the run in DIR (or in --out) with its own configuration and shard.
     /// With a CONFIG (or --preset): start the study in DIR, or continue it if DIR
     /// already holds this study and shard (what a requeued batch job does).
-    #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "")]
-    pub resume: Option<PathBuf>,
+    #[arg(long, value_name = "DIR", num_args = 0..=1)]
+    pub resume: Option<Option<PathBuf>>,
     /// Seconds between checkpoints of finished realizations.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
     pub checkpoint_seconds: f64,
@@ -103,6 +107,44 @@ pub struct MergeArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct SlurmArgs {
+    /// Study configuration (TOML); or --preset.
+    pub config: Option<PathBuf>,
+    /// Use an embedded preset instead of a file.
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Number of array tasks, one shard each (at most the realizations per case).
+    #[arg(long, value_name = "N")]
+    pub tasks: u64,
+    /// Study directory for the scripts, shards, logs and the merge (must not exist;
+    /// on a file system every node sees); default: runs/<name>-slurm-<UTC time>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Slurm partition (default: the cluster's default partition).
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit per task, HH:MM:SS or D-HH:MM:SS (default: the partition's).
+    #[arg(long, value_name = "HH:MM:SS")]
+    pub time: Option<String>,
+    /// CPUs per task, used as worker threads.
+    #[arg(long, value_name = "C", default_value_t = 1)]
+    pub cpus_per_task: u64,
+    /// The granular binary the jobs run (default: this one); must be visible on the nodes.
+    #[arg(long, value_name = "PATH")]
+    pub binary: Option<PathBuf>,
+    /// Seconds between checkpoints in each task.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub checkpoint_seconds: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// Run directories or `granular slurm` study directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+}
+
+#[derive(Debug, Args)]
 pub struct PresetsArgs {
     /// Print this preset's TOML.
     pub name: Option<String>,
@@ -135,6 +177,8 @@ pub fn main() -> anyhow::Result<()> {
         Command::Run(a) => commands::run::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Merge(a) => commands::merge::run(a),
+        Command::Slurm(a) => commands::slurm::run(a),
+        Command::Status(a) => commands::status::run(a),
         Command::Presets(a) => commands::presets(a),
     }
 }

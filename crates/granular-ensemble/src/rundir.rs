@@ -462,6 +462,31 @@ impl RunDir {
         })
     }
 
+    /// Whether a process holds the lock of the run directory `path` right now (false
+    /// where locks are not supported or there is no lock file).
+    #[must_use]
+    pub fn in_use(path: &Path) -> bool {
+        let Ok(f) = fs::OpenOptions::new().write(true).open(path.join(".lock")) else {
+            return false;
+        };
+        #[cfg(unix)]
+        {
+            use rustix::fs::{FlockOperation, flock};
+            match flock(&f, FlockOperation::NonBlockingLockExclusive) {
+                Ok(()) => {
+                    let _ = flock(&f, FlockOperation::Unlock);
+                    false
+                }
+                Err(e) => e == rustix::io::Errno::WOULDBLOCK,
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            drop(f);
+            false
+        }
+    }
+
     /// Opens an existing run directory to read it, returning it with its manifest.
     pub fn open(path: &Path) -> Result<(Self, Manifest), RunDirError> {
         let manifest = read_manifest(path)?;

@@ -8,8 +8,9 @@ use granular_ensemble::driver;
 pub fn run(a: MergeArgs) -> anyhow::Result<()> {
     let s = driver::merge(&a.dirs, &a.out, &program()).map_err(from_driver)?;
     println!(
-        "merged {} director(y/ies) into {}",
+        "merged {} run director{} into {}",
         a.dirs.len(),
+        if a.dirs.len() == 1 { "y" } else { "ies" },
         s.dir.display()
     );
     for (case, done) in &s.cases {

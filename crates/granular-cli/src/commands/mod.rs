@@ -3,6 +3,8 @@
 pub mod merge;
 pub mod run;
 pub mod simulate;
+pub mod slurm;
+pub mod status;
 
 use crate::cli::PresetsArgs;
 use crate::failure::input;

@@ -48,7 +48,7 @@ pub fn load(config: Option<&Path>, preset: Option<&str>) -> anyhow::Result<Confi
     }
 }
 
-fn default_out(name: &str) -> PathBuf {
+pub fn default_out(name: &str) -> PathBuf {
     let stamp: String = granular_ensemble::rundir::now_rfc3339()
         .chars()
         .filter(|c| c.is_ascii_digit() || *c == 'T')
@@ -102,20 +102,20 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
     // `--resume DIR` / `--resume --out DIR`: the directory to continue
     let resume_dir = match (a.resume, &a.out) {
         (None, _) => None,
-        (Some(d), None) if d.as_os_str().is_empty() => {
+        (Some(None), None) => {
             return Err(input(
                 "--resume needs the run directory: --resume DIR (or --out DIR)",
             ));
         }
-        (Some(d), Some(out)) if d.as_os_str().is_empty() => Some(out.clone()),
-        (Some(d), Some(out)) if d != *out => {
+        (Some(None), Some(out)) => Some(out.clone()),
+        (Some(Some(d)), Some(out)) if d != *out => {
             return Err(input(format!(
                 "--resume {} and --out {} name different directories",
                 d.display(),
                 out.display()
             )));
         }
-        (Some(d), _) => Some(d),
+        (Some(Some(d)), _) => Some(d),
     };
     if let Some(dir) = resume_dir.as_ref().filter(|_| !has_study) {
         if a.shard.is_some() {
