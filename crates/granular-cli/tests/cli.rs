@@ -2,20 +2,11 @@
 
 #![allow(clippy::unwrap_used)]
 
+mod util;
+
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn granular(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Command;
+use util::{assert_same_tables, granular, manifest, stderr, stdout};
 
 const SMALL: &str = r#"
 version = 1
@@ -172,4 +163,154 @@ fn collapse_is_an_error_not_a_hang() {
     );
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("inelastic collapse"), "{}", stderr(&o));
+}
+
+/// Runs `granular run` into `out`, which must succeed.
+fn run_ok(dir: &Path, args: &[&str]) {
+    let o = granular(dir, args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+}
+
+#[test]
+fn merged_shards_equal_one_run_bitwise() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    std::fs::write(t.join("s.toml"), util::study("m", 300, 7, 16)).unwrap();
+    run_ok(t, &["run", "s.toml", "--out", "whole", "--threads", "1"]);
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        let out = format!("part{i}");
+        run_ok(
+            t,
+            &[
+                "run",
+                "s.toml",
+                "--shard",
+                &shard,
+                "--out",
+                &out,
+                "--threads",
+                "2",
+            ],
+        );
+        let m = manifest(&t.join(&out));
+        assert_eq!(m["realizations"]["shard"]["index"], i);
+    }
+    // in any order
+    let o = granular(t, &["merge", "part2", "part0", "part1", "--out", "all"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("merged 3 run directories into all"));
+    assert_same_tables(&t.join("whole"), &t.join("all"));
+    let m = manifest(&t.join("all"));
+    assert_eq!(m["status"], "complete");
+    assert_eq!(m["realizations"]["range"], serde_json::json!([0, 7]));
+    assert_eq!(m["fingerprint"], manifest(&t.join("whole"))["fingerprint"]);
+    // the merged directory is a run like any other: it resumes to nothing new
+    let o = granular(t, &["run", "--resume", "all"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_same_tables(&t.join("whole"), &t.join("all"));
+    // and a merge of one complete run is that run
+    run_ok(t, &["merge", "whole", "--out", "again"]);
+    assert_same_tables(&t.join("whole"), &t.join("again"));
+}
+
+#[test]
+fn slurm_scripts_run_without_slurm_and_merge_to_one_run() {
+    // the generated scripts are plain bash: run each array task by hand with the
+    // variables Slurm would set, then the merge, and compare with a direct run
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    std::fs::write(t.join("s.toml"), util::study("sl", 300, 5, 16)).unwrap();
+    let o = granular(
+        t,
+        &[
+            "slurm",
+            "s.toml",
+            "--tasks",
+            "3",
+            "--out",
+            "study",
+            "--time",
+            "00:10:00",
+            "--partition",
+            "debug",
+            "--cpus-per-task",
+            "2",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let study = t.join("study").canonicalize().unwrap();
+    let array = std::fs::read_to_string(study.join("array.sbatch")).unwrap();
+    for line in [
+        "#SBATCH --array=0-2",
+        "#SBATCH --cpus-per-task=2",
+        "#SBATCH --time=00:10:00",
+        "#SBATCH --partition=debug",
+        "#SBATCH --requeue",
+        "#SBATCH --open-mode=append",
+        &format!("#SBATCH --output={}/logs/shard-%a.out", study.display()),
+    ] {
+        assert!(
+            array.lines().any(|l| l == line),
+            "array.sbatch lacks {line}"
+        );
+    }
+    let submit = std::fs::read_to_string(study.join("submit.sh")).unwrap();
+    assert!(
+        submit.contains("--dependency=afterok:\"$array\""),
+        "{submit}"
+    );
+    for f in ["array.sbatch", "merge.sbatch", "submit.sh"] {
+        let ok = Command::new("bash")
+            .arg("-n")
+            .arg(study.join(f))
+            .status()
+            .unwrap();
+        assert!(ok.success(), "{f} is not valid bash");
+    }
+    // a task outside Slurm is refused
+    let o = Command::new("bash")
+        .arg(study.join("array.sbatch"))
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("not a Slurm array task"));
+    let task = |i: u32, restart: u32| {
+        let o = Command::new("bash")
+            .arg(study.join("array.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", i.to_string())
+            .env("SLURM_CPUS_PER_TASK", "2")
+            .env("SLURM_RESTART_COUNT", restart.to_string())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "task {i}: {}", stderr(&o));
+    };
+    for i in 0..3 {
+        task(i, 0);
+    }
+    // a requeued task continues its shard (here: finds it complete)
+    task(1, 1);
+    let m = manifest(&study.join("shards/1"));
+    let kinds: Vec<_> = m["sessions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["kind"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(kinds, ["run", "resume"]);
+    let o = Command::new("bash")
+        .arg(study.join("merge.sbatch"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "merge: {}", stderr(&o));
+    run_ok(t, &["run", "s.toml", "--out", "direct"]);
+    assert_same_tables(&t.join("direct"), &study.join("merged"));
+    let o = granular(t, &["status", "study"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.starts_with("study: 3 task(s): 3 complete, 0 in progress or stopped, 0 not started; merged: complete"),
+        "{text}"
+    );
 }
