@@ -52,7 +52,12 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR", num_args = 0..=1)]
     pub resume: Option<Option<PathBuf>>,
     /// Seconds between checkpoints of finished realizations.
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 5.0,
+        allow_negative_numbers = true
+    )]
     pub checkpoint_seconds: f64,
 }
 
@@ -65,22 +70,22 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "step")]
     pub law: String,
     /// Restitution above delta (step, smooth).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub r0: f64,
     /// Velocity scale below which collisions are elastic (step, smooth).
-    #[arg(long, default_value_t = 0.004)]
+    #[arg(long, default_value_t = 0.004, allow_negative_numbers = true)]
     pub delta: f64,
     /// Coefficient of restitution (constant law).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub r: Option<f64>,
     /// Exponent of the smooth law.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub chi: f64,
     /// Number density N/L.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub density: f64,
     /// Final time.
-    #[arg(long, default_value_t = 4096.0)]
+    #[arg(long, default_value_t = 4096.0, allow_negative_numbers = true)]
     pub t_max: f64,
     /// Master seed.
     #[arg(long, default_value_t = 1)]
@@ -163,14 +168,21 @@ pub fn main() -> anyhow::Result<()> {
             ) {
                 e.exit();
             }
+            // clap's message up to its usage block, on one line
             let text = e.to_string();
-            let first = text
+            let message = text
                 .lines()
-                .next()
-                .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ")
-                .to_string();
-            return Err(input(format!("{first} (see granular --help)")));
+                .map(str::trim)
+                .take_while(|l| !l.is_empty() && !l.starts_with("Usage:"))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let message = message.trim_start_matches("error: ");
+            let message = if message.is_empty() {
+                "invalid arguments"
+            } else {
+                message
+            };
+            return Err(input(format!("{message} (see granular --help)")));
         }
     };
     match cli.command {

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 pub const LOG_EVERY: Duration = Duration::from_secs(60);
 
 pub struct Bar {
+    banner: String,
     bar: Option<ProgressBar>,
     log: Mutex<Log>,
 }
@@ -23,7 +24,9 @@ struct Log {
 }
 
 impl Bar {
-    pub fn new() -> Self {
+    /// A progress display that first prints `banner` when the work starts (after
+    /// every check of the input, so a refused command prints only its error).
+    pub fn new(banner: String) -> Self {
         let now = Instant::now();
         let log = Mutex::new(Log {
             total: 0,
@@ -31,7 +34,11 @@ impl Bar {
             last: now,
         });
         if !std::io::stderr().is_terminal() {
-            return Bar { bar: None, log };
+            return Bar {
+                banner,
+                bar: None,
+                log,
+            };
         }
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
         let style = ProgressStyle::with_template(
@@ -41,6 +48,7 @@ impl Bar {
         .unwrap_or_else(|_| ProgressStyle::default_bar());
         bar.set_style(style);
         Bar {
+            banner,
             bar: Some(bar),
             log,
         }
@@ -49,6 +57,7 @@ impl Bar {
 
 impl Progress for Bar {
     fn start(&self, total: u64) {
+        eprintln!("{}", self.banner);
         if let Some(bar) = &self.bar {
             bar.set_length(total);
             bar.reset_eta();

@@ -403,7 +403,15 @@ impl Config {
 }
 
 fn schedule_error(e: ScheduleError) -> ConfigError {
-    ConfigError(e.to_string())
+    match e {
+        // powers of two start at 1
+        ScheduleError::BadTime { key, value } if key.starts_with("observe.times.t_max (") => {
+            ConfigError(format!(
+                "observe.times.t_max = {value} is out of range: t_max >= 1 (powers of two start at t = 1)"
+            ))
+        }
+        e => ConfigError(e.to_string()),
+    }
 }
 
 #[cfg(test)]

@@ -333,6 +333,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summ
             "merge needs at least one run directory".into(),
         ));
     };
+    if out.exists() {
+        return Err(DriverError::Mismatch(format!(
+            "{} exists: merge writes a new run directory (choose another --out)",
+            out.display()
+        )));
+    }
     let mut opened = Vec::new();
     let mut seen: Vec<PathBuf> = Vec::new();
     for dir in dirs {

@@ -28,6 +28,9 @@ pub enum RunDirError {
     /// No run here.
     #[error("{0} is not a run directory (no readable manifest.json)")]
     NotRun(PathBuf),
+    /// Nothing at all here.
+    #[error("{0} does not exist")]
+    Missing(PathBuf),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -161,7 +164,10 @@ impl Shard {
     /// `total` realizations non-empty.
     pub fn check(&self, total: u64) -> Result<(), String> {
         let (i, n) = (self.index, self.count);
-        if n == 0 || i >= n {
+        if n == 0 {
+            return Err(format!("--shard {i}/0: the count must be at least 1"));
+        }
+        if i >= n {
             return Err(format!(
                 "--shard {i}/{n}: the index must be below the count (shards are 0-based: 0/{n} .. {}/{n})",
                 n.saturating_sub(1)
@@ -568,6 +574,9 @@ impl RunDir {
 }
 
 fn read_manifest(path: &Path) -> Result<Manifest, RunDirError> {
+    if !path.exists() {
+        return Err(RunDirError::Missing(path.to_path_buf()));
+    }
     let p = path.join("manifest.json");
     let text = fs::read_to_string(&p).map_err(|_| RunDirError::NotRun(path.to_path_buf()))?;
     let m: Manifest = serde_json::from_str(&text).map_err(|e| RunDirError::Invalid {

@@ -30,11 +30,15 @@ pub fn parse_shard(s: &str) -> anyhow::Result<Shard> {
     Ok(shard)
 }
 
-/// The configuration named by a file or preset (default `quick`).
-pub fn load(config: Option<&Path>, preset: Option<&str>) -> anyhow::Result<Config> {
-    match (config, preset) {
-        (Some(_), Some(_)) => Err(input("give a CONFIG file or --preset, not both")),
-        (Some(path), None) => driver::load_config(path).map_err(|e| input(e.0)),
+/// The study named by a file or preset (default `quick`), checked and resolved; an
+/// error names the file (or preset) and the key.
+pub fn load_study(config: Option<&Path>, preset: Option<&str>) -> anyhow::Result<Study> {
+    let (config, origin) = match (config, preset) {
+        (Some(_), Some(_)) => return Err(input("give a CONFIG file or --preset, not both")),
+        (Some(path), None) => (
+            driver::load_config(path).map_err(|e| input(e.0))?,
+            path.display().to_string(),
+        ),
         (None, name) => {
             let name = name.unwrap_or("quick");
             let text = presets::get(name).ok_or_else(|| {
@@ -43,9 +47,14 @@ pub fn load(config: Option<&Path>, preset: Option<&str>) -> anyhow::Result<Confi
                     presets::names()
                 ))
             })?;
-            Config::from_toml(text, &format!("preset {name}")).map_err(|e| input(e.0))
+            let origin = format!("preset {name}");
+            (
+                Config::from_toml(text, &origin).map_err(|e| input(e.0))?,
+                origin,
+            )
         }
-    }
+    };
+    Study::new(&config, program()).map_err(|e| input(format!("{origin}: {}", e.0)))
 }
 
 pub fn default_out(name: &str) -> PathBuf {
@@ -124,8 +133,8 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
             ));
         }
         let cancel = stop_flag();
-        let bar = Bar::new();
-        eprintln!("granular: resuming {}", dir.display());
+        // said when the work starts, after every check: a refusal is one line
+        let bar = Bar::new(format!("granular: resuming {}", dir.display()));
         let launch = Launch {
             threads,
             shard: None,
@@ -135,8 +144,7 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
         let summary = driver::resume(dir, &program(), &launch, &bar).map_err(from_driver)?;
         return finish(summary);
     }
-    let config = load(a.config.as_deref(), a.preset.as_deref())?;
-    let study = Study::new(&config, program()).map_err(|e| input(e.0))?;
+    let study = load_study(a.config.as_deref(), a.preset.as_deref())?;
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     if let Some(s) = shard {
         s.check(study.realizations()).map_err(input)?;
@@ -147,9 +155,13 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
         .unwrap_or_else(|| default_out(study.name()));
     let range = shard.map_or(0..study.realizations(), |s| s.range(study.realizations()));
     let cancel = stop_flag();
-    let bar = Bar::new();
-    eprintln!(
-        "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, t <= {}), {} thread(s)",
+    let what = if resume_dir.is_some() {
+        "starting or continuing"
+    } else {
+        "writing to"
+    };
+    let bar = Bar::new(format!(
+        "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, t <= {}), {} thread(s); {what} {}",
         study.name(),
         study.cases.len(),
         study
@@ -161,8 +173,9 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
         range.end - range.start,
         study.init.n,
         study.schedule.t_max(),
-        threads
-    );
+        threads,
+        out.display()
+    ));
     let launch = Launch {
         threads,
         shard,
@@ -170,10 +183,8 @@ pub fn execute(a: RunArgs) -> anyhow::Result<Summary> {
         cancel: &cancel,
     };
     let summary = if resume_dir.is_some() {
-        eprintln!("granular: starting or continuing {}", out.display());
         driver::run_or_resume(&study, &out, &launch, &bar).map_err(from_driver)?
     } else {
-        eprintln!("granular: writing to {}", out.display());
         driver::run_new(&study, &out, &launch, &bar).map_err(from_driver)?
     };
     finish(summary)

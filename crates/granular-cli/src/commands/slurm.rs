@@ -2,11 +2,9 @@
 //! dependent merge job (docs/cluster.md describes the files).
 
 use crate::cli::SlurmArgs;
-use crate::commands::program;
-use crate::commands::run::load;
+use crate::commands::run::load_study;
 use crate::failure::input;
 use granular_ensemble::rundir::Shard;
-use granular_ensemble::study::Study;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -213,8 +211,7 @@ fn write_file(path: &Path, text: &str, executable: bool) -> anyhow::Result<()> {
 }
 
 pub fn run(a: SlurmArgs) -> anyhow::Result<()> {
-    let config = load(a.config.as_deref(), a.preset.as_deref())?;
-    let study = Study::new(&config, program()).map_err(|e| input(e.0))?;
+    let study = load_study(a.config.as_deref(), a.preset.as_deref())?;
     if a.tasks == 0 {
         return Err(input("--tasks 0: need at least 1"));
     }
@@ -255,16 +252,15 @@ pub fn run(a: SlurmArgs) -> anyhow::Result<()> {
         )));
     }
     let binary = match &a.binary {
-        Some(b) => absolute(b)?,
+        Some(b) => {
+            if !b.is_file() {
+                return Err(input(format!("--binary {}: no such file", b.display())));
+            }
+            absolute(b)?
+        }
         None => std::env::current_exe()
             .map_err(|e| anyhow::anyhow!("cannot find this program's path: {e}; give --binary"))?,
     };
-    if !binary.is_file() {
-        return Err(input(format!(
-            "--binary {}: no such file",
-            binary.display()
-        )));
-    }
     let out = match &a.out {
         Some(o) => o.clone(),
         None => crate::commands::run::default_out(&format!("{}-slurm", study.name())),
