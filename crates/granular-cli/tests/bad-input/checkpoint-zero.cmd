@@ -1,0 +1,2 @@
+# command: granular run good.toml --checkpoint-seconds 0 --out out
+# error: --checkpoint-seconds 0: must be positive

@@ -1,0 +1,2 @@
+# command: granular run --resume nowhere
+# error: nowhere does not exist

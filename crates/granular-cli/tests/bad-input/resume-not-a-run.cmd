@@ -1,0 +1,2 @@
+# command: granular run --resume notarun
+# error: notarun is not a run directory (no readable manifest.json)

@@ -1,0 +1,2 @@
+# command: granular slurm good.toml --tasks 0 --out out
+# error: --tasks 0: need at least 1

@@ -1,0 +1,2 @@
+# command: granular status notarun
+# error: notarun is not a run directory (no readable manifest.json)

@@ -1,0 +1,2 @@
+# command: granular analyse run
+# error: unrecognized subcommand 'analyse' (see granular --help)
