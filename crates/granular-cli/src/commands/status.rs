@@ -24,7 +24,10 @@ fn run_line(dir: &Path) -> anyhow::Result<(Status, bool, String)> {
     }
     let busy = RunDir::in_use(dir);
     let status = match m.status {
-        Status::Running if !busy => "stopped (its process is gone: resume it)".to_string(),
+        // a lock another node holds may not be visible on every file system
+        Status::Running if !busy => {
+            "running, but unlocked (its process may be gone: resume it if so)".to_string()
+        }
         s => s.name().to_string(),
     };
     let share = m
