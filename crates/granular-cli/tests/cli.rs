@@ -109,10 +109,19 @@ fn run_writes_a_run_directory_whose_config_runs_again() {
         before,
         std::fs::read(tmp.path().join("a/manifest.json")).unwrap()
     );
-    // a complete run resumes to nothing new
-    let o = granular(tmp.path(), &["run", "--resume", "a"]);
+    // a complete run resumes to nothing new, named either way
+    let ways: [&[&str]; 2] = [
+        &["run", "--resume", "a"],
+        &["run", "--out", "a", "--resume"],
+    ];
+    for args in ways {
+        let o = granular(tmp.path(), args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(stdout(&o).contains("done: 0 realization"), "{args:?}");
+    }
+    let o = granular(tmp.path(), &["status", "a"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("done: 0 realization"));
+    assert_eq!(stdout(&o), "a: complete: delta_0.01 4/4\n");
 }
 
 #[test]
