@@ -323,3 +323,17 @@ fn slurm_scripts_run_without_slurm_and_merge_to_one_run() {
         "{text}"
     );
 }
+
+#[test]
+fn bare_resume_flag_was_refused_by_clap() {
+    // `--resume` without a value parsed as an empty path, which clap refuses
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    std::fs::write(t.join("s.toml"), SMALL).unwrap();
+    let o = granular(
+        t,
+        &["run", "s.toml", "--out", "r", "--resume", "--threads", "1"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(manifest(&t.join("r"))["status"], "complete");
+}

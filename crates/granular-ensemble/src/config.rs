@@ -477,8 +477,21 @@ times = { kind = "powers_of_two", t_max = 64 }
                 .contains("dynamics.r0 is not used")
         );
         let e = error_of(&GOOD.replace("n = 100", "n = \"many\""));
-        // GOOD starts with an empty line: `n` is on line 5
-        assert!(e.starts_with("bad.toml: line 5: "), "{e}");
+        assert!(e.starts_with("bad.toml: line "), "{e}");
         assert!(!e.contains('\n'));
+    }
+
+    #[test]
+    fn toml_error_line_numbers_were_one_too_small() {
+        // the count of lines before the error was reported, not the error's line
+        let e = error_of(&GOOD.replace("n = 100", "n = \"many\""));
+        let line = GOOD
+            .lines()
+            .position(|l| l == "n = 100")
+            .map(|i| i + 1)
+            .unwrap_or(0);
+        assert!(e.starts_with(&format!("bad.toml: line {line}: ")), "{e}");
+        let e = error_of("version = 1\n\n\n[system]\nn = 1.5\n");
+        assert!(e.starts_with("bad.toml: line 5: "), "{e}");
     }
 }
