@@ -113,7 +113,7 @@ pub struct MergeArgs {
 
 #[derive(Debug, Args)]
 pub struct SlurmArgs {
-    /// Study configuration (TOML); or --preset.
+    /// Study configuration (TOML); default: the `quick` preset (or see --preset).
     pub config: Option<PathBuf>,
     /// Use an embedded preset instead of a file.
     #[arg(long, value_name = "NAME")]
