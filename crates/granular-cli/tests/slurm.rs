@@ -50,17 +50,17 @@ fn slurm(cmd: &str, args: &[&str]) -> Option<(bool, String)> {
 
 /// Why Slurm cannot be used here, if it cannot.
 fn unavailable() -> Option<String> {
-    match slurm("sbatch", &["--version"]) {
-        None => return Some("no sbatch on PATH".into()),
-        Some((false, out)) => return Some(format!("sbatch --version failed: {}", out.trim())),
-        Some(_) => {}
+    let on_path = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("sbatch").is_file()));
+    if !on_path {
+        return Some("no sbatch on PATH".into());
     }
     match slurm("scontrol", &["ping"]) {
         Some((_, out)) if out.contains("is UP") => {}
         Some((_, out)) => {
             return Some(format!(
                 "no responding Slurm controller (scontrol ping: {}); start one with .ci/slurm-up and export its SLURM_CONF",
-                out.trim()
+                out.split_whitespace().collect::<Vec<_>>().join(" ")
             ));
         }
         None => return Some("scontrol ping did not answer".into()),
