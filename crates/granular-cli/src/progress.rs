@@ -24,8 +24,9 @@ struct Log {
 }
 
 impl Bar {
-    /// A progress display that first prints `banner` when the work starts (after
-    /// every check of the input, so a refused command prints only its error).
+    /// A progress display that first prints `banner` (if not empty) when the work
+    /// starts (after every check of the input, so a refused command prints only its
+    /// error).
     pub fn new(banner: String) -> Self {
         let now = Instant::now();
         let log = Mutex::new(Log {
@@ -57,7 +58,9 @@ impl Bar {
 
 impl Progress for Bar {
     fn start(&self, total: u64) {
-        eprintln!("{}", self.banner);
+        if !self.banner.is_empty() {
+            eprintln!("{}", self.banner);
+        }
         if let Some(bar) = &self.bar {
             bar.set_length(total);
             bar.reset_eta();

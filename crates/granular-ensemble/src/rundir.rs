@@ -32,12 +32,12 @@ pub enum RunDirError {
     #[error("{0} does not exist")]
     Missing(PathBuf),
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A file has the wrong content.
     #[error("{path}: {message}")]
@@ -48,12 +48,12 @@ pub enum RunDirError {
         message: String,
     },
     /// An accumulator file is unusable.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     State {
         /// The file.
         path: PathBuf,
         /// What is wrong.
-        source: StateError,
+        error: StateError,
     },
     /// Another process works on the directory.
     #[error("{0} is in use by another granular process (it holds {0}/.lock)")]
@@ -61,9 +61,9 @@ pub enum RunDirError {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunDirError + '_ {
-    move |source| RunDirError::Io {
+    move |error| RunDirError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     }
 }
 
@@ -455,7 +455,7 @@ impl RunDir {
             } else {
                 RunDirError::Io {
                     path: path.to_path_buf(),
-                    source: e,
+                    error: e,
                 }
             });
         }
@@ -533,9 +533,9 @@ impl RunDir {
         match fs::read(&p) {
             Ok(bytes) => CaseState::decode(&bytes)
                 .map(Some)
-                .map_err(|source| RunDirError::State { path: p, source }),
+                .map_err(|error| RunDirError::State { path: p, error }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(RunDirError::Io { path: p, source: e }),
+            Err(e) => Err(RunDirError::Io { path: p, error: e }),
         }
     }
 

@@ -5,6 +5,7 @@ pub mod run;
 pub mod simulate;
 pub mod slurm;
 pub mod status;
+pub mod validate;
 
 use crate::cli::PresetsArgs;
 use crate::failure::input;
