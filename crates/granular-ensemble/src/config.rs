@@ -403,13 +403,20 @@ impl Config {
 }
 
 fn schedule_error(e: ScheduleError) -> ConfigError {
+    // the allowed range of each key, said for that key
     match e {
-        // powers of two start at 1
-        ScheduleError::BadTime { key, value } if key.starts_with("observe.times.t_max (") => {
+        ScheduleError::BadTime { key, value } if key.starts_with("observe.times.t_max") => {
             ConfigError(format!(
-                "observe.times.t_max = {value} is out of range: t_max >= 1 (powers of two start at t = 1)"
+                "observe.times.t_max = {value} is out of range: t_max >= 1, finite (powers of two start at t = 1)"
             ))
         }
+        ScheduleError::BadTime { key, value } if key == "observe.times.times" => ConfigError(
+            format!("observe.times.times lists {value}: times must be finite and >= 0"),
+        ),
+        ScheduleError::BadTime { key, value } => ConfigError(format!(
+            "{key} = {value} is out of range: {} > 0, finite",
+            key.rsplit('.').next().unwrap_or(key)
+        )),
         e => ConfigError(e.to_string()),
     }
 }
