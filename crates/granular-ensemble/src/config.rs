@@ -410,9 +410,12 @@ fn schedule_error(e: ScheduleError) -> ConfigError {
                 "observe.times.t_max = {value} is out of range: t_max >= 1, finite (powers of two start at t = 1)"
             ))
         }
-        ScheduleError::BadTime { key, value } if key == "observe.times.times" => ConfigError(
-            format!("observe.times.times lists {value}: times must be finite and >= 0"),
-        ),
+        ScheduleError::BadTime {
+            key: "observe.times.times",
+            value,
+        } => ConfigError(format!(
+            "observe.times.times lists {value}: times must be finite and >= 0"
+        )),
         ScheduleError::BadTime { key, value } => ConfigError(format!(
             "{key} = {value} is out of range: {} > 0, finite",
             key.rsplit('.').next().unwrap_or(key)
