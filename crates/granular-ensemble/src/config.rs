@@ -407,7 +407,7 @@ fn schedule_error(e: ScheduleError) -> ConfigError {
     match e {
         ScheduleError::BadTime { key, value } if key.starts_with("observe.times.t_max") => {
             ConfigError(format!(
-                "observe.times.t_max = {value} is out of range: t_max >= 1, finite (powers of two start at t = 1)"
+                "observe.times.t_max = {value} is out of range: t_max >= t_min (default 1), finite"
             ))
         }
         ScheduleError::BadTime {
