@@ -22,6 +22,10 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Combine shard run directories into one run directory.
     Merge(MergeArgs),
+    /// Write Slurm batch scripts for a study: a job array of shards and a merge job.
+    Slurm(SlurmArgs),
+    /// Where runs (and `granular slurm` studies) stand: status, realizations done.
+    Status(StatusArgs),
     /// List the embedded presets, or print one.
     Presets(PresetsArgs),
     /// Estimate every exponent of the paper from a run directory: analysis.json, report.md.
@@ -114,11 +118,18 @@ pub struct RunArgs {
     /// Run only shard I of N (0-based): realizations [I*R/N, (I+1)*R/N).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Continue an interrupted run in DIR (or in --out).
-    #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "")]
-    pub resume: Option<PathBuf>,
+    /// Continue the run in DIR (or in --out) with its own configuration and shard.
+    /// With a CONFIG (or --preset): start the study in DIR, or continue it if DIR
+    /// already holds this study and shard (what a requeued batch job does).
+    #[arg(long, value_name = "DIR", num_args = 0..=1)]
+    pub resume: Option<Option<PathBuf>>,
     /// Seconds between checkpoints of finished realizations.
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 5.0,
+        allow_negative_numbers = true
+    )]
     pub checkpoint_seconds: f64,
 }
 
@@ -131,22 +142,22 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "step")]
     pub law: String,
     /// Restitution above delta (step, smooth).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub r0: f64,
     /// Velocity scale below which collisions are elastic (step, smooth).
-    #[arg(long, default_value_t = 0.004)]
+    #[arg(long, default_value_t = 0.004, allow_negative_numbers = true)]
     pub delta: f64,
     /// Coefficient of restitution (constant law).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub r: Option<f64>,
     /// Exponent of the smooth law.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub chi: f64,
     /// Number density N/L.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub density: f64,
     /// Final time.
-    #[arg(long, default_value_t = 4096.0)]
+    #[arg(long, default_value_t = 4096.0, allow_negative_numbers = true)]
     pub t_max: f64,
     /// Master seed.
     #[arg(long, default_value_t = 1)]
@@ -173,6 +184,44 @@ pub struct MergeArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct SlurmArgs {
+    /// Study configuration (TOML); default: the `quick` preset (or see --preset).
+    pub config: Option<PathBuf>,
+    /// Use an embedded preset instead of a file.
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Number of array tasks, one shard each (at most the realizations per case).
+    #[arg(long, value_name = "N")]
+    pub tasks: u64,
+    /// Study directory for the scripts, shards, logs and the merge (must not exist;
+    /// on a file system every node sees); default: runs/<name>-slurm-<UTC time>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Slurm partition (default: the cluster's default partition).
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit per task, HH:MM:SS or D-HH:MM:SS (default: the partition's).
+    #[arg(long, value_name = "HH:MM:SS")]
+    pub time: Option<String>,
+    /// CPUs per task, used as worker threads.
+    #[arg(long, value_name = "C", default_value_t = 1)]
+    pub cpus_per_task: u64,
+    /// The granular binary the jobs run (default: this one); must be visible on the nodes.
+    #[arg(long, value_name = "PATH")]
+    pub binary: Option<PathBuf>,
+    /// Seconds between checkpoints in each task.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub checkpoint_seconds: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// Run directories or `granular slurm` study directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+}
+
+#[derive(Debug, Args)]
 pub struct PresetsArgs {
     /// Print this preset's TOML.
     pub name: Option<String>,
@@ -191,20 +240,29 @@ pub fn main() -> anyhow::Result<()> {
             ) {
                 e.exit();
             }
+            // clap's message up to its usage block, on one line
             let text = e.to_string();
-            let first = text
+            let message = text
                 .lines()
-                .next()
-                .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ")
-                .to_string();
-            return Err(input(format!("{first} (see granular --help)")));
+                .map(str::trim)
+                .take_while(|l| !l.is_empty() && !l.starts_with("Usage:"))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let message = message.trim_start_matches("error: ");
+            let message = if message.is_empty() {
+                "invalid arguments"
+            } else {
+                message
+            };
+            return Err(input(format!("{message} (see granular --help)")));
         }
     };
     match cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Merge(a) => commands::merge::run(a),
+        Command::Slurm(a) => commands::slurm::run(a),
+        Command::Status(a) => commands::status::run(a),
         Command::Presets(a) => commands::presets(a),
         Command::Validate(a) => commands::validate::run(a),
         Command::Bench(a) => commands::bench::run(a),

@@ -197,9 +197,12 @@ impl Config {
     /// Parses TOML text; `origin` names the file in error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ConfigError> {
         toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+            // 1-based line of the error's first byte (bytes, not chars: a span need not
+            // fall on a char boundary)
+            let line = e.span().map(|s| {
+                let upto = &text.as_bytes()[..s.start.min(text.len())];
+                upto.iter().filter(|&&b| b == b'\n').count() + 1
+            });
             let msg = e.message().replace('\n', " ");
             match line {
                 Some(l) => ConfigError(format!("{origin}: line {l}: {msg}")),
@@ -400,7 +403,25 @@ impl Config {
 }
 
 fn schedule_error(e: ScheduleError) -> ConfigError {
-    ConfigError(e.to_string())
+    // the allowed range of each key, said for that key
+    match e {
+        ScheduleError::BadTime { key, value } if key.starts_with("observe.times.t_max") => {
+            ConfigError(format!(
+                "observe.times.t_max = {value} is out of range: t_max >= t_min (default 1), finite"
+            ))
+        }
+        ScheduleError::BadTime {
+            key: "observe.times.times",
+            value,
+        } => ConfigError(format!(
+            "observe.times.times lists {value}: times must be finite and >= 0"
+        )),
+        ScheduleError::BadTime { key, value } => ConfigError(format!(
+            "{key} = {value} is out of range: {} > 0, finite",
+            key.rsplit('.').next().unwrap_or(key)
+        )),
+        e => ConfigError(e.to_string()),
+    }
 }
 
 #[cfg(test)]
@@ -468,5 +489,19 @@ times = { kind = "powers_of_two", t_max = 64 }
         let e = error_of(&GOOD.replace("n = 100", "n = \"many\""));
         assert!(e.starts_with("bad.toml: line "), "{e}");
         assert!(!e.contains('\n'));
+    }
+
+    #[test]
+    fn toml_error_line_numbers_were_one_too_small() {
+        // the count of lines before the error was reported, not the error's line
+        let e = error_of(&GOOD.replace("n = 100", "n = \"many\""));
+        let line = GOOD
+            .lines()
+            .position(|l| l == "n = 100")
+            .map(|i| i + 1)
+            .unwrap_or(0);
+        assert!(e.starts_with(&format!("bad.toml: line {line}: ")), "{e}");
+        let e = error_of("version = 1\n\n\n[system]\nn = 1.5\n");
+        assert!(e.starts_with("bad.toml: line 5: "), "{e}");
     }
 }

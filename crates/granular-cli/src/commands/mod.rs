@@ -5,6 +5,8 @@ pub mod bench;
 pub mod merge;
 pub mod run;
 pub mod simulate;
+pub mod slurm;
+pub mod status;
 pub mod validate;
 
 use crate::cli::PresetsArgs;

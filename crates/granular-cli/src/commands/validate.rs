@@ -36,7 +36,7 @@ pub fn run(a: ValidateArgs) -> anyhow::Result<()> {
         out.display()
     );
     let cancel = AtomicBool::new(false);
-    let bar = Bar::new();
+    let bar = Bar::new(String::new());
     let report = granular_validate::run(tier, &out, threads, &program(), &cancel, &bar, |name| {
         eprintln!("granular: validation study '{name}'");
     })?;
