@@ -4,11 +4,13 @@
 //! The pipeline, in module order:
 //!
 //! 1. [`data`]: `DIR/manifest.json` and `DIR/tables/<case>/*.csv` -> [`data::StudyData`].
-//! 2. [`fit`] and [`collapse`]: weighted power-law fits with an automatic fit-range
+//! 2. [`regime`]: where each scaling form holds (transient `t_c`, crossover `t1`,
+//!    fragmenting sizes `m*`), located by stated rules.
+//! 3. [`fit`] and [`collapse`]: weighted power-law fits with an automatic fit-range
 //!    rule; the collapse-quality measure and its minimisation.
-//! 3. [`estimate`]: every exponent of SPEC §4 from a `StudyData` ([`estimate::estimate_all`]).
-//! 4. [`jackknife`]: the same estimates on delete-one-block replicas -> uncertainties.
-//! 5. [`output`]: `analysis.json` and `report.md`; [`figures`]: the paper's nine figures
+//! 4. [`estimate`]: every exponent of SPEC §4 from a `StudyData` ([`estimate::estimate_all`]).
+//! 5. [`jackknife`]: the same estimates on delete-one-block replicas -> uncertainties.
+//! 6. [`output`]: `analysis.json` and `report.md`; [`figures`]: the paper's nine figures
 //!    and the energy figure, PNG and SVG.
 //!
 //! Entry points for the command line: [`analyze_run`] (`granular analyze DIR`) and
@@ -27,6 +29,7 @@ pub mod fit;
 pub mod jackknife;
 pub mod output;
 pub mod paper;
+pub mod regime;
 pub mod theory;
 
 use std::path::{Path, PathBuf};

@@ -330,9 +330,10 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
         push(&mut s, "| --- | --- | --- | --- | --- | --- | --- |");
         for r in out.rows.iter().filter(|r| r.kind == kind) {
             let status = match (&r.status, &r.reason) {
-                (Status::Ok, None) => "ok".to_string(),
-                (Status::Ok, Some(w)) => format!("ok ({w})"),
-                (Status::Flagged, w) => format!("flagged: {}", w.clone().unwrap_or_default()),
+                (Status::Ok, _) => "ok".to_string(),
+                (Status::Unreliable, w) => {
+                    format!("unreliable: {}", w.clone().unwrap_or_default())
+                }
                 (Status::InsufficientData, w) => {
                     format!("insufficient data: {}", w.clone().unwrap_or_default())
                 }

@@ -9,7 +9,7 @@ use std::path::Path;
 use common::{Truth, write_study};
 use granular_analysis::data::load_study;
 use granular_analysis::estimate_all;
-use granular_analysis::figures::{FIGURE_NAMES, build_figures};
+use granular_analysis::figures::{FIGURE_NAMES, Style, build_figures};
 
 fn check_png(path: &Path) -> (u32, u32) {
     let bytes = std::fs::read(path).unwrap();
@@ -68,8 +68,13 @@ fn all_figures_are_valid_png_and_svg_with_their_series() {
         }
     }
     let by = |n: &str| figs.iter().find(|f| f.name == n).unwrap();
-    // Fig. 1: 4 deltas x 2 sizes
-    assert_eq!(by("fig01_sigma").panels[0].data_series(), 8);
+    // Fig. 1: one panel per reference size (m = 19, 76), 4 deltas each, with the
+    // program's own fitted lines
+    let f1 = by("fig01_sigma");
+    assert_eq!(f1.panels.len(), 2);
+    assert_eq!(f1.panels[0].data_series(), 4);
+    assert_eq!(f1.panels[1].data_series(), 4);
+    assert!(f1.panels[0].fit_lines() >= 1);
     // Fig. 2: (a) 4 deltas at m = 19, (b) the sizes of the x2/x1 collapse
     let f2 = by("fig02_sigma_collapse");
     assert_eq!(f2.panels[0].data_series(), 4);
@@ -80,7 +85,24 @@ fn all_figures_are_valid_png_and_svg_with_their_series() {
     // Fig. 5 has its inset with W_f and sigma
     let f5 = by("fig05_fragmentation_delta");
     assert_eq!(f5.panels[0].inset.as_ref().unwrap().data_series(), 2);
-    // the energy figure: every case, plus the sticky constant
+    // Fig. 6 has its collapse inset; Fig. 8 its sticky-gas panel with the exact f(z)
+    assert!(
+        by("fig06_fragmentation_size").panels[0]
+            .inset
+            .as_ref()
+            .unwrap()
+            .data_series()
+            >= 2
+    );
+    let f8 = by("fig08_large_m_collapse");
+    assert_eq!(f8.panels.len(), 2);
+    assert!(
+        f8.panels[1]
+            .series
+            .iter()
+            .any(|s| s.label.contains("sticky gas f(z)"))
+    );
+    // the energy figure: every case, the sticky constant, Haff's law
     let fe = by("fig10_energy");
     assert_eq!(fe.panels[0].data_series(), 4);
     assert!(
@@ -89,13 +111,55 @@ fn all_figures_are_valid_png_and_svg_with_their_series() {
             .iter()
             .any(|s| s.label.contains("0.2214"))
     );
+    assert!(
+        fe.panels[0]
+            .series
+            .iter()
+            .any(|s| s.label.starts_with("Haff"))
+    );
     // fitted lines are drawn with the program's own exponents
     assert!(
         by("fig04_sigma_max").panels[0]
             .series
             .iter()
-            .any(|s| s.label.starts_with("fit t^"))
+            .any(|s| s.label.starts_with("fit, slope"))
     );
+}
+
+/// The fitted lines of Fig. 1 lie inside their fit ranges (regression: lines were
+/// drawn from the first data point of a panel, over ranges that were not the fit's).
+#[test]
+fn fitted_lines_are_drawn_over_their_fit_ranges() {
+    let dir = tempfile::tempdir().unwrap();
+    write_study(dir.path(), &Truth::default(), 2, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    let figs = build_figures(&data, &est);
+    let f1 = &figs[0];
+    let ranges: Vec<(f64, f64)> = est
+        .get("x1_slope")
+        .unwrap()
+        .parts
+        .iter()
+        .filter(|p| p.size == Some(19.0))
+        .filter_map(|p| p.range.as_ref().map(|r| (r.lo, r.hi)))
+        .collect();
+    assert!(!ranges.is_empty());
+    let lines: Vec<_> = f1.panels[0]
+        .series
+        .iter()
+        .filter(|s| s.style == Style::Line)
+        .collect();
+    assert_eq!(lines.len(), ranges.len());
+    for l in lines {
+        let (a, b) = (l.points[0].0, l.points[l.points.len() - 1].0);
+        assert!(
+            ranges
+                .iter()
+                .any(|(lo, hi)| (a / lo - 1.0).abs() < 1e-6 && (b / hi - 1.0).abs() < 1e-6),
+            "line over [{a}, {b}] is not a fit range {ranges:?}"
+        );
+    }
 }
 
 #[test]
@@ -119,7 +183,11 @@ fn missing_data_makes_a_panel_that_says_so() {
     let figs = build_figures(&data, &estimate_all(&data));
     let f1 = &figs[0];
     assert_eq!(f1.panels[0].data_series(), 0);
-    assert!(f1.panels[0].notes.iter().any(|n| n.contains("m = 19")));
+    assert!(
+        f1.panels[0].notes.iter().any(|n| n.contains("m = 19")),
+        "{:?}",
+        f1.panels[0].notes
+    );
     let svg = std::fs::read_to_string(dir.path().join("figures/fig01_sigma.svg")).unwrap();
     assert!(svg.contains("no data"));
     for f in &files {

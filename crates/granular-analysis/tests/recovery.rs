@@ -178,8 +178,148 @@ fn estimate_all_recovers_the_synthetic_exponents() {
     // sigma_max bends towards the delta^2/2 plateau before the crossing: 3 SE + 3%
     check("sigma_max_slope", 2.0 * truth.x2 / 3.0 - truth.x1, 0.03);
     check("t1_delta_exponent", -2.0 / truth.x1, 0.03);
+    check("eta", truth.eta, 0.005);
     // nothing is taken from the paper: the estimates differ from its values
     assert!((est.value("x1").unwrap() - 3.0).abs() > 0.2);
+    // the primary exponents are results, not just numbers
+    for id in [
+        "x1",
+        "x2_over_x1",
+        "x2",
+        "uc2_slope",
+        "eta",
+        "alpha",
+        "tau",
+        "beta",
+        "large_m_amplitude",
+        "large_m_exponent",
+    ] {
+        let e = est.get(id).unwrap();
+        assert_eq!(e.status, Status::Ok, "{id}: {:?}", e.reason);
+    }
+}
+
+/// Regression (quick1: `x1 (slope)` = 0.52 over t in [1, 9]): the power-law window of
+/// sigma was the early transient, where clusters are not yet compact and sigma follows
+/// the cooling gas. Fits now start at the coherence time t_c(m) and end at t1.
+#[test]
+fn sigma_fits_exclude_the_early_transient() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = Truth::default();
+    assert!(truth.transient);
+    write_study(dir.path(), &truth, 3, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    let e = est.get("x1_slope").unwrap();
+    assert!(!e.parts.is_empty());
+    for p in &e.parts {
+        let r = p.range.as_ref().unwrap();
+        let tc = p.get("t_c").unwrap();
+        assert!(
+            r.lo >= tc,
+            "{}: window starts at {} before t_c = {tc}",
+            p.who(),
+            r.lo
+        );
+        assert!(
+            tc > 4.0,
+            "the synthetic transient lasts until t ~ 8, t_c = {tc}"
+        );
+        assert!(
+            (p.value - truth.x1).abs() < 4.0 * p.se + 0.05 * truth.x1,
+            "{}: {} ± {}",
+            p.who(),
+            p.value,
+            p.se
+        );
+    }
+    let v = e.value.unwrap();
+    assert!(
+        (v - truth.x1).abs() < 3.0 * e.fit_se.unwrap() + 0.03 * truth.x1,
+        "{v}"
+    );
+}
+
+/// Regression (quick1: large-m collapse a = 0.84, b = 0.45 over m in [1, 383]): the
+/// region was every size at every time, including the random-occupation distribution
+/// before clusters form. It now starts at t_c and at max(5, 2 m*).
+#[test]
+fn large_m_collapse_excludes_the_transient_and_small_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    write_study(dir.path(), &Truth::default(), 4, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    let a = est.get("large_m_amplitude").unwrap();
+    let b = est.get("large_m_exponent").unwrap();
+    for p in &a.parts {
+        for r in &p.regions {
+            assert!(r.param > 4.0, "time {} is in the transient", r.param);
+            assert!(
+                r.lo >= 5.0 * (1.0 - 1e-9),
+                "sizes from {} at t = {}",
+                r.lo,
+                r.param
+            );
+        }
+    }
+    assert!((a.value.unwrap() - 4.0 / 3.0).abs() < 3.0 * a.fit_se.unwrap() + 0.02);
+    assert!((b.value.unwrap() - 2.0 / 3.0).abs() < 3.0 * b.fit_se.unwrap() + 0.01);
+}
+
+/// With two deltas a delta collapse compares two curves, which always match by a
+/// shift: the value is reported but marked unreliable, with the reason.
+#[test]
+fn two_deltas_make_the_delta_collapses_unreliable() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = Truth {
+        deltas: vec![0.004, 0.008],
+        ..Truth::default()
+    };
+    write_study(dir.path(), &truth, 5, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    for id in ["x1", "beta", "t1_delta_exponent"] {
+        let e = est.get(id).unwrap();
+        assert!(e.value.is_some(), "{id}");
+        assert_eq!(e.status, Status::Unreliable, "{id}");
+        let why = e.reason.clone().unwrap_or_default();
+        assert!(
+            why.contains("two") || why.contains("2 curves"),
+            "{id}: {why}"
+        );
+    }
+}
+
+/// A fit on a range shorter than a decade, or a collapse minimum at the edge of its
+/// search box, is not a result (regression: such numbers were printed as results).
+#[test]
+fn short_ranges_and_edge_minima_are_unreliable() {
+    let dir = tempfile::tempdir().unwrap();
+    // t <= 256: sigma's power law has at most t_c .. t1 < a decade for the large deltas
+    let truth = Truth {
+        k_max: 8,
+        ..Truth::default()
+    };
+    write_study(dir.path(), &truth, 6, 1.0);
+    let (data, _) = load_study(dir.path()).unwrap();
+    let est = estimate_all(&data);
+    for e in &est.items {
+        for p in &e.parts {
+            if let Some(r) = &p.range {
+                let decades = (r.hi / r.lo).log10();
+                if p.quality.is_some() && p.get("amplitude_ln").is_some() && decades < 0.99 {
+                    assert_eq!(p.status, Status::Unreliable, "{} {}", e.id, p.who());
+                }
+            }
+        }
+        if e.status == Status::Ok {
+            assert!(
+                e.parts.iter().any(|p| p.status == Status::Ok) || e.parts.is_empty(),
+                "{} is ok without an ok component",
+                e.id
+            );
+        }
+    }
 }
 
 /// Thin data: a single delta, few times. Exponents that need more say why.

@@ -10,6 +10,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+/// See [`Truth::z`].
+pub const Z0: f64 = 0.2;
+
 /// The exponents and sizes of a synthetic study.
 #[derive(Debug, Clone)]
 pub struct Truth {
@@ -24,6 +27,10 @@ pub struct Truth {
     pub samples: f64,
     /// Extra relative noise floor.
     pub floor: f64,
+    /// Whether the early transient is modelled: before clusters are compact their
+    /// internal velocity spread follows the gas temperature (`sigma ~ 2 T`), not the
+    /// scaling form, and the size distribution is that of random box occupation.
+    pub transient: bool,
 }
 
 impl Default for Truth {
@@ -37,7 +44,8 @@ impl Default for Truth {
             k_max: 14,
             m_max: 600,
             samples: 2.0e7,
-            floor: 0.003,
+            floor: 0.02,
+            transient: true,
         }
     }
 }
@@ -47,27 +55,58 @@ impl Truth {
         self.x2 / self.x1
     }
 
-    /// sigma = delta^2 g(z), z = t delta^(2/x1) m^(-x2/x1), g = z^-x1 + 1/2.
+    /// The scaling variable of sigma and W_f, `z = t delta^(2/x1) m^(-x2/x1) / Z0`
+    /// (`Z0` sets the amplitude of sigma to that of the real gas: sigma(19, 16) ~ 0.02).
+    pub fn z(&self, m: f64, t: f64, delta: f64) -> f64 {
+        t * delta.powf(2.0 / self.x1) * m.powf(-self.c()) / Z0
+    }
+
+    /// sigma = delta^2 g(z), g = z^-x1 + 1/2; with the transient, combined as
+    /// `(s^-4 + gas^-4)^(-1/4)` with the gas scale `4 E(t) w(t)`,
+    /// `w = 0.1 + 0.9 / (1 + (t/8)^4)`: early on clusters are not compact and sigma
+    /// follows the gas; whichever is smaller dominates, with a sharp crossover.
     pub fn sigma(&self, m: f64, t: f64, delta: f64) -> f64 {
         if m < 2.0 {
             return 0.0;
         }
-        let z = t * delta.powf(2.0 / self.x1) * m.powf(-self.c());
-        delta * delta * (z.powf(-self.x1) + 0.5)
+        let s = self.sigma_scaling(m, t, delta);
+        if self.transient {
+            let gas = 4.0 * self.energy(t) * (0.1 + 0.9 / (1.0 + (t / 8.0).powi(4)));
+            (s.powi(-4) + gas.powi(-4)).powf(-0.25)
+        } else {
+            s
+        }
+    }
+
+    /// The scaling form of sigma alone.
+    pub fn sigma_scaling(&self, m: f64, t: f64, delta: f64) -> f64 {
+        delta * delta * (self.z(m, t, delta).powf(-self.x1) + 0.5)
+    }
+
+    /// The crossover size scale, `m* ~ delta^(2/x2) t^(x1/x2)` (where `z = 1`).
+    pub fn m_star(&self, t: f64, delta: f64) -> f64 {
+        (t * delta.powf(2.0 / self.x1) / Z0).powf(1.0 / self.c())
     }
 
     /// N = t^(-4/3) f3(m/t^(2/3)) (1 + y^-(4 (tau - 1/2)))^(1/4),
-    /// y = m / (delta^(2/x2) t^(x1/x2)).
+    /// y = m / m*(t, delta); with the transient, before t ~ 4 the
+    /// distribution relaxes from the random-occupation one, 0.1 e^(-m/3).
     pub fn n(&self, m: f64, t: f64, delta: f64) -> f64 {
         let z = m / t.powf(2.0 / 3.0);
         let f3 = (2.0 * std::f64::consts::PI * z).powf(-0.5) * (-(z / 3.0).powi(4)).exp();
-        let y = m / (delta.powf(2.0 / self.x2) * t.powf(self.x1 / self.x2));
-        t.powf(-4.0 / 3.0) * f3 * (1.0 + y.powf(-4.0 * (self.tau - 0.5))).powf(0.25)
+        let y = m / self.m_star(t, delta);
+        let n = t.powf(-4.0 / 3.0) * f3 * (1.0 + y.powf(-4.0 * (self.tau - 0.5))).powf(0.25);
+        if self.transient {
+            let w = 1.0 / (1.0 + (t / 4.0).powi(6));
+            (1.0 - w) * n + w * 0.1 * (-m / 3.0).exp()
+        } else {
+            n
+        }
     }
 
-    /// W_f = m^eta h(t delta^(2/x1) / m^c), h(u) = 0.02 u^2 / (1 + u^2).
+    /// W_f = m^eta h(z), h(u) = 0.02 u^2 / (1 + u^2).
     pub fn wf(&self, m: f64, t: f64, delta: f64) -> f64 {
-        let u = t * delta.powf(2.0 / self.x1) * m.powf(-self.c());
+        let u = self.z(m, t, delta);
         m.powf(self.eta) * 0.02 * u * u / (1.0 + u * u) / 100.0
     }
 
@@ -128,7 +167,8 @@ pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
             Table::new(&sz),
             Table::new(&sz),
         );
-        let (mut number_b, mut sigma_b) = (Table::new(&bn), Table::new(&bn));
+        let (mut number_b, mut sigma_b, mut uc2_b) =
+            (Table::new(&bn), Table::new(&bn), Table::new(&bn));
         let realizations = 1000.0;
         for &t in &times {
             let sd = 0.01;
@@ -161,10 +201,17 @@ pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
                 let w = truth.wf(mf, t, delta);
                 frag.push(vec![t, mf, w * noise(sd), w * sd, count]);
             }
-            // log bins [2^j, 2^(j+1) - 1]
+            // logarithmic bins, four per octave as the run writes them: edges
+            // floor(2^(k/4)), bin [edge_k, edge_(k+1) - 1]
+            let mut k = 0;
             let mut lo = 1usize;
             while lo <= truth.m_max {
-                let hi = (2 * lo - 1).min(truth.m_max);
+                let mut next = lo;
+                while next <= lo {
+                    k += 1;
+                    next = 2f64.powf(f64::from(k) / 4.0).floor() as usize;
+                }
+                let hi = (next - 1).min(truth.m_max);
                 let inb: Vec<&(f64, f64, f64)> = rows_n
                     .iter()
                     .filter(|r| r.0 >= lo as f64 && r.0 <= hi as f64)
@@ -189,6 +236,16 @@ pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
                         .map(|r| truth.sigma(r.0, t, delta) * r.1)
                         .sum::<f64>()
                         / ntot;
+                    let u = truth.uc2(t);
+                    uc2_b.push(vec![
+                        t,
+                        lo as f64,
+                        hi as f64,
+                        m_mean,
+                        u * noise(sd),
+                        u * sd,
+                        count,
+                    ]);
                     if sb > 0.0 {
                         sigma_b.push(vec![
                             t,
@@ -201,7 +258,7 @@ pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
                         ]);
                     }
                 }
-                lo *= 2;
+                lo = next;
             }
         }
         for (name, t) in [
@@ -214,6 +271,7 @@ pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
             ("fragmentation", &frag),
             ("cluster_number_binned", &number_b),
             ("sigma_binned", &sigma_b),
+            ("uc2_binned", &uc2_b),
         ] {
             std::fs::write(cdir.join(format!("{name}.csv")), t.to_csv()).unwrap();
         }
