@@ -1047,6 +1047,16 @@ impl Ctx<'_> {
         self.plan.and_then(|p| p.part(id, case, size))
     }
 
+    /// A rule-based region, or (replaying a plan, whose regions are used instead) an
+    /// open one when the rule fails on this replica.
+    fn region<T>(&self, rule: Option<T>, open: T) -> Option<T> {
+        match rule {
+            Some(r) => Some(r),
+            None if self.plan.is_some() => Some(open),
+            None => None,
+        }
+    }
+
     /// `t_c[<case>]`.
     fn coherence_times(&self) -> Vec<Estimate> {
         let m = self.cfg.m_ref();
@@ -1094,7 +1104,11 @@ impl Ctx<'_> {
             let p = Part::new(case, size, 0.0, 0.0);
             p.who()
         };
-        let pts = within(&points, bounds.0, bounds.1);
+        let pts = if self.plan.is_some() {
+            points
+        } else {
+            within(&points, bounds.0, bounds.1)
+        };
         let pts = if variable == "t" {
             thin(pts, self.cfg.time_merge_ratio)
         } else {
@@ -1322,7 +1336,10 @@ impl Ctx<'_> {
                     skipped.push(format!("{} m={m}: no sigma series", case.name));
                     continue;
                 };
-                match self.t_lower(case, m) {
+                match self
+                    .t_lower(case, m)
+                    .or_else(|e| if self.plan.is_some() { Ok(0.0) } else { Err(e) })
+                {
                     Ok(tc) => cands.push(Candidate {
                         param: *delta,
                         label: format!("delta={delta}, {}", src.label()),
@@ -1374,6 +1391,7 @@ impl Ctx<'_> {
                 };
                 let tc = match self.t_lower(case, m) {
                     Ok(t) => t,
+                    Err(_) if self.plan.is_some() => 0.0,
                     Err(w) => {
                         skipped.push(w);
                         continue;
@@ -1390,6 +1408,7 @@ impl Ctx<'_> {
                     // the last observation before the crossing
                     Crossing::At { x, .. } => x * (1.0 - 1e-9),
                     Crossing::Never(_) => f64::INFINITY,
+                    _ if self.plan.is_some() => f64::INFINITY,
                     Crossing::Before(_) | Crossing::NoData => {
                         skipped.push(format!(
                             "{} {}: sigma below delta^2 already at t_c",
@@ -1471,7 +1490,7 @@ impl Ctx<'_> {
                         param: m,
                         label: format!("m={m}"),
                         points: usable(&sigma.at_size(m), self.cfg),
-                        lo: tc_of(m)?,
+                        lo: self.region(tc_of(m), 0.0)?,
                         hi: f64::INFINITY,
                     })
                 })
@@ -1517,6 +1536,7 @@ impl Ctx<'_> {
                 };
                 let tc = match self.t_lower(case, m) {
                     Ok(t) => t,
+                    Err(_) if self.plan.is_some() => 0.0,
                     Err(w) => {
                         skipped.push(w);
                         continue;
@@ -1557,6 +1577,7 @@ impl Ctx<'_> {
         };
         let tc = match self.t_lower(case, self.cfg.m_ref()) {
             Ok(t) => t,
+            Err(_) if self.plan.is_some() => 0.0,
             Err(w) => {
                 skipped.push(format!("{w} (no t_c)"));
                 return;
@@ -1565,6 +1586,7 @@ impl Ctx<'_> {
         let pts = usable(&s.samples, self.cfg);
         let upper = match hi(&counted(&s.samples, self.cfg.min_count)) {
             Ok(h) => h,
+            Err(_) if self.plan.is_some() => f64::INFINITY,
             Err(w) => {
                 skipped.push(format!("{}: {w}", case.name));
                 return;
@@ -1820,7 +1842,10 @@ impl Ctx<'_> {
                 if m < self.cfg.min_collapse_size {
                     continue;
                 }
-                let Ok((t1, _)) = crossover_time_src(case, Source::Bin(lo, hi), self.cfg) else {
+                let t1 = crossover_time_src(case, Source::Bin(lo, hi), self.cfg)
+                    .ok()
+                    .map(|t| t.0);
+                let Some(t1) = self.region(t1, 0.0) else {
                     continue;
                 };
                 let c: Curve = b.containing(lo).into_iter().filter(enough).collect();
@@ -1851,7 +1876,10 @@ impl Ctx<'_> {
             if m < self.cfg.min_collapse_size {
                 continue;
             }
-            let Ok((t1, _)) = crossover_time_src(case, Source::Exact(m), self.cfg) else {
+            let t1 = crossover_time_src(case, Source::Exact(m), self.cfg)
+                .ok()
+                .map(|t| t.0);
+            let Some(t1) = self.region(t1, 0.0) else {
                 continue;
             };
             let c: Curve = table.at_size(m).into_iter().filter(enough).collect();
@@ -1898,13 +1926,14 @@ impl Ctx<'_> {
         n_times(case)
             .into_iter()
             .filter_map(|t| {
+                let open = (0.0, f64::INFINITY);
                 let (lo, hi) = if small {
-                    small_region(case, t, self.cfg)?
+                    self.region(small_region(case, t, self.cfg), open)?
                 } else {
-                    if t < tc? * (1.0 - 1e-9) {
+                    if self.plan.is_none() && t < tc? * (1.0 - 1e-9) {
                         return None;
                     }
-                    large_region(case, t, self.cfg)?
+                    self.region(large_region(case, t, self.cfg), open)?
                 };
                 Some(Candidate {
                     param: t,
@@ -2099,20 +2128,22 @@ impl Ctx<'_> {
         let cands = |skipped: &mut Vec<String>| -> Vec<Candidate> {
             cases
                 .iter()
-                .filter_map(|(case, delta)| match small_region(case, t, self.cfg) {
-                    Some((lo, hi)) => Some(Candidate {
-                        param: *delta,
-                        label: format!("delta={delta}"),
-                        points: usable(&n_curve(case, t), self.cfg),
-                        lo,
-                        hi,
-                    }),
-                    None => {
-                        skipped.push(format!(
-                            "{}: m*(t={t}) unresolved or below the smallest size",
-                            case.name
-                        ));
-                        None
+                .filter_map(|(case, delta)| {
+                    match self.region(small_region(case, t, self.cfg), (0.0, f64::INFINITY)) {
+                        Some((lo, hi)) => Some(Candidate {
+                            param: *delta,
+                            label: format!("delta={delta}"),
+                            points: usable(&n_curve(case, t), self.cfg),
+                            lo,
+                            hi,
+                        }),
+                        None => {
+                            skipped.push(format!(
+                                "{}: m*(t={t}) unresolved or below the smallest size",
+                                case.name
+                            ));
+                            None
+                        }
                     }
                 })
                 .collect()

@@ -712,21 +712,23 @@ impl Builder<'_> {
         figure(3, vec![p])
     }
 
-    /// `W_f` at one size: the exact size when it has at least four times with
-    /// `min_events` fragmentations, else the logarithmic bin containing it.
+    /// `W_f` at one size: the exact size, unless the logarithmic bin containing it has
+    /// more times with at least `min_events` fragmentations (fragmentations are rare:
+    /// the bin's several sizes are then the better estimate of the rate near `m`).
     fn wf_points(&self, case: &CaseData, m: f64) -> Option<(Curve, Source)> {
         let dt = self.data.dt.unwrap_or(1.0);
         let ev = self.cfg.min_events;
         let good = |c: &Curve| c.iter().filter(|s| s.mean * dt * s.count >= ev).count();
         let exact = estimate::series_from(case, Qty::Frag, Source::Exact(m));
-        if good(&exact) >= 4 {
-            return Some((exact, Source::Exact(m)));
-        }
         let binned = case.fragmentation_binned.as_ref().and_then(|b| {
             let r = b.rows.iter().find(|r| r.m_lo <= m && m <= r.m_hi)?;
             Some((b.containing(m), Source::Bin(r.m_lo, r.m_hi)))
         });
-        binned.or_else(|| size_series(case, Qty::Frag, m, self.mc(), 1))
+        match binned {
+            Some(b) if good(&b.0) > good(&exact) => Some(b),
+            _ if !exact.is_empty() => Some((exact, Source::Exact(m))),
+            b => b,
+        }
     }
 
     fn fig5(&self) -> Figure {
@@ -1363,7 +1365,17 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
             return v;
         }
     }
-    vec![lo, (lo * hi).sqrt(), hi]
+    // less than a decade: evenly spaced round values
+    let raw = (hi - lo) / 4.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
 }
 
 fn legend_pos(l: Legend) -> SeriesLabelPosition {
@@ -1389,10 +1401,16 @@ fn draw_panel<DB: DrawingBackend>(
             (FAMILY, fs_title).into_font(),
         ))
         .map_err(err)?;
-        for (i, n) in p.notes.iter().enumerate() {
+        let width = if small { 55 } else { 90 };
+        let lines: Vec<String> = p
+            .notes
+            .iter()
+            .flat_map(|n| wrap(&format!("no data: {n}"), width))
+            .collect();
+        for (i, n) in lines.iter().enumerate() {
             area.draw(&Text::new(
-                format!("no data: {n}"),
-                (10, (h / 2) as i32 + 20 * i as i32),
+                n.clone(),
+                (10, (h / 3) as i32 + 18 * i as i32),
                 (FAMILY, fs_label).into_font().color(&RED),
             ))
             .map_err(err)?;
@@ -1510,15 +1528,36 @@ fn draw_panel<DB: DrawingBackend>(
         .label_font((FAMILY, fs_legend))
         .draw()
         .map_err(err)?;
-    for (i, n) in p.notes.iter().enumerate() {
+    let width = if small { 60 } else { 100 };
+    let lines: Vec<String> = p.notes.iter().flat_map(|n| wrap(n, width)).collect();
+    for (i, n) in lines.iter().enumerate() {
         area.draw(&Text::new(
             n.clone(),
-            (if small { 55 } else { 90 }, 34 + 16 * i as i32),
+            (if small { 55 } else { 90 }, 34 + 15 * i as i32),
             (FAMILY, fs_legend).into_font().color(&RGBColor(150, 0, 0)),
         ))
         .map_err(err)?;
     }
     Ok(())
+}
+
+/// Splits text into lines of at most `width` characters at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            out.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        out.push(line);
+    }
+    out
 }
 
 fn draw_figure<DB: DrawingBackend>(

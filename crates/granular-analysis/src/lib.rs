@@ -87,7 +87,7 @@ pub fn analyze_run_with(
     replicas: Option<Replicas<'_>>,
     cfg: &AnalysisConfig,
 ) -> Result<AnalysisOutput, AnalysisError> {
-    let (full, _) = data::load_study(dir)?;
+    let (full, manifest) = data::load_study(dir)?;
     let est = estimate::estimate_with(&full, cfg, None);
     let check = |i: usize, r: &StudyData| -> Result<(), AnalysisError> {
         match full.cases.iter().find(|c| r.case(&c.name).is_none()) {
@@ -122,7 +122,7 @@ pub fn analyze_run_with(
         }
     }
     let (est, unc) = jackknife::combine(est, &reps);
-    let out = output::assemble(dir, &full, &est, &unc);
+    let out = output::assemble(dir, &full, manifest.as_ref(), &est, &unc);
     output::write_outputs(dir, &out)?;
     Ok(out)
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::data::{Law, StudyData};
+use crate::data::{Law, ManifestInfo, StudyData};
 use crate::error::AnalysisError;
 use crate::estimate::{AnalysisConfig, Estimates, Kind, Part, Status, short};
 use crate::jackknife::{Uncertainties, UncertaintyMethod};
@@ -27,8 +27,12 @@ pub struct CaseSummary {
     pub tables: Vec<String>,
     /// Observation times in `energy.csv` (or `cluster_number.csv`).
     pub times: usize,
+    /// The smallest of them.
+    pub t_min: Option<f64>,
     /// The largest of them.
     pub t_max: Option<f64>,
+    /// Realizations behind the tables (from the manifest), if known.
+    pub realizations: Option<f64>,
 }
 
 /// One row of the exponent table.
@@ -64,10 +68,12 @@ pub struct Row {
     pub paper_uncertainty: Option<f64>,
     /// Where the paper's value comes from.
     pub paper_source: Option<String>,
-    /// Ok, flagged or insufficient data.
+    /// Ok, unreliable or insufficient data.
     pub status: Status,
-    /// Why flagged or missing.
+    /// Why unreliable or missing.
     pub reason: Option<String>,
+    /// Remarks that do not change the status.
+    pub notes: Vec<String>,
     /// For checks: the relation.
     pub relation: Option<String>,
     /// For checks: `consistent`, `tension` or `not computable`.
@@ -107,7 +113,7 @@ impl AnalysisOutput {
     }
 }
 
-fn summarize(data: &StudyData) -> Vec<CaseSummary> {
+fn summarize(data: &StudyData, manifest: Option<&ManifestInfo>) -> Vec<CaseSummary> {
     data.cases
         .iter()
         .map(|c| {
@@ -146,12 +152,23 @@ fn summarize(data: &StudyData) -> Vec<CaseSummary> {
                 (None, Some(n)) => n.times(),
                 _ => Vec::new(),
             };
+            let realizations = manifest.and_then(|m| {
+                m.raw
+                    .get("cases")?
+                    .as_array()?
+                    .iter()
+                    .find(|x| x.get("name").and_then(serde_json::Value::as_str) == Some(&c.name))?
+                    .get("realizations_done")?
+                    .as_f64()
+            });
             CaseSummary {
                 name: c.name.clone(),
                 law: c.law.clone(),
                 tables,
                 times: times.len(),
+                t_min: times.iter().copied().reduce(f64::min),
                 t_max: times.iter().copied().reduce(f64::max),
+                realizations,
             }
         })
         .collect()
@@ -162,6 +179,7 @@ fn summarize(data: &StudyData) -> Vec<CaseSummary> {
 pub fn assemble(
     run_dir: &Path,
     data: &StudyData,
+    manifest: Option<&ManifestInfo>,
     est: &Estimates,
     unc: &Uncertainties,
 ) -> AnalysisOutput {
@@ -171,17 +189,24 @@ pub fn assemble(
         .map(|e| {
             let u = unc.get(&e.id);
             let uncertainty = u.and_then(|u| u.se);
-            let verdict = (e.kind == Kind::Check).then(|| match (e.value, uncertainty) {
-                (Some(d), Some(s)) if s > 0.0 => {
-                    let k = d.abs() / s;
-                    if k <= 2.0 {
-                        format!("consistent ({k:.1} sigma)")
-                    } else {
-                        format!("tension ({k:.1} sigma)")
+            let verdict = (e.kind == Kind::Check).then(|| {
+                let v = match (e.value, uncertainty) {
+                    (Some(d), Some(s)) if s > 0.0 => {
+                        let k = d.abs() / s;
+                        if k <= 2.0 {
+                            format!("consistent ({k:.1} sigma)")
+                        } else {
+                            format!("tension ({k:.1} sigma)")
+                        }
                     }
+                    (Some(_), _) => "no uncertainty".to_string(),
+                    _ => "not computable".to_string(),
+                };
+                if e.status == Status::Unreliable {
+                    format!("{v}, inputs unreliable")
+                } else {
+                    v
                 }
-                (Some(_), _) => "no uncertainty".to_string(),
-                _ => "not computable".to_string(),
             });
             Row {
                 id: e.id.clone(),
@@ -201,6 +226,7 @@ pub fn assemble(
                 paper_source: e.paper.map(|p| p.source.to_string()),
                 status: e.status,
                 reason: e.reason.clone(),
+                notes: e.notes.clone(),
                 relation: e.relation.clone(),
                 verdict,
             }
@@ -220,7 +246,7 @@ pub fn assemble(
         run_dir: run_dir.display().to_string(),
         uncertainty_method,
         replicas: unc.replicas,
-        cases: summarize(data),
+        cases: summarize(data, manifest),
         config: est.config.clone(),
         rows,
         figures: crate::figures::FIGURE_NAMES
@@ -228,8 +254,8 @@ pub fn assemble(
             .map(|n| format!("figures/{n}.png"))
             .collect(),
         notes: vec![
-            "Paper values are a comparison column only; no estimate, fit range or figure uses them.".into(),
-            "The exact sticky-gas curve and the energy constant in the figures come from crate::exact, a stub (SPEC §5 table, log-log interpolated) until crate::theory provides FMP eq. 105.".into(),
+            "Paper values are a comparison column only; no estimate, fit range, collapse region or figure uses them.".into(),
+            "The exact sticky-gas curves in the figures (f(z) and lim E t^(2/3) = 0.2214) are computed in crate::theory (Frachebourg; Frachebourg, Martin & Piasecki), not fitted.".into(),
         ],
     }
 }
@@ -264,16 +290,65 @@ pub fn to_json(out: &AnalysisOutput, path: &Path) -> Result<String, AnalysisErro
     })
 }
 
-fn pm(v: Option<f64>, u: Option<f64>) -> String {
+/// `value ± error` with the error to two significant digits and the value to the same
+/// decimal place (`2.95 ± 0.12`, `207 ± 17`); scientific notation for tiny or huge
+/// values.
+#[must_use]
+pub fn pm(v: Option<f64>, u: Option<f64>) -> String {
     match (v, u) {
-        (Some(v), Some(u)) => format!("{} ± {}", short(v), short(u)),
-        (Some(v), None) => short(v),
+        (Some(v), Some(u)) if u.is_finite() && u > 0.0 && v.is_finite() => {
+            let a = v.abs().max(u);
+            if !(1e-3..1e5).contains(&a) {
+                return format!("{v:.3e} ± {u:.2e}");
+            }
+            // decimals so that the error shows two significant digits
+            let d = (1.0 - u.log10().floor()).max(0.0) as usize;
+            format!("{v:.d$} ± {u:.d$}")
+        }
+        (Some(v), _) => short(v),
         _ => "—".to_string(),
     }
 }
 
 fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
+}
+
+/// The headline exponents of the report's summary table, in the paper's order.
+const SUMMARY: &[&str] = &[
+    "x1",
+    "x1_slope",
+    "x2_over_x1",
+    "x2",
+    "uc2_slope",
+    "sigma_max_slope",
+    "m_max_slope",
+    "energy_slope",
+    "t1_delta_exponent",
+    "eta",
+    "large_m_amplitude",
+    "large_m_exponent",
+    "alpha",
+    "tau",
+    "beta",
+    "small_m_exponent",
+    "delta_size_exponent",
+];
+
+fn status_word(r: &Row) -> String {
+    match r.status {
+        Status::Ok => "**ok**".into(),
+        Status::Unreliable => "unreliable".into(),
+        Status::InsufficientData => "insufficient data".into(),
+    }
+}
+
+fn error_source(r: &Row) -> String {
+    match r.uncertainty_method {
+        UncertaintyMethod::Jackknife => format!("jackknife, {} blocks", r.replicas_used),
+        UncertaintyMethod::FitBased => "fit".to_string(),
+        UncertaintyMethod::None => "—".to_string(),
+    }
 }
 
 /// The text of `report.md`.
@@ -289,81 +364,123 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     push(
         &mut s,
         &format!(
-            "Run directory `{}`, analysed by granular-analysis {}.",
+            "Run directory `{}`, analysed by granular-analysis {}. Reduced units throughout: lengths in the initial mean spacing, velocities in the width of the initial Gaussian, times in spacing / velocity width (the initial mean collision time is sqrt(pi)/2 = 0.886 of these).",
             out.run_dir, out.program_version
         ),
     );
     push(&mut s, "");
     push(&mut s, "## Cases");
     push(&mut s, "");
-    push(&mut s, "| case | law | times | t_max | tables |");
-    push(&mut s, "| --- | --- | --- | --- | --- |");
+    push(
+        &mut s,
+        "| case | law | realizations | times | t range | tables |",
+    );
+    push(&mut s, "| --- | --- | --- | --- | --- | --- |");
     for c in &out.cases {
         let law = serde_json::to_string(&c.law).unwrap_or_default();
         push(
             &mut s,
             &format!(
-                "| {} | `{}` | {} | {} | {} |",
+                "| {} | `{}` | {} | {} | {} – {} | {} |",
                 c.name,
                 law,
+                c.realizations.map_or("—".into(), short),
                 c.times,
+                c.t_min.map_or("—".into(), short),
                 c.t_max.map_or("—".into(), short),
                 c.tables.len()
             ),
         );
     }
     push(&mut s, "");
-    push(&mut s, "## Uncertainties");
+    push(&mut s, "## Exponents");
     push(&mut s, "");
-    push(&mut s, &format!("Used: {}.", out.uncertainty_method));
+    push(
+        &mut s,
+        &format!(
+            "Uncertainties: {}. The paper's values are a comparison column only. Status `ok` means the value is a result by the rules under *Methods*; `unreliable` means a number came out but the data do not support it as a result (the reason is given below the table); `insufficient data` means no number.",
+            out.uncertainty_method
+        ),
+    );
     push(&mut s, "");
-    for (title, kind) in [
-        ("Exponents", Kind::Exponent),
-        ("Crossover times", Kind::Crossover),
-    ] {
-        push(&mut s, &format!("## {title}"));
-        push(&mut s, "");
+    push(
+        &mut s,
+        "| quantity | scaling relation | this run | error from | paper | status |",
+    );
+    push(&mut s, "| --- | --- | --- | --- | --- | --- |");
+    let rows: Vec<&Row> = SUMMARY
+        .iter()
+        .filter_map(|id| out.row(id))
+        .chain(
+            out.rows
+                .iter()
+                .filter(|r| r.kind == Kind::Exponent && !SUMMARY.contains(&r.id.as_str())),
+        )
+        .collect();
+    for r in &rows {
         push(
             &mut s,
-            "| quantity | relation | estimate | error from | paper | fit range / region | status |",
+            &format!(
+                "| {} | {} | {} | {} | {} | {} |",
+                md_escape(&r.symbol),
+                md_escape(&r.description),
+                pm(r.value, r.uncertainty),
+                error_source(r),
+                pm(r.paper_value, r.paper_uncertainty),
+                status_word(r)
+            ),
         );
-        push(&mut s, "| --- | --- | --- | --- | --- | --- | --- |");
-        for r in out.rows.iter().filter(|r| r.kind == kind) {
-            let status = match (&r.status, &r.reason) {
-                (Status::Ok, _) => "ok".to_string(),
-                (Status::Unreliable, w) => {
-                    format!("unreliable: {}", w.clone().unwrap_or_default())
-                }
-                (Status::InsufficientData, w) => {
-                    format!("insufficient data: {}", w.clone().unwrap_or_default())
-                }
-            };
-            let how = match r.uncertainty_method {
-                UncertaintyMethod::Jackknife => format!("jackknife ({})", r.replicas_used),
-                UncertaintyMethod::FitBased => "fit".to_string(),
-                UncertaintyMethod::None => "—".to_string(),
-            };
-            push(
-                &mut s,
-                &format!(
-                    "| {} | {} | {} | {} | {} | {} | {} |",
-                    md_escape(&r.symbol),
-                    md_escape(&r.description),
-                    pm(r.value, r.uncertainty),
-                    how,
-                    pm(r.paper_value, r.paper_uncertainty),
-                    md_escape(&r.fit_range),
-                    md_escape(&status)
-                ),
-            );
-        }
-        push(&mut s, "");
     }
+    push(&mut s, "");
+    push(&mut s, "Why an exponent is not `ok`:");
+    push(&mut s, "");
+    for r in rows.iter().filter(|r| r.status != Status::Ok) {
+        push(
+            &mut s,
+            &format!(
+                "- **{}** ({}): {}.",
+                md_escape(&r.symbol),
+                r.status.label(),
+                md_escape(r.reason.as_deref().unwrap_or("no reason recorded"))
+            ),
+        );
+    }
+    push(&mut s, "");
+    push(&mut s, "## Crossover times");
+    push(&mut s, "");
+    push(
+        &mut s,
+        "`t_c`: end of the early transient (clusters of size m_ref compact); `t1`: sigma(m_ref) reaches delta^2 (rules under *Methods*).",
+    );
+    push(&mut s, "");
+    push(&mut s, "| quantity | estimate | error from | status |");
+    push(&mut s, "| --- | --- | --- | --- |");
+    for r in out.rows.iter().filter(|r| r.kind == Kind::Crossover) {
+        let status = match r.status {
+            Status::Ok => "ok".to_string(),
+            _ => format!(
+                "{}: {}",
+                r.status.label(),
+                r.reason.clone().unwrap_or_default()
+            ),
+        };
+        push(
+            &mut s,
+            &format!(
+                "| {} | {} | {} | {} |",
+                md_escape(&r.symbol),
+                pm(r.value, r.uncertainty),
+                error_source(r),
+                md_escape(&status)
+            ),
+        );
+    }
+    push(&mut s, "");
     push(&mut s, "## Consistency checks");
     push(&mut s, "");
     push(
         &mut s,
-        "Each relation is evaluated as a difference of the program's own estimates; with jackknife replicas its error includes the correlation of the terms, otherwise the terms' fit errors are added in quadrature.",
+        "Each relation is a difference of the program's own estimates that should vanish; with jackknife replicas its error includes the correlation of the terms (they come from the same realizations), otherwise the terms' fit errors are added in quadrature.",
     );
     push(&mut s, "");
     push(&mut s, "| relation | difference | verdict | note |");
@@ -381,39 +498,101 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
         );
     }
     push(&mut s, "");
+    push(&mut s, "## Details per estimate");
+    push(&mut s, "");
+    push(
+        &mut s,
+        "Each estimate is combined from components (per case, per size, per fixed time). `q` is chi2/dof of a power-law fit or the collapse measure S at its minimum.",
+    );
+    for r in out.rows.iter().filter(|r| r.kind != Kind::Check) {
+        push(&mut s, "");
+        push(
+            &mut s,
+            &format!(
+                "### {} (`{}`): {} ({})",
+                md_escape(&r.symbol),
+                r.id,
+                pm(r.value, r.uncertainty),
+                r.status.label()
+            ),
+        );
+        push(&mut s, "");
+        push(&mut s, &format!("Method: {}.", md_escape(&r.method)));
+        if let Some(w) = &r.reason {
+            push(&mut s, "");
+            push(&mut s, &format!("Status: {}.", md_escape(w)));
+        }
+        for n in &r.notes {
+            push(&mut s, "");
+            push(&mut s, &format!("Note: {}.", md_escape(n)));
+        }
+        let parts: Vec<&Part> = r.parts.iter().filter(|p| p.range.is_some()).collect();
+        if !parts.is_empty() {
+            push(&mut s, "");
+            push(
+                &mut s,
+                "| component | value | range | points | q | status |",
+            );
+            push(&mut s, "| --- | --- | --- | --- | --- | --- |");
+            for p in parts {
+                let rg = p.range.as_ref().map_or(String::new(), |g| {
+                    format!("{} in [{}, {}]", g.variable, short(g.lo), short(g.hi))
+                });
+                let st = match p.status {
+                    Status::Ok => "ok".to_string(),
+                    _ => format!(
+                        "{}: {}",
+                        p.status.label(),
+                        p.reason.clone().unwrap_or_default()
+                    ),
+                };
+                push(
+                    &mut s,
+                    &format!(
+                        "| {} | {} | {} | {} | {} | {} |",
+                        md_escape(&p.who()),
+                        pm(Some(p.value), p.se.is_finite().then_some(p.se)),
+                        rg,
+                        p.range.as_ref().map_or(0, |g| g.points),
+                        p.quality.map_or("—".into(), |q| format!("{q:.2}")),
+                        md_escape(&st)
+                    ),
+                );
+            }
+        }
+    }
+    push(&mut s, "");
     push(&mut s, "## Methods");
     push(&mut s, "");
     for line in METHODS {
         push(&mut s, line);
     }
     push(&mut s, "");
-    push(&mut s, "Per-quantity estimators:");
-    push(&mut s, "");
-    for r in out.rows.iter().filter(|r| r.kind != Kind::Check) {
-        if r.kind == Kind::Crossover && !r.id.starts_with("t1[") {
-            continue;
-        }
-        push(
-            &mut s,
-            &format!("- **{}** (`{}`): {}.", md_escape(&r.symbol), r.id, r.method),
-        );
-    }
-    push(&mut s, "");
     let c = &out.config;
-    push(&mut s, "Settings: ");
     push(
         &mut s,
         &format!(
-            "reference sizes {:?}; at least {} samples behind a mean; windows of at least {} points, local slopes within {} sigma + {} x max(|slope|, 0.5); collapse overlap of at least {} points, curves of at least {} points; at most {} sizes {}x apart; figures at delta = {} (Fig. 6: {}), fixed time {}.",
+            "Settings: reference sizes {:?} (m_ref = {}); a mean is used with at least {} samples behind it and a relative error of at most {}; of observation times closer than a factor {} only the first enters fits over t; compact when sigma/<u_c^2> < {}; power-law windows of at least {} points whose local slopes agree within {} sigma + {} x max(|slope|, 0.5), unreliable below {} decade(s); collapses need {} overlapping points, curves of {} points, S <= {}; sizes in collapses over m from {} (small-m fits from {}), at least {}x apart, at most {}; small-m region m < m*/{}, large-m region m > {} m*; W_f points need {} fragmentations; figures at delta = {} (Fig. 6: {}), fixed time {}.",
             c.reference_sizes,
+            c.reference_sizes.first().copied().unwrap_or(f64::NAN),
             c.min_count,
+            c.max_rel_err,
+            c.time_merge_ratio,
+            c.coherence_ratio,
             c.window.min_points,
             c.window.k_sigma,
             c.window.rel_tol,
+            c.min_decades,
             c.min_overlap,
             c.min_curve_points,
-            c.max_sizes,
+            c.max_collapse_s,
+            c.min_collapse_size,
+            c.small_m_min_size,
             c.size_ratio,
+            c.max_sizes,
+            c.small_m_margin,
+            c.large_m_margin,
+            c.min_events,
             c.reference_delta,
             c.fragmentation_delta,
             c.fixed_time
@@ -424,7 +603,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     push(&mut s, "");
     push(
         &mut s,
-        "Drawn by `granular figures DIR` (PNG and SVG side by side); fitted lines use the estimates above.",
+        "Drawn by `granular figures DIR` (PNG and SVG side by side). Log-log axes in reduced units; error bars are the tables' jackknife standard errors. Filled markers: the points an estimate used; open markers: the same data outside its fit range or collapse region. Solid lines: the program's own fits, over their fit ranges, in the colour of their data. Dashed lines: theory and guides (delta^2 levels, t1, Haff's law, the exact sticky-gas f(z) and energy constant).",
     );
     push(&mut s, "");
     for (f, cap) in out.figures.iter().zip(crate::figures::FIGURE_CAPTIONS) {
@@ -443,11 +622,21 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
 }
 
 const METHODS: &[&str] = &[
-    "- **Power-law fits**: weighted least squares of ln y on ln x with weights 1/(stderr/mean)^2; the slope error is scaled by the Birge ratio sqrt(chi2/dof) when it exceeds 1.",
-    "- **Fit-range rule**: among all windows of consecutive observation points (at least the stated minimum), keep those whose two-point local slopes all agree with the window's fitted slope within k sigma plus a relative tolerance; the widest such window (in ln x) is used. For series that end in a delta-dependent regime (sigma, sigma_max) only the times before the series first falls below delta^2 are offered; for tau the window must start at one of the two smallest sizes.",
-    "- **Collapse measure**: for each scaled point and each other curve covering its abscissa, the other curve is linearly interpolated between its bracketing points; S = mean of (Y - Y_q)^2 / (dY^2 + dY_q^2) over these overlap terms (Houdayer-Hartmann / Bhattacharjee-Seno). Points outside every other curve's range do not count; fewer than the minimum overlap gives S = infinity. Minimised by a grid scan of the stated box, then golden-section (1 parameter) or Nelder-Mead (2 parameters). Fit-based error: where S rises by max(S_min, 1)/N (N = distinct overlap points), from the Hessian. A minimum at the edge of the box is flagged.",
-    "- **Crossover size m*(t, delta)**: where <sigma>(m,t) first rises above delta^2 (binned sigma when available). Small-m collapses use m < m*, the large-m collapse m > m*.",
-    "- **Combination**: values from several cases or sizes are combined by the inverse-variance weighted mean, with Birge scaling.",
+    "**Regimes** (module `regime`). Every scaling form is fitted only inside its regime, located from the data by these rules:",
+    "",
+    "- *End of the early transient*, `t_c(m)`: the time after which `<sigma>(m,t) < <u_c^2>(m,t)/2` at every later observation (log-log interpolation between the bracketing times). Before it the coarse-grained clusters of size m are chance groupings whose internal velocity spread is as large as their centre-of-mass motion, and sigma follows the cooling of the gas (the Haff regime and the formation of clusters), not the power law of compact clusters (the paper: \"when sigma is much smaller than u_c^2 the cluster is compact\"). The `t_c` of a case is `t_c(m_ref)`; it is the lower end of every fit in time that is not resolved in m (energy, M_max, sigma_max) and of the times in the large-m collapse.",
+    "- *Velocity fluctuations of order delta^2*, `t1(delta, m)`: the time after which `<sigma>(m,t) < delta^2` for good, searched from `t_c(m)` on. Power laws of sigma (and sigma_max) are fitted for `t_c <= t < t1`; `t1(delta, m_ref)` is the crossover of the report; fragmentation rates are collapsed for `t >= t1(delta, m)`, where they rise.",
+    "- *Fragmenting sizes*, `m*(t, delta)`: the same line of the (t, m) plane at fixed t, the size above which `<sigma>(m,t) > delta^2` at every larger size (binned sigma). Small-m distributions use `small_m_min_size <= m < m*/small_m_margin` (singletons excluded); the large-m collapse uses `m >= max(min_collapse_size, large_m_margin m*)` up to the largest size still compact. When sigma < delta^2 at every resolved size, m* is unresolved and that time gives no small-m or large-m region.",
+    "",
+    "**Points.** A mean enters a fit or a collapse only with `min_count` samples behind it and a relative standard error of at most `max_rel_err` (the standard error of ln y is stderr/mean, which is meaningless for worse-known means); a fragmentation rate only with `min_events` fragmentations seen. In fits over time, of a base time and its `t + dt` partner only the base time is used.",
+    "",
+    "**Power-law fits.** Weighted least squares of ln y on ln x with weights (mean/stderr)^2; the slope error is scaled by the Birge ratio sqrt(chi2/dof) when it exceeds 1. *Fit-range rule*: inside the regime, among all windows of consecutive points (at least the minimum number), keep those whose two-point local slopes all agree with the window's fitted slope within k sigma plus a relative tolerance and whose chi2/dof passes 1 + 3 sqrt(2/dof); the widest (in ln x) is used. For tau the window must start at one of the two smallest sizes. A fit is *unreliable* when its window spans less than `min_decades` decades, when no window passes the chi2 test, or when its slope error exceeds max(25% of the slope, 0.1).",
+    "",
+    "**Collapses.** For each scaled point and each other curve covering its abscissa, the other curve is linearly interpolated (in log-log) between its bracketing points; `S = mean of (Y - Y_q)^2 / (dY^2 + dY_q^2)` over these overlap terms (Houdayer & Hartmann, PRB 70, 014418 (2004); Bhattacharjee & Seno, J. Phys. A 34, 6375 (2001)). S ~ 1 is a collapse within errors. Points no other curve covers do not count; too little overlap gives S = infinity. Minimised by a grid scan of the stated search box, then golden-section (one parameter) or Nelder-Mead (two); the fit-based error is where S rises by max(S_min, 1)/N (N overlap points), from the Hessian. A collapse is *unreliable* when its minimum lies at the edge of the search box, when S_min > `max_collapse_s`, when fewer than three curves overlap (two curves always match by a shift), when the minimum has no curvature, or (two parameters) when the parameters are correlated beyond `max_correlation` (the data fix only a combination).",
+    "",
+    "**Combination and status.** An estimate is the inverse-variance weighted mean (Birge-scaled) of its `ok` components; components left out are listed as notes. With no `ok` component it is the mean of the unreliable ones and is unreliable; with no component it is `insufficient data`. Quantities computed from other estimates (x2, the checks, alpha and beta through the sizes exponents they take from sigma) inherit an unreliable status.",
+    "",
+    "**Uncertainties.** Realizations are grouped into G blocks (`realization mod G`); replica g is every table recomputed from the accumulator state with block g left out. Every estimate is recomputed on every replica with the fit ranges, families and regions chosen on the full data, and `SE^2 = (G-1)/G sum_g (theta_g - theta_bar)^2`. This includes the correlations between times, sizes and cases (same realizations), which the fit-based errors ignore. Where fewer than two replicas give a value the fit-based error is kept and the table says so.",
 ];
 
 /// Writes `analysis.json` and `report.md` into `dir` atomically; returns their paths.
@@ -458,4 +647,18 @@ pub fn write_outputs(dir: &Path, out: &AnalysisOutput) -> Result<Vec<PathBuf>, A
     let md_path = dir.join("report.md");
     write_atomic(&md_path, report_markdown(out).as_bytes())?;
     Ok(vec![json_path, md_path])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pm;
+
+    #[test]
+    fn value_and_error_share_their_last_digit() {
+        assert_eq!(pm(Some(2.9543), Some(0.1151)), "2.95 ± 0.12");
+        assert_eq!(pm(Some(206.67), Some(17.18)), "207 ± 17");
+        assert_eq!(pm(Some(0.0033), Some(0.0107)), "0.003 ± 0.011");
+        assert_eq!(pm(Some(1.5), None), "1.5");
+        assert_eq!(pm(None, Some(1.0)), "—");
+    }
 }

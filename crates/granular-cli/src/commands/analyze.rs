@@ -108,22 +108,23 @@ fn fmt(v: Option<f64>) -> String {
 
 fn print_rows(out: &AnalysisOutput) {
     println!(
-        "{:<26} {:>10} {:>10} {:>10}  status / range",
-        "quantity", "estimate", "error", "paper"
+        "{:<26} {:>10} {:>10} {:>10}  {:<17} range / reason",
+        "quantity", "estimate", "error", "paper", "status"
     );
     for r in &out.rows {
-        let status = match (&r.reason, r.value) {
-            (Some(reason), None) => reason.clone(),
+        let what = match (&r.reason, r.status) {
+            (Some(reason), s) if s != granular_analysis::estimate::Status::Ok => reason.clone(),
             _ => r.fit_range.clone(),
         };
-        let status: String = status.chars().take(70).collect();
+        let what: String = what.chars().take(90).collect();
         println!(
-            "{:<26} {:>10} {:>10} {:>10}  {}",
+            "{:<26} {:>10} {:>10} {:>10}  {:<17} {}",
             r.symbol,
             fmt(r.value),
             fmt(r.uncertainty),
             fmt(r.paper_value),
-            status
+            r.status.label(),
+            what
         );
     }
 }
