@@ -10,8 +10,10 @@
 //!
 //! The regimes are located by the rules of [`crate::regime`]: `t_c(m)` (clusters of
 //! size `m` compact: `sigma < <u_c^2>` for good), `t1(delta, m)` (`sigma < delta^2` for
-//! good) and `m*(t, delta)` (the same line read at fixed `t`). The global `t_c` of a
-//! case is `t_c(m_ref)` at the first reference size.
+//! good) and `m*(t, delta)` (the same line read at fixed `t`); and `m_x(t, delta)`, the
+//! size below which `N(m,t)` exceeds twice the exact sticky-gas aggregate distribution
+//! (the fragmentation products). The global `t_c` of a case is `t_c(m_ref)` at the
+//! first reference size.
 //!
 //! | id | estimator | data used |
 //! | --- | --- | --- |
@@ -24,7 +26,7 @@
 //! | `m_max_slope` | slope of `M_max` vs `t` | `t >= t_c` |
 //! | `energy_slope` | slope of `E` vs `t` | `t >= t_c` |
 //! | `eta` | 1-D collapse over sizes of `W_f m^-eta` vs `t m^-c`, `c = x2/x1` | sizes `>= min_collapse_size`, the fragmentation regime `t >= t1(delta, m)`, points with `>= min_events` fragmentations |
-//! | `alpha` | 1-D collapse over times of `N t^alpha` vs `m t^-b`, `b = x1/x2` from the sigma estimates (the paper's procedure) | `small_m_min_size <= m < m*(t)/small_m_margin`, times with `m*` resolved |
+//! | `alpha` | 1-D collapse over times of `N t^alpha` vs `m t^-b`, `b = x1/x2` from the sigma estimates (the paper's procedure) | the small-m region `small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t))` |
 //! | `small_m_exponent` | the same collapse with `(alpha, b)` free (secondary) | same |
 //! | `tau` | `-`slope of `N(m,t)` vs `m`, window anchored at the smallest sizes, at the latest time with a resolved small-m region | same region |
 //! | `beta` | 1-D collapse over `delta` at fixed `t` of `N delta^beta` vs `m delta^-b'`, `b' = 2/x2` | same region at the fixed time |
@@ -101,6 +103,10 @@ pub struct AnalysisConfig {
     pub small_m_min_size: f64,
     /// The small-m region is `m < m*(t) / small_m_margin` ("`m << m*`").
     pub small_m_margin: f64,
+    /// The small-m region also ends where `N(m,t)` first falls below this multiple of
+    /// the exact sticky-gas (aggregate) distribution: beyond it fragmentation
+    /// products no longer dominate.
+    pub excess_factor: f64,
     /// The large-m region is `m > large_m_margin * m*(t)`.
     pub large_m_margin: f64,
     /// Fewest fragmentation events (`W_f dt` times the clusters seen) behind a `W_f`.
@@ -136,6 +142,7 @@ impl Default for AnalysisConfig {
             min_collapse_size: 5.0,
             small_m_min_size: 2.0,
             small_m_margin: 2.0,
+            excess_factor: 2.0,
             large_m_margin: 2.0,
             min_events: 5.0,
             reference_delta: 0.004,
@@ -935,12 +942,80 @@ pub(crate) fn n_times(case: &CaseData) -> Vec<f64> {
     out
 }
 
-/// The small-m region `[small_m_min_size, m*(t)/small_m_margin)` at time `t`, when
-/// `m*` is resolved.
+/// The small-m region at time `t`: `small_m_min_size <= m < min(m*(t)/small_m_margin,
+/// m_x(t))`, where `m_x` is the fragmentation-excess size ([`excess_size`]); `None`
+/// when neither bound is resolved or the region is empty.
 pub(crate) fn small_region(case: &CaseData, t: f64, cfg: &AnalysisConfig) -> Option<(f64, f64)> {
-    let ms = crossover_size(case, t, cfg)?;
-    let hi = ms / cfg.small_m_margin;
-    (hi > cfg.small_m_min_size).then_some((cfg.small_m_min_size, hi * (1.0 - 1e-9)))
+    let by_sigma = crossover_size(case, t, cfg).map(|m| m / cfg.small_m_margin);
+    let by_excess = excess_size(case, t, cfg);
+    let hi = match (by_sigma, by_excess) {
+        (Some(a), Some(b)) => a.min(b),
+        (Some(a), None) => a,
+        (None, Some(b)) => b,
+        (None, None) => return None,
+    };
+    (hi.is_finite() && hi > cfg.small_m_min_size)
+        .then_some((cfg.small_m_min_size, hi * (1.0 - 1e-9)))
+}
+
+/// `t^{-4/3} f(m / t^{2/3})` with the exact sticky-gas `f` ([`crate::theory`]) from a
+/// table (1200 points, log-log interpolation, relative error below 1e-3), since the
+/// regime rules evaluate it for every size and time of every replica.
+fn sticky_distribution(m: f64, t: f64) -> f64 {
+    static TABLE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+    const LO: f64 = -14.0; // ln z
+    const HI: f64 = 1.8; // ln 6
+    const N: usize = 1200;
+    let table = TABLE.get_or_init(|| {
+        (0..N)
+            .map(|i| {
+                let lz = LO + (HI - LO) * i as f64 / (N - 1) as f64;
+                (lz, crate::theory::sticky_mass_scaling(lz.exp()).ln())
+            })
+            .collect()
+    });
+    let s = t.powf(2.0 / 3.0);
+    let z = m / s;
+    let lz = z.ln();
+    let lf = if lz < LO {
+        -0.5 * (2.0 * std::f64::consts::PI * z).ln()
+    } else if lz >= HI {
+        return 0.0;
+    } else {
+        let x = (lz - LO) / (HI - LO) * (N - 1) as f64;
+        let i = (x.floor() as usize).min(N - 2);
+        let w = x - i as f64;
+        (1.0 - w) * table[i].1 + w * table[i + 1].1
+    };
+    lf.exp() / (s * s)
+}
+
+/// The fragmentation-excess size `m_x(t)`: scanning up from `small_m_min_size`, where
+/// `N(m,t)` first falls below `excess_factor` times the exact sticky-gas distribution
+/// `t^{-4/3} f(m / t^{2/3})` (log-log interpolation). `Some(0)` when there is no
+/// excess at the smallest size, `None` when the excess reaches the largest usable size
+/// (unresolved).
+pub(crate) fn excess_size(case: &CaseData, t: f64, cfg: &AnalysisConfig) -> Option<f64> {
+    let pts: Vec<LogPoint> = counted(&n_curve(case, t), cfg.min_count)
+        .into_iter()
+        .filter(|p| p.x() >= cfg.small_m_min_size * (1.0 - 1e-9))
+        .filter_map(|p| {
+            let f = sticky_distribution(p.x(), t);
+            (f.is_finite() && f > 0.0).then(|| LogPoint {
+                ly: p.ly - f.ln(),
+                ..p
+            })
+        })
+        .collect();
+    let l = cfg.excess_factor.ln();
+    let first = pts.first()?;
+    if first.ly < l {
+        return Some(0.0);
+    }
+    pts.windows(2).find(|w| w[1].ly < l).map(|w| {
+        let f = (l - w[0].ly) / (w[1].ly - w[0].ly);
+        (w[0].lx + f * (w[1].lx - w[0].lx)).exp()
+    })
 }
 
 /// The large-m region at time `t` (module docs), when `m*` is resolved and the
@@ -988,10 +1063,10 @@ fn pick_sizes(
     }
 }
 
-/// The fixed time for the delta collapse (see [`AnalysisConfig::fixed_time`]): the
-/// latest time, not after the configured one, observed by every step case and with a
-/// resolved small-m region in at least two of them (or, failing that, the latest
-/// common time).
+/// The fixed time for the delta collapse (see [`AnalysisConfig::fixed_time`]): among
+/// the times, not after the configured one, observed by every step case, the one at
+/// which the most deltas have a small-m region with `min_curve_points` usable sizes
+/// (the latest of those; the latest common time when no delta has one).
 pub(crate) fn fixed_time(data: &StudyData, cfg: &AnalysisConfig) -> Option<f64> {
     let cases = data.step_cases();
     let per: Vec<Vec<f64>> = cases.iter().map(|(c, _)| n_times(c)).collect();
@@ -1002,18 +1077,25 @@ pub(crate) fn fixed_time(data: &StudyData, cfg: &AnalysisConfig) -> Option<f64> 
         .filter(|t| per.iter().all(|ts| ts.iter().any(|u| same(*u, *t))))
         .filter(|t| *t <= cfg.fixed_time * (1.0 + 1e-9))
         .collect();
-    common
+    let with_region = |t: f64| {
+        cases
+            .iter()
+            .filter(|(c, _)| {
+                small_region(c, t, cfg).is_some_and(|(lo, hi)| {
+                    within(&usable(&n_curve(c, t), cfg), lo, hi).len() >= cfg.min_curve_points
+                })
+            })
+            .count()
+    };
+    let best = common
         .iter()
-        .rev()
-        .copied()
-        .find(|&t| {
-            cases
-                .iter()
-                .filter(|(c, _)| small_region(c, t, cfg).is_some())
-                .count()
-                >= 2
-        })
-        .or_else(|| common.last().copied())
+        .map(|&t| (with_region(t), t))
+        .max_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))?;
+    if best.0 == 0 {
+        common.last().copied()
+    } else {
+        Some(best.1)
+    }
 }
 
 // ---------------------------------------------------------------- estimators
@@ -1952,7 +2034,7 @@ impl Ctx<'_> {
             "alpha",
             "N(m,t) = t^-alpha f4(m / t^(x1/x2)), small m, fixed delta",
             Kind::Exponent,
-            "1-D collapse over times of ln(N t^alpha) vs ln(m t^-b) with b = x1/x2 from the sigma estimates (the paper's procedure), alpha in [0, 4], binned sizes small_m_min_size <= m < m*(t)/small_m_margin at times with a resolved m*; per step case, combined",
+            "1-D collapse over times of ln(N t^alpha) vs ln(m t^-b) with b = x1/x2 from the sigma estimates (the paper's procedure), alpha in [0, 4], binned sizes in the small-m region small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t)) (m_x: where N(m,t) falls below excess_factor times the exact sticky-gas distribution); per step case, combined",
         );
         let mut e2 = Estimate::new(
             "small_m_exponent",
@@ -2033,7 +2115,7 @@ impl Ctx<'_> {
             "tau",
             "f4(z) ~ z^-tau for small z: N ~ m^-tau for m << m*",
             Kind::Exponent,
-            "-slope of N(m,t) vs m (binned sizes) in the small-m region small_m_min_size <= m < m*(t)/small_m_margin at the latest time where it holds enough sizes, fit window anchored at the two smallest sizes; combined over cases",
+            "-slope of N(m,t) vs m (binned sizes) in the small-m region small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t)) at the latest time where it holds enough sizes, fit window anchored at the two smallest sizes; combined over cases",
         );
         let mut skipped = Vec::new();
         for (case, _) in self.data.step_cases() {
@@ -2092,7 +2174,7 @@ impl Ctx<'_> {
             "beta",
             "N(m,delta) = delta^-beta f5(m / delta^(2/x2)), small m, fixed t",
             Kind::Exponent,
-            "1-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b') with b' = 2/x2 from the sigma estimates (the paper's procedure), beta in [-2, 3], binned sizes small_m_min_size <= m < m*(t, delta)/small_m_margin",
+            "1-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b') with b' = 2/x2 from the sigma estimates (the paper's procedure), beta in [-2, 3], binned sizes in the small-m region of each delta at the fixed time (the common time at which most deltas have one)",
         );
         let mut e2 = Estimate::new(
             "delta_size_exponent",
@@ -2268,6 +2350,56 @@ impl Ctx<'_> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    /// Regression (medium, partial: tau = 1.13 over m in [2, 669] at t = 16384): where
+    /// sigma < delta^2 at every size, m* put the sticky part of N(m) into the small-m
+    /// region. The excess over the sticky-gas distribution now ends it.
+    #[test]
+    fn small_m_region_ends_where_the_fragmentation_excess_does() {
+        use crate::data::{Law, SizeRow};
+        let t = 16384.0;
+        let rows: Vec<SizeRow> = (1..2000)
+            .map(|m| {
+                let m = f64::from(m);
+                // twice the sticky distribution exactly at m = 20
+                let n = sticky_distribution(m, t) * (1.0 + (m / 20.0).powi(-2));
+                SizeRow {
+                    t,
+                    m,
+                    mean: n,
+                    stderr: 0.01 * n,
+                    count: 1000.0,
+                }
+            })
+            .collect();
+        let mut case = CaseData::empty(
+            "delta_0.001",
+            Law::Step {
+                r0: Some(0.1),
+                delta: 0.001,
+            },
+        );
+        case.cluster_number = Some(SizeTable { rows });
+        let cfg = AnalysisConfig::default();
+        let mx = excess_size(&case, t, &cfg).unwrap();
+        assert!((mx / 20.0 - 1.0).abs() < 0.02, "m_x = {mx}");
+        // no sigma table: m* is unknown, the excess alone bounds the region
+        let (lo, hi) = small_region(&case, t, &cfg).unwrap();
+        assert_eq!(lo, 2.0);
+        assert!((hi / 20.0 - 1.0).abs() < 0.02, "{hi}");
+    }
+
+    #[test]
+    fn sticky_table_matches_the_exact_function() {
+        for z in [1e-5, 0.01, 0.1, 0.5, 1.0, 2.0, 4.0] {
+            let exact = crate::theory::sticky_mass_distribution(z * 100.0, 1000.0);
+            let table = sticky_distribution(z * 100.0, 1000.0);
+            assert!(
+                (table / exact - 1.0).abs() < 1e-3,
+                "z = {z}: {table} vs {exact}"
+            );
+        }
+    }
 
     #[test]
     fn thinning_keeps_the_base_time_of_a_pair() {

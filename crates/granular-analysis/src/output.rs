@@ -572,7 +572,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     push(
         &mut s,
         &format!(
-            "Settings: reference sizes {:?} (m_ref = {}); a mean is used with at least {} samples behind it and a relative error of at most {}; of observation times closer than a factor {} only the first enters fits over t; compact when sigma/<u_c^2> < {}; power-law windows of at least {} points whose local slopes agree within {} sigma + {} x max(|slope|, 0.5), unreliable below {} decade(s); collapses need {} overlapping points, curves of {} points, S <= {}; sizes in collapses over m from {} (small-m fits from {}), at least {}x apart, at most {}; small-m region m < m*/{}, large-m region m > {} m*; W_f points need {} fragmentations; figures at delta = {} (Fig. 6: {}), fixed time {}.",
+            "Settings: reference sizes {:?} (m_ref = {}); a mean is used with at least {} samples behind it and a relative error of at most {}; of observation times closer than a factor {} only the first enters fits over t; compact when sigma/<u_c^2> < {}; power-law windows of at least {} points whose local slopes agree within {} sigma + {} x max(|slope|, 0.5), unreliable below {} decade(s); collapses need {} overlapping points, curves of {} points, S <= {}; sizes in collapses over m from {} (small-m fits from {}), at least {}x apart, at most {}; small-m region m < min(m*/{}, m_x) with m_x where N falls below {} x the sticky-gas distribution, large-m region m > {} m*; W_f points need {} fragmentations; figures at delta = {} (Fig. 6: {}), fixed time {}.",
             c.reference_sizes,
             c.reference_sizes.first().copied().unwrap_or(f64::NAN),
             c.min_count,
@@ -591,6 +591,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
             c.size_ratio,
             c.max_sizes,
             c.small_m_margin,
+            c.excess_factor,
             c.large_m_margin,
             c.min_events,
             c.reference_delta,
@@ -626,7 +627,8 @@ const METHODS: &[&str] = &[
     "",
     "- *End of the early transient*, `t_c(m)`: the time after which `<sigma>(m,t) < <u_c^2>(m,t)/2` at every later observation (log-log interpolation between the bracketing times). Before it the coarse-grained clusters of size m are chance groupings whose internal velocity spread is as large as their centre-of-mass motion, and sigma follows the cooling of the gas (the Haff regime and the formation of clusters), not the power law of compact clusters (the paper: \"when sigma is much smaller than u_c^2 the cluster is compact\"). The `t_c` of a case is `t_c(m_ref)`; it is the lower end of every fit in time that is not resolved in m (energy, M_max, sigma_max) and of the times in the large-m collapse.",
     "- *Velocity fluctuations of order delta^2*, `t1(delta, m)`: the time after which `<sigma>(m,t) < delta^2` for good, searched from `t_c(m)` on. Power laws of sigma (and sigma_max) are fitted for `t_c <= t < t1`; `t1(delta, m_ref)` is the crossover of the report; fragmentation rates are collapsed for `t >= t1(delta, m)`, where they rise.",
-    "- *Fragmenting sizes*, `m*(t, delta)`: the same line of the (t, m) plane at fixed t, the size above which `<sigma>(m,t) > delta^2` at every larger size (binned sigma). Small-m distributions use `small_m_min_size <= m < m*/small_m_margin` (singletons excluded); the large-m collapse uses `m >= max(min_collapse_size, large_m_margin m*)` up to the largest size still compact. When sigma < delta^2 at every resolved size, m* is unresolved and that time gives no small-m or large-m region.",
+    "- *Fragmenting sizes*, `m*(t, delta)`: the same line of the (t, m) plane at fixed t, the size above which `<sigma>(m,t) > delta^2` at every larger size (binned sigma). The large-m collapse uses `m >= max(min_collapse_size, large_m_margin m*)` up to the largest size still compact. When sigma < delta^2 at every resolved size, m* is unresolved and that time gives no small-m or large-m region.",
+    "- *Fragmentation products*, `m_x(t, delta)`: scanning up from the smallest size, where N(m,t) first falls below `excess_factor` times the exact sticky-gas aggregate distribution t^(-4/3) f(m/t^(2/3)) (computed from Frachebourg's solution, not fitted). Small-m distributions (tau, alpha, beta) use `small_m_min_size <= m < min(m*/small_m_margin, m_x)` (singletons excluded). At late times sigma falls below delta^2 even for clusters beyond the sticky mass scale whose numbers are still those of the sticky gas (independent of delta, as the paper observes in its Fig. 7b), so m* alone would put the sticky part of the distribution into the small-m region. The sticky curve only bounds the small-m region; the large-m collapse, which tests the sticky scaling, is not selected by agreement with it.",
     "",
     "**Points.** A mean enters a fit or a collapse only with `min_count` samples behind it and a relative standard error of at most `max_rel_err` (the standard error of ln y is stderr/mean, which is meaningless for worse-known means); a fragmentation rate only with `min_events` fragmentations seen. In fits over time, of a base time and its `t + dt` partner only the base time is used.",
     "",

@@ -23,8 +23,16 @@
 //!   the `(t, m)` plane read at fixed `t`: the size above which `<sigma>(m,t) > delta^2`
 //!   holds at every larger size (the paper's `m* ~ delta^{2/x2} t^{x1/x2}` solves
 //!   `m^{x2} t^{-x1} ~ delta^2`). When `sigma < delta^2` at every resolved size, `m*`
-//!   lies beyond the data and is *unresolved*; such times give no small-m or large-m
-//!   region.
+//!   lies beyond the data and is *unresolved*; such times give no large-m region.
+//! - **Fragmentation products**, `m < m_x(t, delta)`
+//!   (`crate::estimate`): the sizes at which `N(m,t)` exceeds twice the exact
+//!   sticky-gas aggregate distribution `t^{-4/3} f(m/t^{2/3})` (computed, not fitted).
+//!   At late times `sigma` falls below `delta^2` even for clusters far larger than the
+//!   sticky mass scale while the size distribution there is still that of the sticky
+//!   gas (the paper: "for fixed time, `N(m,t)` for large masses has no dependence on
+//!   `delta`"); the small-m region is the smaller of `m*/2` and `m_x`. The sticky curve
+//!   only bounds the small-m region; the large-m collapse, which tests the sticky
+//!   scaling, is not selected by agreement with it.
 //!
 //! "For good" makes the rules robust to a single noisy point: a crossing is the last
 //! one, after which the series stays on the other side.
