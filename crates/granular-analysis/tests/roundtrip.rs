@@ -115,3 +115,36 @@ fn malformed_table_is_an_error_naming_the_file() {
     let empty = tempfile::tempdir().unwrap();
     assert!(analyze_run(empty.path(), None).is_err());
 }
+
+/// A jackknife replica replays the full data's fit ranges and collapse regions, even
+/// where a regime rule would fail on the replica itself (here: no <u_c^2> tables, so no
+/// t_c): the replica's estimate differs from the full one only through the data.
+#[test]
+fn replicas_replay_the_full_data_regions() {
+    use granular_analysis::estimate::{AnalysisConfig, estimate_with};
+    let dir = tempfile::tempdir().unwrap();
+    write_study(dir.path(), &Truth::default(), 8, 1.0);
+    let (full, _) = granular_analysis::data::load_study(dir.path()).unwrap();
+    let cfg = AnalysisConfig::default();
+    let plan = estimate_with(&full, &cfg, None);
+    let mut replica = full.clone();
+    for c in &mut replica.cases {
+        c.uc2 = None;
+        c.uc2_binned = None;
+    }
+    // on its own the replica has no t_c, hence no sigma fits
+    let alone = estimate_with(&replica, &cfg, None);
+    assert!(alone.value("x1_slope").is_none());
+    let replayed = estimate_with(&replica, &cfg, Some(&plan));
+    for id in [
+        "x1",
+        "x1_slope",
+        "x2_over_x1",
+        "large_m_amplitude",
+        "alpha",
+        "tau",
+    ] {
+        let (a, b) = (plan.value(id).unwrap(), replayed.value(id).unwrap());
+        assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "{id}: {a} vs {b}");
+    }
+}
