@@ -21,7 +21,7 @@
 //! | `x1_slope` | `-`slope of `sigma(m,t)` vs `t` at the reference sizes | `t_c(m) <= t < t1(delta, m)` |
 //! | `x2_over_x1` | 1-D collapse over sizes of `sigma` vs `t m^-c`, per case | sizes `m >= min_collapse_size`, each `t >= t_c(m)` |
 //! | `x2` | `c x1` | |
-//! | `uc2_slope` | slope of `<u_c^2>(m,t)` vs `t` at the reference sizes | `t >= t_c(m)` |
+//! | `uc2_slope` | slope of `<u_c^2>(m,t)` vs `t` at the reference sizes, window ending at the latest times | `t >= t_c(m)` |
 //! | `sigma_max_slope` | slope of `sigma_max` vs `t` | `t_c <= t <` the time `sigma_max < delta^2` for good |
 //! | `m_max_slope` | slope of `M_max` vs `t` | `t >= t_c` |
 //! | `energy_slope` | slope of `E` vs `t` | `t >= t_c` |
@@ -1607,7 +1607,7 @@ impl Ctx<'_> {
             "d ln<u_c^2>/d ln t",
             "<u_c^2> ~ t^(-2/3), no delta dependence",
             Kind::Exponent,
-            "power-law fit of <u_c^2>(m,t) vs t at the reference sizes for t >= t_c(m), fit-range rule; combined over cases and sizes",
+            "power-law fit of <u_c^2>(m,t) vs t at the reference sizes for t >= t_c(m), fit-range rule with the window ending at one of the last two usable times (the paper: t^(-2/3) \"at large t\"); combined over cases and sizes",
         );
         let mut skipped = Vec::new();
         for (case, _) in self.data.step_cases() {
@@ -1630,7 +1630,7 @@ impl Ctx<'_> {
                     Some(m),
                     usable(&c, self.cfg),
                     (tc, f64::INFINITY),
-                    Anchor::Any,
+                    Anchor::End(2),
                     "t",
                     1.0,
                 ) {

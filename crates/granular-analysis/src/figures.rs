@@ -753,6 +753,11 @@ impl Builder<'_> {
                 );
             }
         }
+        for (i, (case, delta)) in self.cases.iter().enumerate() {
+            if let Ok((t1, _)) = crossover_time(case, m0, self.cfg) {
+                p.vertical(format!("t1 (delta={delta}) = {}", short(t1)), t1, Some(i));
+            }
+        }
         p.notes
             .push(format!("open markers: fewer than {ev} fragmentations seen"));
         if !p.has_data() {

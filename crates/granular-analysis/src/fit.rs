@@ -8,8 +8,10 @@
 //! **Fit-range rule** ([`select_window`]): among all windows of consecutive points
 //! (at least `min_points`), keep those whose *local slopes* (two-point slopes of
 //! neighbouring points) all agree with the window's fitted slope within
-//! `k_sigma * sqrt(sd_local^2 + sd_fit^2) + rel_tol * max(|slope|, 0.5)`; take the widest
-//! such window in `ln x` (ties: more points, then smaller `chi2/dof`). So the range is
+//! `k_sigma * sqrt(sd_local^2 + sd_fit^2) + rel_tol * max(|slope|, 0.5)`, whose `chi2/dof`
+//! is acceptable and (five points or more) whose quadratic term in `(ln x, ln y)` is
+//! within `k_curvature` standard errors of zero; take the widest such window in `ln x`
+//! (ties: more points, then smaller `chi2/dof`). So the range is
 //! the longest stretch where the data are a straight line in log-log, chosen by the
 //! data, not typed in.
 //!
@@ -189,6 +191,9 @@ pub struct WindowRule {
     pub k_sigma: f64,
     /// Allowed deviation of a local slope, relative to `max(|slope|, 0.5)`.
     pub rel_tol: f64,
+    /// A window of five or more points whose quadratic term in `(ln x, ln y)` differs
+    /// from zero by more than this many standard errors is curved, not a power law.
+    pub k_curvature: f64,
 }
 
 impl Default for WindowRule {
@@ -197,6 +202,7 @@ impl Default for WindowRule {
             min_points: 4,
             k_sigma: 2.0,
             rel_tol: 0.1,
+            k_curvature: 3.0,
         }
     }
 }
@@ -208,6 +214,8 @@ pub enum Anchor {
     Any,
     /// It must start at one of the first `k` points (a "small-x regime").
     Start(usize),
+    /// It must end at one of the last `k` points (a "large-x regime").
+    End(usize),
 }
 
 /// The window the rule chose and the fit on it.
@@ -273,11 +281,15 @@ fn select_window_pass(
     let local = local_slopes(points);
     let mut best: Option<(Window, f64, usize, f64)> = None;
     let max_start = match anchor {
-        Anchor::Any => n,
+        Anchor::Any | Anchor::End(_) => n,
         Anchor::Start(k) => k.min(n),
     };
+    let min_end = match anchor {
+        Anchor::End(k) => n.saturating_sub(k.max(1)),
+        _ => 0,
+    };
     for lo in 0..max_start {
-        for hi in (lo + min - 1)..n {
+        for hi in (lo + min - 1).max(min_end)..n {
             let Some(fit) = wls(&points[lo..=hi]) else {
                 continue;
             };
@@ -293,6 +305,12 @@ fn select_window_pass(
             });
             if !stable || (test_chi2 && fit.weighted && fit.chi2_dof() > chi2_dof_limit(fit.dof)) {
                 continue;
+            }
+            // a significant curvature in log-log is not a power law
+            if let Some((c, se)) = curvature(&points[lo..=hi]) {
+                if c.abs() > rule.k_curvature * se {
+                    continue;
+                }
             }
             let span = points[hi].lx - points[lo].lx;
             let npts = hi - lo + 1;
@@ -323,6 +341,68 @@ fn select_window_pass(
         }
     }
     best.map(|b| b.0)
+}
+
+/// The quadratic coefficient `c` of `ln y = a + b ln x + c (ln x)^2` by weighted least
+/// squares, with its standard error (Birge-scaled when `chi2/dof > 1`); `None` with
+/// fewer than five points or without usable weights.
+#[must_use]
+pub fn curvature(points: &[LogPoint]) -> Option<(f64, f64)> {
+    let n = points.len();
+    if n < 5 || !points.iter().all(|p| p.sd.is_finite() && p.sd > 0.0) {
+        return None;
+    }
+    // centre x for conditioning
+    let xm = points.iter().map(|p| p.lx).sum::<f64>() / n as f64;
+    let mut a = [[0.0f64; 3]; 3];
+    let mut b = [0.0f64; 3];
+    for p in points {
+        let w = 1.0 / (p.sd * p.sd);
+        let x = p.lx - xm;
+        let v = [1.0, x, x * x];
+        for i in 0..3 {
+            b[i] += w * v[i] * p.ly;
+            for j in 0..3 {
+                a[i][j] += w * v[i] * v[j];
+            }
+        }
+    }
+    let inv = invert3(&a)?;
+    let coef: Vec<f64> = (0..3)
+        .map(|i| (0..3).map(|j| inv[i][j] * b[j]).sum())
+        .collect();
+    let chi2: f64 = points
+        .iter()
+        .map(|p| {
+            let x = p.lx - xm;
+            let r = p.ly - coef[0] - coef[1] * x - coef[2] * x * x;
+            r * r / (p.sd * p.sd)
+        })
+        .sum();
+    let scale = (chi2 / (n - 3) as f64).max(1.0);
+    Some((coef[2], (inv[2][2] * scale).sqrt()))
+}
+
+fn invert3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if !det.is_finite() || det.abs() < 1e-300 {
+        return None;
+    }
+    let c = |i: usize, j: usize| {
+        let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+        let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    };
+    let mut out = [[0.0; 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            // inverse = adjugate / det, adjugate = transpose of cofactors
+            *v = c(j, i) / det;
+        }
+    }
+    Some(out)
 }
 
 /// The fit restricted to a given x range (linear units, inclusive with a relative
@@ -393,6 +473,51 @@ mod tests {
         assert!((f.intercept - 1.0).abs() < 1e-12);
         assert!(f.weighted);
         assert!(f.slope_se > 0.0 && f.slope_se < 0.1);
+    }
+
+    #[test]
+    fn curvature_of_a_parabola_and_of_a_line() {
+        let parabola: Vec<LogPoint> = (0..8)
+            .map(|k| {
+                let x = f64::from(k);
+                LogPoint {
+                    lx: x,
+                    ly: 1.0 - 0.5 * x + 0.1 * x * x,
+                    sd: 0.01,
+                }
+            })
+            .collect();
+        let (c, se) = curvature(&parabola).unwrap();
+        assert!((c - 0.1).abs() < 1e-9 && se < 0.01);
+        let line: Vec<LogPoint> = parabola
+            .iter()
+            .map(|p| LogPoint {
+                ly: 1.0 - 0.5 * p.lx,
+                ..*p
+            })
+            .collect();
+        assert!(curvature(&line).unwrap().0.abs() < 1e-9);
+        // a curved stretch is not taken as one power-law window
+        let w = select_window(&parabola, &WindowRule::default(), Anchor::Any);
+        assert!(w.is_none_or(|w| w.hi - w.lo + 1 < 5));
+    }
+
+    #[test]
+    fn end_anchored_window_ends_at_the_last_points() {
+        // slope -0.3 on the first 8 points, then -0.7 on the last 5
+        let mut pts = Vec::new();
+        let mut y: f64 = 0.0;
+        for k in 0..13 {
+            pts.push(LogPoint {
+                lx: f64::from(k),
+                ly: y,
+                sd: 0.01,
+            });
+            y += if k < 7 { -0.3 } else { -0.7 };
+        }
+        let w = select_window(&pts, &WindowRule::default(), Anchor::End(2)).unwrap();
+        assert!((w.fit.slope + 0.7).abs() < 1e-9, "{}", w.fit.slope);
+        assert_eq!(w.hi, 12);
     }
 
     #[test]
