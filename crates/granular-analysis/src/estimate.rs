@@ -17,9 +17,9 @@
 //!
 //! | id | estimator | data used |
 //! | --- | --- | --- |
-//! | `x1` | 1-D collapse over `delta` of `sigma delta^-2` vs `t delta^a` at each reference size, `x1 = 2/a` | `t >= t_c(m)` |
+//! | `x1` | 1-D collapse over `delta` of `sigma delta^-2` vs `t delta^a` at each reference size, `x1 = 2/a` | `t_c(m) <= t <= sigma_collapse_span t1(delta, m)` |
 //! | `x1_slope` | `-`slope of `sigma(m,t)` vs `t` at the reference sizes | `t_c(m) <= t < t1(delta, m)` |
-//! | `x2_over_x1` | 1-D collapse over sizes of `sigma` vs `t m^-c`, per case | sizes `m >= min_collapse_size`, each `t >= t_c(m)` |
+//! | `x2_over_x1` | 1-D collapse over sizes of `sigma` vs `t m^-c`, per case | sizes `m >= min_collapse_size`, each `t_c(m) <= t <= sigma_collapse_span t1(delta, m)` |
 //! | `x2` | `c x1` | |
 //! | `uc2_slope` | slope of `<u_c^2>(m,t)` vs `t` at the reference sizes, window ending at the latest times | `t >= t_c(m)` |
 //! | `sigma_max_slope` | slope of `sigma_max` vs `t` | `t_c <= t <` the time `sigma_max < delta^2` for good |
@@ -84,6 +84,11 @@ pub struct AnalysisConfig {
     pub time_merge_ratio: f64,
     /// Clusters are compact when `sigma / <u_c^2>` is below this.
     pub coherence_ratio: f64,
+    /// The sigma collapses (x1, x2/x1) use `t <= sigma_collapse_span * t1(delta, m)`:
+    /// the power law, the crossover and the start of the plateau. The bound is the same
+    /// scaled time for every curve when the scaling holds; later, sigma of these sizes
+    /// decays again, outside the scaling form.
+    pub sigma_collapse_span: f64,
     /// Fewest distinct points in the overlap of a collapse.
     pub min_overlap: usize,
     /// Fewest points of one curve in a collapse.
@@ -134,6 +139,7 @@ impl Default for AnalysisConfig {
             min_decades: 1.0,
             time_merge_ratio: 1.1,
             coherence_ratio: 0.5,
+            sigma_collapse_span: 8.0,
             min_overlap: 6,
             min_curve_points: 3,
             max_collapse_s: 5.0,
@@ -1394,7 +1400,7 @@ impl Ctx<'_> {
             "x1",
             "sigma(t,delta) = delta^2 f1(t delta^(2/x1)) at fixed m",
             Kind::Exponent,
-            "1-D collapse over delta of ln(sigma/delta^2) vs ln(t delta^a), a in [0.05, 3], x1 = 2/a; each curve from t_c(m) on; per reference size, combined",
+            "1-D collapse over delta of ln(sigma/delta^2) vs ln(t delta^a), a in [0.05, 3], x1 = 2/a; each curve for t_c(m) <= t <= sigma_collapse_span t1(delta, m) (power law, crossover, start of the plateau); per reference size, combined",
         );
         let cases = self.data.step_cases();
         if cases.len() < 2 {
@@ -1427,7 +1433,8 @@ impl Ctx<'_> {
                         label: format!("delta={delta}, {}", src.label()),
                         points: usable(&c, self.cfg),
                         lo: tc,
-                        hi: f64::INFINITY,
+                        hi: crossover_time_src(case, src, self.cfg)
+                            .map_or(f64::INFINITY, |t| t.0 * self.cfg.sigma_collapse_span),
                     }),
                     Err(why) => skipped.push(why),
                 }
@@ -1530,7 +1537,7 @@ impl Ctx<'_> {
             "x2/x1",
             "sigma(t,m) = f2(t / m^(x2/x1)) at fixed delta",
             Kind::Exponent,
-            "1-D collapse over sizes (exact m >= min_collapse_size, at least 1.4 apart) of ln sigma vs ln(t m^-c), c in [0, 3], each curve from t_c(m) on; per step case, combined",
+            "1-D collapse over sizes (exact m >= min_collapse_size, at least 1.4 apart, with min_curve_points + 2 usable times) of ln sigma vs ln(t m^-c), c in [0, 3], each curve for t_c(m) <= t <= sigma_collapse_span t1(delta, m); per step case, combined",
         );
         let mut skipped = Vec::new();
         let cases = self.data.step_cases();
@@ -1573,7 +1580,8 @@ impl Ctx<'_> {
                         label: format!("m={m}"),
                         points: usable(&sigma.at_size(m), self.cfg),
                         lo: self.region(tc_of(m), 0.0)?,
-                        hi: f64::INFINITY,
+                        hi: crossover_time_src(case, Source::Exact(m), self.cfg)
+                            .map_or(f64::INFINITY, |t| t.0 * self.cfg.sigma_collapse_span),
                     })
                 })
                 .collect();
