@@ -927,7 +927,14 @@ impl Builder<'_> {
             let ts: Vec<f64> = base_times(&regions.iter().map(|r| r.param).collect::<Vec<_>>());
             spread(&ts, 8)
         };
-        let own = pa_part.zip(pb_part).map(|(a, b)| (a.value, b.value));
+        let own = pa_part
+            .zip(pb_part)
+            .map(|(a, b)| (a.value, b.value))
+            .or_else(|| {
+                self.est
+                    .value("large_m_amplitude")
+                    .zip(self.est.value("large_m_exponent"))
+            });
         match own {
             Some((a, b)) => {
                 pa.title = format!(
@@ -1003,7 +1010,24 @@ impl Builder<'_> {
         let mc = self.mc();
         let tau = self.est.get("tau").and_then(|e| e.value);
         let mut pa = Panel::new("(a) small-m collapse in t", "m / t^b", "t^alpha N(m,t)");
-        match (self.est.get("alpha"), self.ref_case) {
+        // the reference delta when its collapse exists, else the nearest delta with one
+        let with_part = self
+            .ref_case
+            .filter(|(c, _)| self.est.part("alpha", Some(&c.name), None).is_some())
+            .or_else(|| {
+                let mut v: Vec<(&CaseData, f64)> = self
+                    .cases
+                    .iter()
+                    .copied()
+                    .filter(|(c, _)| self.est.part("alpha", Some(&c.name), None).is_some())
+                    .collect();
+                v.sort_by(|a, b| {
+                    let d = |x: f64| (x.ln() - self.cfg.reference_delta.ln()).abs();
+                    d(a.1).total_cmp(&d(b.1))
+                });
+                v.first().copied()
+            });
+        match (self.est.get("alpha"), with_part) {
             (Some(e), Some((case, delta))) if e.value.is_some() => {
                 let part = self.est.part("alpha", Some(&case.name), None);
                 let al = part.map_or(e.value.unwrap_or(f64::NAN), |p| p.value);
