@@ -219,7 +219,7 @@ pub struct Range {
 }
 
 /// The part of one curve of a collapse family that entered the collapse.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Region {
     /// The curve's parameter (a `delta`, a size `m` or a time `t`).
     pub param: f64,
@@ -229,6 +229,8 @@ pub struct Region {
     pub hi: f64,
     /// Points used.
     pub points: usize,
+    /// Their abscissae (a jackknife replica uses exactly these).
+    pub xs: Vec<f64>,
 }
 
 /// One component of an estimate: a fit on one series or a collapse of one family.
@@ -256,6 +258,9 @@ pub struct Part {
     pub status: Status,
     /// Why it is not.
     pub reason: Option<String>,
+    /// Power-law fits: the abscissae of the points fitted (a jackknife replica uses
+    /// exactly these).
+    pub xs: Vec<f64>,
 }
 
 impl Part {
@@ -271,6 +276,7 @@ impl Part {
             other: Vec::new(),
             status: Status::Ok,
             reason: None,
+            xs: Vec::new(),
         }
     }
 
@@ -339,6 +345,8 @@ pub struct Estimate {
     pub paper: Option<PaperValue>,
     /// For checks: the relation.
     pub relation: Option<String>,
+    /// Ids of the estimates this one is computed from (derived quantities and checks).
+    pub inputs: Vec<String>,
 }
 
 impl Estimate {
@@ -357,6 +365,7 @@ impl Estimate {
             notes: Vec::new(),
             paper: paper_value(id),
             relation: None,
+            inputs: Vec::new(),
         }
     }
 
@@ -371,7 +380,8 @@ impl Estimate {
         }
     }
 
-    fn unreliable(&mut self, why: &str) {
+    /// Marks a value as not a result, with the reason (appended to earlier ones).
+    pub fn unreliable(&mut self, why: &str) {
         if self.value.is_none() {
             return;
         }
@@ -506,13 +516,25 @@ pub fn estimate_with(
     items.push(ctx.x1_collapse());
     items.push(ctx.x1_slope());
     let c = ctx.x2_over_x1();
+    // x1 for the derived quantities: the delta collapse when it is a result, else the
+    // power-law slope when that is (replicas follow the full data's choice)
+    let from_slope = match plan.and_then(|p| p.get("x2")) {
+        Some(x2) => x2.method == X2_FROM_SLOPE,
+        None => items[0].status != Status::Ok && items[1].status == Status::Ok,
+    };
+    let x1_id = if from_slope { "x1_slope" } else { "x1" };
+    let x1_used = find(&items, x1_id).cloned();
     let x2 = derived(
         "x2",
         "x2",
         "sigma ~ m^x2 t^-x1 at early times",
-        &[&c, &items[0]],
+        &[&c, x1_used.as_ref().unwrap_or(&items[0])],
         |v| v[0] * v[1],
-        "x2 = (x2/x1) * x1, from the two sigma collapses",
+        if from_slope {
+            X2_FROM_SLOPE
+        } else {
+            X2_FROM_COLLAPSE
+        },
     );
     items.push(c);
     items.push(x2);
@@ -523,9 +545,8 @@ pub fn estimate_with(
     let (t1s, t1_exp) = ctx.t1();
     let c_est = find(&items, "x2_over_x1").cloned();
     items.push(ctx.eta(c_est.as_ref()));
-    let x1e = find(&items, "x1").cloned();
     let x2e = find(&items, "x2").cloned();
-    let (alpha, b) = ctx.small_m_time(x1e.as_ref(), x2e.as_ref());
+    let (alpha, b) = ctx.small_m_time(c_est.as_ref());
     items.push(alpha);
     items.push(b);
     items.push(ctx.tau());
@@ -538,13 +559,18 @@ pub fn estimate_with(
     items.push(t1_exp);
     items.extend(tcs);
     items.extend(t1s);
-    let checks = checks(&items);
+    let checks = checks(&items, x1_id);
     items.extend(checks);
     Estimates {
         items,
         config: cfg.clone(),
     }
 }
+
+/// Method of `x2` when x1 comes from the delta collapse.
+const X2_FROM_COLLAPSE: &str = "x2 = (x2/x1) * x1, with x1 from the delta collapse";
+/// Method of `x2` when x1 comes from the power-law slope.
+const X2_FROM_SLOPE: &str = "x2 = (x2/x1) * x1, with x1 from the power-law slope of sigma (the delta collapse is not a result)";
 
 fn find<'a>(items: &'a [Estimate], id: &str) -> Option<&'a Estimate> {
     items.iter().find(|e| e.id == id)
@@ -561,6 +587,7 @@ fn derived(
     method: &str,
 ) -> Estimate {
     let mut e = Estimate::new(id, symbol, desc, Kind::Exponent, method);
+    e.inputs = inputs.iter().map(|i| i.id.clone()).collect();
     let missing: Vec<&str> = inputs
         .iter()
         .filter(|i| i.value.is_none())
@@ -598,7 +625,7 @@ fn inherit(e: &mut Estimate, inputs: &[&Estimate]) {
     }
 }
 
-fn checks(items: &[Estimate]) -> Vec<Estimate> {
+fn checks(items: &[Estimate], x1_id: &str) -> Vec<Estimate> {
     let get = |id: &str| find(items, id);
     let mut out = Vec::new();
     let mut check = |id: &str, rel: &str, ids: &[&str], f: &dyn Fn(&[f64]) -> f64| {
@@ -612,8 +639,8 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
     check(
         "check_alpha",
         "alpha - (1 + x1/(2 x2)) = 0",
-        &["alpha", "x1", "x2"],
-        &|v| v[0] - (1.0 + v[1] / (2.0 * v[2])),
+        &["alpha", "x2_over_x1"],
+        &|v| v[0] - (1.0 + 1.0 / (2.0 * v[1])),
     );
     check("check_beta", "beta - 1/x2 = 0", &["beta", "x2"], &|v| {
         v[0] - 1.0 / v[1]
@@ -621,14 +648,14 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
     check(
         "check_sigma_max",
         "sigma_max slope - (2 x2/3 - x1) = 0",
-        &["sigma_max_slope", "x1", "x2"],
+        &["sigma_max_slope", x1_id, "x2"],
         &|v| v[0] - (2.0 * v[2] / 3.0 - v[1]),
     );
     check(
         "check_small_m_exponent",
         "b (small-m collapse) - x1/x2 = 0",
-        &["small_m_exponent", "x1", "x2"],
-        &|v| v[0] - v[1] / v[2],
+        &["small_m_exponent", "x2_over_x1"],
+        &|v| v[0] - 1.0 / v[1],
     );
     check(
         "check_delta_size_exponent",
@@ -645,7 +672,7 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
     check(
         "check_t1",
         "t1 delta exponent - (-2/x1) = 0",
-        &["t1_delta_exponent", "x1"],
+        &["t1_delta_exponent", x1_id],
         &|v| v[0] + 2.0 / v[1],
     );
     check(
@@ -660,17 +687,32 @@ fn checks(items: &[Estimate]) -> Vec<Estimate> {
 /// Combines the parts of an estimate (module docs): the weighted mean of the `ok`
 /// parts, else of the unreliable ones (then the estimate is unreliable), else no
 /// value. `skipped` are reasons for components that gave no part at all.
-fn finish(mut e: Estimate, skipped: Vec<String>) -> Estimate {
+fn finish_with(mut e: Estimate, skipped: Vec<String>, prior: Option<&Estimate>) -> Estimate {
+    // replaying a plan, the weights are the full data's, so that a replica differs
+    // from the full estimate only through the values of its components
+    // and so is the choice of components
+    let twin = |p: &Part| {
+        prior.and_then(|q| {
+            q.parts
+                .iter()
+                .find(|r| matches(r, p.case.as_deref(), p.size) && r.get("t") == p.get("t"))
+        })
+    };
+    let weight_se = |p: &Part| twin(p).map_or(p.se, |r| r.se);
+    let is_ok = |p: &Part| match prior {
+        Some(_) => twin(p).is_some_and(|r| r.status == Status::Ok),
+        None => p.status == Status::Ok,
+    };
     let ok: Vec<(f64, f64)> = e
         .parts
         .iter()
-        .filter(|p| p.status == Status::Ok)
-        .map(|p| (p.value, p.se))
+        .filter(|p| is_ok(p))
+        .map(|p| (p.value, weight_se(p)))
         .collect();
     let weak: Vec<String> = e
         .parts
         .iter()
-        .filter(|p| p.status != Status::Ok)
+        .filter(|p| !is_ok(p))
         .map(|p| format!("{}: {}", p.who(), p.reason.clone().unwrap_or_default()))
         .collect();
     if let Some((v, se)) = fit::combine(&ok) {
@@ -686,7 +728,7 @@ fn finish(mut e: Estimate, skipped: Vec<String>) -> Estimate {
         }
         return e;
     }
-    let all: Vec<(f64, f64)> = e.parts.iter().map(|p| (p.value, p.se)).collect();
+    let all: Vec<(f64, f64)> = e.parts.iter().map(|p| (p.value, weight_se(p))).collect();
     match fit::combine(&all) {
         Some((v, se)) => {
             e.set(v, se);
@@ -822,6 +864,28 @@ pub(crate) fn thin(points: Vec<LogPoint>, ratio: f64) -> Vec<LogPoint> {
         }
     }
     out
+}
+
+/// The points at the given abscissae, within 5% (a size bin's cluster-weighted mean
+/// size moves a little from replica to replica; bins are about 19% apart, times a
+/// factor 2 or 1 + dt/t).
+fn pick(points: &[LogPoint], xs: &[f64]) -> Vec<LogPoint> {
+    let mut idx: Vec<usize> = xs
+        .iter()
+        .filter_map(|x| {
+            let lx = x.ln();
+            points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i, (p.lx - lx).abs()))
+                .filter(|(_, d)| *d < 0.05)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i)
+        })
+        .collect();
+    idx.sort_unstable();
+    idx.dedup();
+    idx.into_iter().map(|i| points[i]).collect()
 }
 
 fn within(points: &[LogPoint], lo: f64, hi: f64) -> Vec<LogPoint> {
@@ -1135,6 +1199,23 @@ impl Ctx<'_> {
         self.plan.and_then(|p| p.part(id, case, size))
     }
 
+    /// The usable points of a curve; replaying a plan, every positive point (the plan's
+    /// ranges and regions select them, and a replica must not lose a point the full
+    /// data used because its own error or count fell past a threshold).
+    fn pts(&self, c: &[crate::data::Sample]) -> Vec<LogPoint> {
+        if self.plan.is_some() {
+            counted(c, 1.0)
+        } else {
+            usable(c, self.cfg)
+        }
+    }
+
+    /// [`finish_with`] with the plan's estimate of the same id.
+    fn finish(&self, e: Estimate, skipped: Vec<String>) -> Estimate {
+        let prior = self.plan.and_then(|p| p.get(&e.id));
+        finish_with(e, skipped, prior)
+    }
+
     /// A rule-based region, or (replaying a plan, whose regions are used instead) an
     /// open one when the rule fails on this replica.
     fn region<T>(&self, rule: Option<T>, open: T) -> Option<T> {
@@ -1193,7 +1274,7 @@ impl Ctx<'_> {
             p.who()
         };
         let pts = if self.plan.is_some() {
-            points
+            points.clone()
         } else {
             within(&points, bounds.0, bounds.1)
         };
@@ -1202,12 +1283,14 @@ impl Ctx<'_> {
         } else {
             pts
         };
+        let mut used: Vec<f64> = Vec::new();
         let (fit, lo, hi, n, chi2_ok) = if self.plan.is_some() {
             let p = self
                 .prior(id, case, size)
                 .ok_or_else(|| format!("{who}: not in the plan"))?;
             let r = p.range.as_ref().ok_or("no range")?;
-            let f = fit::fit_in_range(&pts, r.lo, r.hi).ok_or("no fit in range")?;
+            let sel = pick(&points, &p.xs);
+            let f = fit::wls(&sel).ok_or("no fit on the plan's points")?;
             (f, r.lo, r.hi, r.points, true)
         } else {
             if pts.len() < self.cfg.window.min_points {
@@ -1221,9 +1304,14 @@ impl Ctx<'_> {
             }
             let w = fit::select_window(&pts, &self.cfg.window, anchor)
                 .ok_or_else(|| format!("{who}: no window with stable local slopes"))?;
+            used = pts[w.lo..=w.hi].iter().map(LogPoint::x).collect();
             (w.fit, w.x_lo, w.x_hi, w.hi - w.lo + 1, w.chi2_ok)
         };
         let mut p = Part::new(case, size, sign * fit.slope, fit.slope_se);
+        p.xs = match self.prior(id, case, size) {
+            Some(q) if self.plan.is_some() => q.xs.clone(),
+            _ => used,
+        };
         p.range = Some(Range {
             variable: variable.to_string(),
             lo,
@@ -1283,7 +1371,10 @@ impl Ctx<'_> {
                 None if self.plan.is_some() => continue,
                 None => (c.lo, c.hi),
             };
-            let pts = within(&c.points, lo, hi);
+            let pts = match prior.and_then(|p| p.regions.iter().find(|r| same(r.param, c.param))) {
+                Some(r) => pick(&c.points, &r.xs),
+                None => within(&c.points, lo, hi),
+            };
             if pts.len() < self.cfg.min_curve_points {
                 continue;
             }
@@ -1292,6 +1383,7 @@ impl Ctx<'_> {
                 lo: pts.first().map_or(lo, LogPoint::x),
                 hi: pts.last().map_or(hi, LogPoint::x),
                 points: pts.len(),
+                xs: pts.iter().map(LogPoint::x).collect(),
             });
             curves.push(CollapseCurve {
                 label: c.label,
@@ -1431,7 +1523,7 @@ impl Ctx<'_> {
                     Ok(tc) => cands.push(Candidate {
                         param: *delta,
                         label: format!("delta={delta}, {}", src.label()),
-                        points: usable(&c, self.cfg),
+                        points: self.pts(&c),
                         lo: tc,
                         hi: crossover_time_src(case, src, self.cfg)
                             .map_or(f64::INFINITY, |t| t.0 * self.cfg.sigma_collapse_span),
@@ -1460,7 +1552,7 @@ impl Ctx<'_> {
                 Err(why) => skipped.push(format!("m={m}: {why}")),
             }
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     fn x1_slope(&self) -> Estimate {
@@ -1486,7 +1578,7 @@ impl Ctx<'_> {
                         continue;
                     }
                 };
-                let pts = usable(&c, self.cfg);
+                let pts = self.pts(&c);
                 let hi = match regime::falls_below(
                     &counted(&c, self.cfg.min_count)
                         .into_iter()
@@ -1528,7 +1620,7 @@ impl Ctx<'_> {
         if e.parts.is_empty() && skipped.is_empty() {
             skipped.push("no step-law case".into());
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     fn x2_over_x1(&self) -> Estimate {
@@ -1560,7 +1652,8 @@ impl Ctx<'_> {
                 None => pick_sizes(
                     sigma,
                     &|m| match tc_of(m) {
-                        Some(tc) => usable(&sigma.at_size(m), self.cfg)
+                        Some(tc) => self
+                            .pts(&sigma.at_size(m))
                             .iter()
                             .filter(|p| p.x() >= tc * (1.0 - 1e-9))
                             .count(),
@@ -1578,7 +1671,7 @@ impl Ctx<'_> {
                     Some(Candidate {
                         param: m,
                         label: format!("m={m}"),
-                        points: usable(&sigma.at_size(m), self.cfg),
+                        points: self.pts(&sigma.at_size(m)),
                         lo: self.region(tc_of(m), 0.0)?,
                         hi: crossover_time_src(case, Source::Exact(m), self.cfg)
                             .map_or(f64::INFINITY, |t| t.0 * self.cfg.sigma_collapse_span),
@@ -1606,7 +1699,7 @@ impl Ctx<'_> {
                 Err(why) => skipped.push(format!("{}: {why}", case.name)),
             }
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     fn uc2_slope(&self) -> Estimate {
@@ -1636,7 +1729,7 @@ impl Ctx<'_> {
                     "uc2_slope",
                     Some(&case.name),
                     Some(m),
-                    usable(&c, self.cfg),
+                    self.pts(&c),
                     (tc, f64::INFINITY),
                     Anchor::End(2),
                     "t",
@@ -1647,7 +1740,7 @@ impl Ctx<'_> {
                 }
             }
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     /// A whole-system time series fitted from the case's global `t_c` on, up to `hi`.
@@ -1673,7 +1766,7 @@ impl Ctx<'_> {
                 return;
             }
         };
-        let pts = usable(&s.samples, self.cfg);
+        let pts = self.pts(&s.samples);
         let upper = match hi(&counted(&s.samples, self.cfg.min_count)) {
             Ok(h) => h,
             Err(_) if self.plan.is_some() => f64::INFINITY,
@@ -1724,7 +1817,7 @@ impl Ctx<'_> {
                 &hi,
             );
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     fn m_max_slope(&self) -> Estimate {
@@ -1746,7 +1839,7 @@ impl Ctx<'_> {
                 &|_| Ok(f64::INFINITY),
             );
         }
-        let mut e = finish(e, skipped);
+        let mut e = self.finish(e, skipped);
         if e.value.is_some() {
             e.note("the mean of the largest of ~N t^(-2/3) clusters carries extreme-value corrections (a slowly varying factor), so its effective exponent may sit below 2/3 at these sizes".into());
         }
@@ -1772,7 +1865,7 @@ impl Ctx<'_> {
                 &|_| Ok(f64::INFINITY),
             );
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     fn t1(&self) -> (Vec<Estimate>, Estimate) {
@@ -1846,7 +1939,7 @@ impl Ctx<'_> {
                     p.unreliable(format!("chi2/dof = {:.2}", f.chi2_dof()));
                 }
                 g.parts.push(p);
-                g = finish(g, Vec::new());
+                g = self.finish(g, Vec::new());
             }
             None => g.insufficient("the t1 values do not determine a line"),
         }
@@ -1902,9 +1995,10 @@ impl Ctx<'_> {
                 Err(why) => skipped.push(format!("{}: {why}", case.name)),
             }
         }
-        let mut e = finish(e, skipped);
+        let mut e = self.finish(e, skipped);
         if let Some(c) = c {
             inherit(&mut e, &[c]);
+            e.inputs = vec![c.id.clone()];
         }
         e
     }
@@ -1942,7 +2036,7 @@ impl Ctx<'_> {
                 out.push(Candidate {
                     param: m,
                     label: Source::Bin(lo, hi).label(),
-                    points: usable(&c, self.cfg),
+                    points: self.pts(&c),
                     lo: t1,
                     hi: f64::INFINITY,
                 });
@@ -1976,7 +2070,7 @@ impl Ctx<'_> {
             out.push(Candidate {
                 param: m,
                 label: format!("m={m}"),
-                points: usable(&c, self.cfg),
+                points: self.pts(&c),
                 lo: t1,
                 hi: f64::INFINITY,
             });
@@ -2028,7 +2122,7 @@ impl Ctx<'_> {
                 Some(Candidate {
                     param: t,
                     label: format!("t={t}"),
-                    points: usable(&n_curve(case, t), self.cfg),
+                    points: self.pts(&n_curve(case, t)),
                     lo,
                     hi,
                 })
@@ -2036,13 +2130,13 @@ impl Ctx<'_> {
             .collect()
     }
 
-    fn small_m_time(&self, x1: Option<&Estimate>, x2: Option<&Estimate>) -> (Estimate, Estimate) {
+    fn small_m_time(&self, c: Option<&Estimate>) -> (Estimate, Estimate) {
         let mut e1 = Estimate::new(
             "alpha",
             "alpha",
             "N(m,t) = t^-alpha f4(m / t^(x1/x2)), small m, fixed delta",
             Kind::Exponent,
-            "1-D collapse over times of ln(N t^alpha) vs ln(m t^-b) with b = x1/x2 from the sigma estimates (the paper's procedure), alpha in [0, 4], binned sizes in the small-m region small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t)) (m_x: where N(m,t) falls below excess_factor times the exact sticky-gas distribution); per step case, combined",
+            "1-D collapse over times of ln(N t^alpha) vs ln(m t^-b) with b = x1/x2 = 1/(x2/x1) from the sigma collapse over sizes (the paper's procedure), alpha in [0, 4], binned sizes in the small-m region small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t)) (m_x: where N(m,t) falls below excess_factor times the exact sticky-gas distribution); per step case, combined",
         );
         let mut e2 = Estimate::new(
             "small_m_exponent",
@@ -2051,10 +2145,8 @@ impl Ctx<'_> {
             Kind::Exponent,
             "2-D collapse over times of ln(N t^alpha) vs ln(m t^-b), alpha in [0, 4], b in [0.05, 3], same region as alpha; per step case, combined (the free alpha is param0 of the parts)",
         );
-        let b_fixed = match (x1.and_then(|e| e.value), x2.and_then(|e| e.value)) {
-            (Some(a), Some(b)) => Some(a / b),
-            _ => None,
-        };
+        // x1/x2 = 1/(x2/x1)
+        let b_fixed = c.and_then(|e| e.value).map(|c| 1.0 / c);
         let mut skip1 = Vec::new();
         let mut skip2 = Vec::new();
         for (case, _) in self.data.step_cases() {
@@ -2105,14 +2197,16 @@ impl Ctx<'_> {
         }
         let mut e1 = if b_fixed.is_none() {
             let mut e = e1;
-            e.insufficient("needs x1 and x2 from the sigma estimates");
+            e.insufficient("needs x2/x1 from the sigma collapse");
             e
         } else {
-            finish(e1, skip1)
+            self.finish(e1, skip1)
         };
-        let inputs: Vec<&Estimate> = [x1, x2].into_iter().flatten().collect();
-        inherit(&mut e1, &inputs);
-        let mut e2 = finish(e2, skip2);
+        if let Some(c) = c {
+            inherit(&mut e1, &[c]);
+            e1.inputs = vec![c.id.clone()];
+        }
+        let mut e2 = self.finish(e2, skip2);
         e2.note(WEAK_2D.into());
         (e1, e2)
     }
@@ -2142,7 +2236,7 @@ impl Ctx<'_> {
                     None => small_region(case, t, self.cfg),
                 };
                 let Some((lo, hi)) = region else { continue };
-                let pts = within(&usable(&n_curve(case, t), self.cfg), lo, hi);
+                let pts = within(&self.pts(&n_curve(case, t)), lo, hi);
                 if pts.len() < self.cfg.window.min_points {
                     continue;
                 }
@@ -2173,7 +2267,7 @@ impl Ctx<'_> {
                 ));
             }
         }
-        finish(e, skipped)
+        self.finish(e, skipped)
     }
 
     fn small_m_delta(&self, x2: Option<&Estimate>) -> (Estimate, Estimate) {
@@ -2223,7 +2317,7 @@ impl Ctx<'_> {
                         Some((lo, hi)) => Some(Candidate {
                             param: *delta,
                             label: format!("delta={delta}"),
-                            points: usable(&n_curve(case, t), self.cfg),
+                            points: self.pts(&n_curve(case, t)),
                             lo,
                             hi,
                         }),
@@ -2260,7 +2354,7 @@ impl Ctx<'_> {
                 Err(w) => skip2.push(format!("t={t}: {w}")),
             }
         }
-        let mut e2 = finish(e2, skip2);
+        let mut e2 = self.finish(e2, skip2);
         e2.note(WEAK_2D.into());
         let Some(bf) = x2.and_then(|e| e.value).map(|x| 2.0 / x) else {
             e1.insufficient("needs x2 from the sigma estimates");
@@ -2285,9 +2379,10 @@ impl Ctx<'_> {
                 Err(w) => skipped.push(format!("t={t}: {w}")),
             }
         }
-        let mut e1 = finish(e1, skipped);
+        let mut e1 = self.finish(e1, skipped);
         if let Some(x2) = x2 {
             inherit(&mut e1, &[x2]);
+            e1.inputs = vec![x2.id.clone()];
         }
         (e1, e2)
     }
@@ -2350,7 +2445,7 @@ impl Ctx<'_> {
                 Err(w) => skipped.push(format!("{}: {w}", case.name)),
             }
         }
-        (finish(e1, skipped.clone()), finish(e2, skipped))
+        (self.finish(e1, skipped.clone()), self.finish(e2, skipped))
     }
 }
 

@@ -562,9 +562,9 @@ impl Builder<'_> {
                     };
                     let r = region
                         .as_ref()
-                        .and_then(|g| g.iter().find(|r| same(r.param, *delta)).copied());
+                        .and_then(|g| g.iter().find(|r| same(r.param, *delta)).cloned());
                     let f = delta.powf(a);
-                    let used = |x: f64| r.is_some_and(|r| in_range(x / f, r.lo, r.hi));
+                    let used = |x: f64| r.as_ref().is_some_and(|r| in_range(x / f, r.lo, r.hi));
                     pa.data(
                         format!("delta={delta}, {}", src.label()),
                         scaled(&cv, mc, |t| t * f, delta.powi(-2)),
@@ -808,6 +808,7 @@ impl Builder<'_> {
                             lo: f64::INFINITY,
                             hi: f64::INFINITY,
                             points: 0,
+                            xs: Vec::new(),
                         })
                         .collect(),
                 };

@@ -15,7 +15,7 @@
 use serde::Serialize;
 
 use crate::data::StudyData;
-use crate::estimate::{AnalysisConfig, Estimates, estimate_with};
+use crate::estimate::{AnalysisConfig, Estimates, Kind, Status, estimate_with};
 
 /// How the uncertainty of one estimate was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -134,6 +134,48 @@ pub fn jackknife_with(
 /// sets are those of the full data). With no replicas the uncertainties are fit-based.
 #[must_use]
 pub fn combine(est: Estimates, reps: &[Estimates]) -> (Estimates, Uncertainties) {
+    let (est, u) = combine_raw(est, reps);
+    (judge_precision(est, &u), u)
+}
+
+/// An exponent whose uncertainty exceeds `max(25% of its value, 0.1)` is not
+/// determined by the data: it becomes unreliable, and so does everything computed
+/// from it.
+fn judge_precision(mut est: Estimates, unc: &Uncertainties) -> Estimates {
+    for e in &mut est.items {
+        if e.kind != Kind::Exponent || e.status != Status::Ok {
+            continue;
+        }
+        let (Some(v), Some(se)) = (e.value, unc.get(&e.id).and_then(|u| u.se)) else {
+            continue;
+        };
+        let limit = (0.25 * v.abs()).max(0.1);
+        if se > limit {
+            e.unreliable(&format!(
+                "uncertainty {se:.3} above max(25% of the value, 0.1) = {limit:.3}: not determined"
+            ));
+        }
+    }
+    // propagate to derived quantities, in order (inputs come first)
+    for i in 0..est.items.len() {
+        if est.items[i].inputs.is_empty() || est.items[i].status != Status::Ok {
+            continue;
+        }
+        let weak: Vec<String> = est.items[i]
+            .inputs
+            .iter()
+            .filter(|id| est.get(id).is_some_and(|x| x.status != Status::Ok))
+            .cloned()
+            .collect();
+        if !weak.is_empty() {
+            let why = format!("uses {} (unreliable)", weak.join(", "));
+            est.items[i].unreliable(&why);
+        }
+    }
+    est
+}
+
+fn combine_raw(est: Estimates, reps: &[Estimates]) -> (Estimates, Uncertainties) {
     if reps.is_empty() {
         let u = Uncertainties::fit_based(&est);
         return (est, u);
@@ -174,4 +216,60 @@ pub fn combine(est: Estimates, reps: &[Estimates]) -> (Estimates, Uncertainties)
         })
         .collect();
     (est, Uncertainties { items, replicas: g })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::estimate::{Estimate, Kind, Status};
+
+    fn est(id: &str, value: f64, se: f64, inputs: &[&str]) -> Estimate {
+        Estimate {
+            id: id.into(),
+            symbol: id.into(),
+            description: String::new(),
+            kind: Kind::Exponent,
+            value: Some(value),
+            fit_se: Some(se),
+            method: String::new(),
+            parts: Vec::new(),
+            status: Status::Ok,
+            reason: None,
+            notes: Vec::new(),
+            paper: None,
+            relation: None,
+            inputs: inputs.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+
+    /// Regression (medium: eta = 0.37 ± 0.70 was printed as a result): an exponent
+    /// known to worse than max(25%, 0.1) is not determined, nor is what uses it.
+    #[test]
+    fn imprecise_exponents_and_their_descendants_are_unreliable() {
+        let items = vec![
+            est("eta", 0.37, 0.70, &[]),
+            est("x1", 2.9, 0.1, &[]),
+            est("uses_eta", 1.0, 0.01, &["eta"]),
+            est("uses_x1", 1.0, 0.01, &["x1"]),
+        ];
+        let e = Estimates {
+            items,
+            config: AnalysisConfig::default(),
+        };
+        let (e, _) = combine(e, &[]);
+        let st = |id: &str| e.get(id).unwrap().status;
+        assert_eq!(st("eta"), Status::Unreliable);
+        assert!(
+            e.get("eta")
+                .unwrap()
+                .reason
+                .as_ref()
+                .unwrap()
+                .contains("not determined")
+        );
+        assert_eq!(st("x1"), Status::Ok);
+        assert_eq!(st("uses_eta"), Status::Unreliable);
+        assert_eq!(st("uses_x1"), Status::Ok);
+    }
 }
