@@ -2140,7 +2140,7 @@ impl Ctx<'_> {
         );
         let mut e2 = Estimate::new(
             "small_m_exponent",
-            "x1/x2 (small-m collapse)",
+            "x1/x2 (free small-m collapse, secondary)",
             "the size scale of the small-m collapse, m / t^b",
             Kind::Exponent,
             "2-D collapse over times of ln(N t^alpha) vs ln(m t^-b), alpha in [0, 4], b in [0.05, 3], same region as alpha; per step case, combined (the free alpha is param0 of the parts)",
@@ -2280,7 +2280,7 @@ impl Ctx<'_> {
         );
         let mut e2 = Estimate::new(
             "delta_size_exponent",
-            "2/x2 (delta collapse)",
+            "2/x2 (free delta collapse, secondary)",
             "size scale of the delta collapse, m / delta^b'",
             Kind::Exponent,
             "2-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b'), beta in [-2, 3], b' in [0.05, 3], same region as beta (the free beta is param0 of the part)",
