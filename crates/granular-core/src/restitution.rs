@@ -19,6 +19,14 @@ use serde::{Deserialize, Serialize};
 pub trait Restitution: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// The coefficient of restitution for a collision with approach speed `g`.
     fn coefficient(&self, g: f64) -> f64;
+
+    /// The largest approach speed `w` such that every collision with `0 < g <= w` is
+    /// elastic (`r = 1`): `delta` for the step law, `+inf` for a law that is elastic
+    /// everywhere, `0` when no interval is elastic. The runs engine
+    /// ([`crate::engine::runs`]) groups particles whose velocities span at most `w`.
+    fn elastic_up_to(&self) -> f64 {
+        0.0
+    }
 }
 
 /// The paper's eq. 2: `r = r0` if `g > delta`, `r = 1` (elastic) if `g <= delta`.
@@ -35,6 +43,14 @@ impl Restitution for Step {
     fn coefficient(&self, g: f64) -> f64 {
         if g > self.delta { self.r0 } else { 1.0 }
     }
+
+    fn elastic_up_to(&self) -> f64 {
+        if self.r0 == 1.0 {
+            f64::INFINITY
+        } else {
+            self.delta
+        }
+    }
 }
 
 /// A constant coefficient of restitution (Haff's-law tests). For `r < 1` a long run ends
@@ -49,6 +65,10 @@ impl Restitution for Constant {
     #[inline(always)]
     fn coefficient(&self, _g: f64) -> f64 {
         self.r
+    }
+
+    fn elastic_up_to(&self) -> f64 {
+        if self.r == 1.0 { f64::INFINITY } else { 0.0 }
     }
 }
 
@@ -76,6 +96,10 @@ impl Restitution for Smooth {
         } else {
             1.0 - (1.0 - self.r0) * s.powf(self.chi)
         }
+    }
+
+    fn elastic_up_to(&self) -> f64 {
+        if self.r0 == 1.0 { f64::INFINITY } else { 0.0 }
     }
 }
 

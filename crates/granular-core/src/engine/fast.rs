@@ -41,7 +41,7 @@ use crate::ring::{Particle, Ring, Snapshot};
 /// the time in a floating-point register stops the compiler from turning the select
 /// back into a branch (which it does for integer keys in loops).
 #[derive(Debug, Clone)]
-struct Tournament {
+pub(crate) struct Tournament {
     /// Number of leaves, a power of two.
     p: usize,
     /// `node[p + k]` is slot `k`'s own time; `node[v]` for `v < p` the winner of `v`'s
@@ -101,7 +101,7 @@ fn climb(cur: (u64, u64), sib: Node, cur_is_right: bool) -> (u64, u64) {
 const NEVER: f64 = f64::MAX;
 
 impl Tournament {
-    fn new(times: impl ExactSizeIterator<Item = f64>) -> Self {
+    pub(crate) fn new(times: impl ExactSizeIterator<Item = f64>) -> Self {
         let p = times.len().next_power_of_two().max(2);
         let times = times.map(|t| if t < NEVER { t } else { NEVER });
         let mut node: Vec<Node> = (0..2 * p)
@@ -119,9 +119,14 @@ impl Tournament {
         Tournament { p, node }
     }
 
+    /// Bytes of the tree's storage.
+    pub(crate) fn bytes(&self) -> usize {
+        self.node.capacity() * std::mem::size_of::<Node>()
+    }
+
     /// The next event: `(time, slot)`.
     #[inline(always)]
-    fn min(&self) -> (f64, usize) {
+    pub(crate) fn min(&self) -> (f64, usize) {
         let top = self.node[1];
         let time = if top.time < NEVER {
             top.time
@@ -132,14 +137,14 @@ impl Tournament {
     }
 
     #[inline(always)]
-    fn set(&mut self, slot: usize, time: f64) {
+    pub(crate) fn set(&mut self, slot: usize, time: f64) {
         self.node[self.p + slot].time = if time < NEVER { time } else { NEVER };
     }
 
     /// Recomputes the ancestors of the leaves of slots `lo..=hi`, level by level, each
     /// level from the right so a node's children are always done before it. General
     /// (any range); [`Tournament::repair_run`] is the fast path for short runs.
-    fn repair(&mut self, lo: usize, hi: usize) {
+    pub(crate) fn repair(&mut self, lo: usize, hi: usize) {
         let node = &mut self.node[..];
         let (mut lo, mut hi) = ((self.p + lo) >> 1, (self.p + hi) >> 1);
         while lo >= 1 {

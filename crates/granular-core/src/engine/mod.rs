@@ -18,6 +18,7 @@
 
 pub mod fast;
 pub mod reference;
+pub mod runs;
 pub mod sticky;
 pub mod throughput;
 
