@@ -3,7 +3,8 @@
 use crate::cli::SimulateArgs;
 use crate::failure::input;
 use granular_core::engine::{
-    Engine, EngineKind, fast::FastEngine, reference::ReferenceEngine, sticky::StickyEngine,
+    Engine, EngineKind, fast::FastEngine, reference::ReferenceEngine, runs::RunsEngine,
+    sticky::StickyEngine,
 };
 use granular_core::init::InitialState;
 use granular_core::restitution::{Law, LawVisitor, Restitution};
@@ -22,6 +23,9 @@ struct Report {
     collisions: u64,
     elastic: u64,
     inelastic: u64,
+    /// Events the engine executed: the collisions for the reference and fast engines,
+    /// only those between runs for the runs engine (it counts the others).
+    events: u64,
     wall_seconds: f64,
     collisions_per_second: f64,
     times: Vec<f64>,
@@ -72,7 +76,7 @@ struct Drive<'a> {
     times: &'a [f64],
 }
 
-type Trace = (Vec<f64>, Vec<u64>, [u64; 3], &'static str, f64);
+type Trace = (Vec<f64>, Vec<u64>, [u64; 4], &'static str, f64);
 
 fn trace<E: Engine>(mut e: E, times: &[f64]) -> anyhow::Result<Trace> {
     let start = Instant::now();
@@ -88,7 +92,7 @@ fn trace<E: Engine>(mut e: E, times: &[f64]) -> anyhow::Result<Trace> {
     Ok((
         energy,
         counts,
-        [c.collisions, c.elastic, c.inelastic],
+        [c.collisions, c.elastic, c.inelastic, e.events()],
         e.name(),
         wall,
     ))
@@ -100,6 +104,7 @@ impl LawVisitor for Drive<'_> {
         match self.engine {
             EngineKind::Fast => trace(FastEngine::new(self.ring, law), self.times),
             EngineKind::Reference => trace(ReferenceEngine::new(self.ring, law), self.times),
+            EngineKind::Runs => trace(RunsEngine::new(self.ring, law), self.times),
         }
     }
 }
@@ -151,6 +156,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         collisions: c[0],
         elastic: c[1],
         inelastic: c[2],
+        events: c[3],
         wall_seconds: wall,
         collisions_per_second: if wall > 0.0 { c[0] as f64 / wall } else { 0.0 },
         energy_t23: ts
@@ -191,6 +197,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             report.wall_seconds,
             report.collisions_per_second
         );
+        if report.events != report.collisions {
+            println!(
+                "events executed {} ({:.1} collisions per event)",
+                report.events,
+                report.collisions as f64 / report.events.max(1) as f64
+            );
+        }
     }
     Ok(())
 }

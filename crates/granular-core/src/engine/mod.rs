@@ -9,6 +9,9 @@
 //!   the oracle the others are tested against.
 //! - [`fast::FastEngine`]: one event slot per gap in a tournament tree; the three gaps a
 //!   collision changes are updated together.
+//! - [`runs::RunsEngine`]: the pass-through picture; groups particles whose velocities
+//!   fit in the elastic window into runs and executes only the collisions between runs,
+//!   counting the ones inside exactly. Same physics, different rounding.
 //! - [`sticky::StickyEngine`]: ballistic aggregation (merging aggregates).
 //!
 //! Events are ordered by `(time, gap)`, so engines that share the arithmetic agree event
@@ -147,6 +150,8 @@ pub enum EngineKind {
     /// The tournament-tree engine.
     #[default]
     Fast,
+    /// The elastic-runs engine.
+    Runs,
 }
 
 impl EngineKind {
@@ -156,6 +161,7 @@ impl EngineKind {
         match self {
             EngineKind::Reference => "reference",
             EngineKind::Fast => "fast",
+            EngineKind::Runs => "runs",
         }
     }
 }
@@ -166,7 +172,10 @@ impl std::str::FromStr for EngineKind {
         match s {
             "reference" => Ok(EngineKind::Reference),
             "fast" => Ok(EngineKind::Fast),
-            _ => Err(format!("unknown engine '{s}' (expected reference or fast)")),
+            "runs" => Ok(EngineKind::Runs),
+            _ => Err(format!(
+                "unknown engine '{s}' (expected reference, fast or runs)"
+            )),
         }
     }
 }

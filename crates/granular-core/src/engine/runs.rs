@@ -137,7 +137,14 @@ fn outer(g: &Ghost, other: &Ghost, sign: f64) -> bool {
 /// else with the extreme ghost at `t0` (ties to the one moving outwards faster, then to
 /// the outer one in key order), and follows it until a ghost moving outwards faster
 /// overtakes it. The overtaking times are compared as fractions, without divisions.
-fn envelope(ghosts: &[Ghost], t0: f64, sign: f64, start: Option<usize>, out: &mut Vec<Piece>) {
+fn envelope(
+    ghosts: &[Ghost],
+    t0: f64,
+    sign: f64,
+    fastest: f64,
+    start: Option<usize>,
+    out: &mut Vec<Piece>,
+) {
     out.clear();
     let mut cur = match start {
         Some(i) => i,
@@ -164,6 +171,9 @@ fn envelope(ghosts: &[Ghost], t0: f64, sign: f64, start: Option<usize>, out: &mu
         out.push(Piece { from, g: c });
         let pc = sign * c.at(from);
         let uc = sign * c.u;
+        if uc >= fastest {
+            break;
+        }
         // The earliest overtaker: the smallest `num / du` (`du > 0`), kept as a fraction.
         let (mut bn, mut bd) = (0.0f64, 0.0f64);
         let mut next = usize::MAX;
@@ -385,12 +395,12 @@ impl<R: Restitution> RunsEngine<R> {
         let run = &mut self.runs[r as usize];
         if run.upper_stale {
             let start = run.upper_from_last.then(|| run.ghosts.len() - 1);
-            envelope(&run.ghosts, now, 1.0, start, &mut run.upper);
+            envelope(&run.ghosts, now, 1.0, run.uhi, start, &mut run.upper);
             run.upper_stale = false;
         }
         if run.lower_stale {
             let start = run.lower_from_first.then_some(0);
-            envelope(&run.ghosts, now, -1.0, start, &mut run.lower);
+            envelope(&run.ghosts, now, -1.0, -run.ulo, start, &mut run.lower);
             run.lower_stale = false;
         }
         run.upper_from_last = false;
@@ -861,7 +871,7 @@ mod tests {
             g(-0.5, -1.0, 3),
         ];
         let mut up = Vec::new();
-        envelope(&ghosts, 0.0, 1.0, None, &mut up);
+        envelope(&ghosts, 0.0, 1.0, 2.0, None, &mut up);
         // 0 until t = 1 (1 overtakes), then 1 until t = 2 (2 overtakes), then 2.
         assert_eq!(
             up.iter().map(|p| p.g.key).collect::<Vec<_>>(),
@@ -870,7 +880,7 @@ mod tests {
         assert_eq!(up[1].from, 1.0);
         assert_eq!(up[2].from, 2.0);
         let mut down = Vec::new();
-        envelope(&ghosts, 0.0, -1.0, None, &mut down);
+        envelope(&ghosts, 0.0, -1.0, 1.0, None, &mut down);
         assert_eq!(down[0].g.key, 2);
         // brute force: at many times the envelope's ghost is the extreme one
         for s in 0..50 {

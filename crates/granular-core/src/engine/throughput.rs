@@ -26,6 +26,7 @@
 
 use super::{
     Counters, Engine, EngineError, EngineKind, fast::FastEngine, reference::ReferenceEngine,
+    runs::RunsEngine,
 };
 use crate::init::InitialState;
 use crate::restitution::Step;
@@ -192,6 +193,7 @@ fn run_kind(
     match kind {
         EngineKind::Reference => time_one(ReferenceEngine::new(ring, law), t_max, clock),
         EngineKind::Fast => time_one(FastEngine::new(ring, law), t_max, clock),
+        EngineKind::Runs => time_one(RunsEngine::new(ring, law), t_max, clock),
     }
 }
 
