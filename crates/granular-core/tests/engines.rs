@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use granular_core::engine::{
-    Collision, Engine, EngineError, fast::FastEngine, reference::ReferenceEngine,
+    Collision, Engine, EngineError, fast::FastEngine, reference::ReferenceEngine, runs::RunsEngine,
 };
 use granular_core::init::InitialState;
 use granular_core::restitution::{Constant, Restitution, Smooth, Step};
@@ -267,6 +267,11 @@ fn inelastic_collapse_is_reported_not_hung() {
             events: 10_001
         })
     );
+    // Without an elastic window every run is one particle and the runs engine does
+    // the reference engine's arithmetic: the same collapse.
+    let g = RunsEngine::new(random_ring(100, 1), Constant { r: 0.5 });
+    let (_, res3, _) = run(g, 1e9);
+    assert_eq!(res3, res2);
 }
 
 #[test]
@@ -279,12 +284,16 @@ fn advancing_to_infinity_without_events_terminates() {
         delta: 0.01,
     };
     let mut f = FastEngine::new(r.clone(), law);
-    let mut g = ReferenceEngine::new(r, law);
+    let mut g = ReferenceEngine::new(r.clone(), law);
+    let mut h = RunsEngine::new(r, law);
     f.advance(f64::INFINITY).unwrap();
     g.advance(f64::INFINITY).unwrap();
+    h.advance(f64::INFINITY).unwrap();
     assert_eq!(f.counters().collisions, 0);
     assert_eq!(g.counters().collisions, 0);
+    assert_eq!(h.counters().collisions, 0);
     assert_eq!(f.now(), f64::INFINITY);
+    assert_eq!(h.now(), f64::INFINITY);
 }
 
 #[test]

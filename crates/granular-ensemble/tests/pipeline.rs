@@ -528,3 +528,62 @@ fn resume_refuses_states_outside_the_share() {
     let m = message(driver::resume(&a, &program(), &launch(&go, None), &Silent));
     assert!(m.contains("outside this run's share 0..2"), "{m}");
 }
+
+/// The runs engine in the pipeline: the exact particle count identity, bitwise
+/// invariance under the thread count, and the fast engine's tables within their
+/// statistical errors (the two engines round differently, so trajectories part).
+#[test]
+fn runs_engine_study_agrees_with_the_fast_engine() {
+    let fast = config(600, 8, 64.0, 600);
+    let mut runs = fast.clone();
+    runs.dynamics.engine = Some(granular_core::engine::EngineKind::Runs);
+    let (fast, runs) = (
+        Study::new(&fast, program()).unwrap(),
+        Study::new(&runs, program()).unwrap(),
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        tmp.path().join("fast"),
+        tmp.path().join("runs1"),
+        tmp.path().join("runs2"),
+    );
+    run_into(&fast, &a, 2, None);
+    run_into(&runs, &b, 1, None);
+    run_into(&runs, &c, 2, None);
+    assert!(
+        all_tables(&b) == all_tables(&c),
+        "runs engine: tables depend on threads"
+    );
+    for case in &runs.cases {
+        let number = read_table(&b, &case.name, "cluster_number");
+        for &t in runs.schedule.times() {
+            let s: f64 = number
+                .rows
+                .iter()
+                .filter(|r| r[0] == t)
+                .map(|r| r[1] * r[2])
+                .sum();
+            assert!((s - 1.0).abs() < 1e-12, "Σ m N(m, {t}) = {s}");
+        }
+        for name in ["energy", "collisions_total", "largest_size"] {
+            let (x, y) = (
+                read_table(&a, &case.name, name),
+                read_table(&b, &case.name, name),
+            );
+            assert_eq!(x.rows.len(), y.rows.len());
+            for (p, q) in x.rows.iter().zip(&y.rows) {
+                assert_eq!(p[0], q[0]);
+                let err = (p[2] * p[2] + q[2] * q[2]).sqrt();
+                assert!(
+                    (p[1] - q[1]).abs() <= 4.0 * err + 1e-9 * p[1].abs(),
+                    "{name} at t = {}: fast {} ± {}, runs {} ± {}",
+                    p[0],
+                    p[1],
+                    p[2],
+                    q[1],
+                    q[2]
+                );
+            }
+        }
+    }
+}

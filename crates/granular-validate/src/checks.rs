@@ -356,8 +356,22 @@ pub fn haff(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateE
 
 /// The inelastic gas in its sticky regime: energy amplitude and large-m distribution.
 pub fn inelastic(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    inelastic_checks(dir, all, tier, "inelastic (step, delta = 0.001)")
+}
+
+/// The same study run with the runs engine (the pass-through picture, other
+/// arithmetic): the same checks against the same exact values.
+pub fn inelastic_runs(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    inelastic_checks(dir, all, tier, "inelastic, runs engine")
+}
+
+fn inelastic_checks(
+    dir: &Path,
+    all: &Path,
+    tier: Tier,
+    g: &str,
+) -> Result<Vec<Check>, ValidateError> {
     let data = RunData::load(dir)?;
-    let g = "inelastic (step, delta = 0.001)";
     let (tol, times): (f64, &[f64]) = match tier {
         Tier::Fast => (0.05, &[16.0, 32.0, 64.0]),
         Tier::Full => (0.02, &[16.0, 32.0, 64.0, 128.0]),

@@ -14,6 +14,7 @@
 //! | Haff | `E/E0` against `exp(-(1-r^2) tau)`, `tau = 2 C/N` | | SPEC §5 |
 //! | inelastic | `E t^{2/3}` of the step law for `t_c << t << t1` | sticky value | Shinde et al., PRE 79, 021303 (2009) |
 //! | inelastic | large-`m` `N(m,t)` against the sticky gas's | ratio 1 | same |
+//! | inelastic, runs engine | the two inelastic checks, the study run with the runs engine | the same | the same |
 //!
 //! Two tiers: [`Tier::Fast`] (small systems, loose tolerances; runs in the default
 //! tests) and [`Tier::Full`] (sized so the statistical error is well below the

@@ -75,6 +75,13 @@ dt = 0
     )
 }
 
+/// The inelastic study run with the runs engine instead of the fast one.
+fn inelastic_runs_toml(tier: Tier) -> String {
+    inelastic_toml(tier)
+        .replace("name = \"inelastic\"", "name = \"inelastic-runs\"")
+        .replace("delta = 0.001\n", "delta = 0.001\nengine = \"runs\"\n")
+}
+
 fn inelastic_toml(tier: Tier) -> String {
     let (n, r, t_max) = match tier {
         Tier::Fast => (5_000, 8, 64),
@@ -120,6 +127,11 @@ pub fn studies(tier: Tier) -> Vec<ValidationStudy> {
             name: "inelastic",
             toml: inelastic_toml(tier),
             evaluate: checks::inelastic,
+        },
+        ValidationStudy {
+            name: "inelastic-runs",
+            toml: inelastic_runs_toml(tier),
+            evaluate: checks::inelastic_runs,
         },
     ]
 }

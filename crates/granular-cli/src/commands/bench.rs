@@ -1,5 +1,6 @@
-//! `granular bench`: the performance table. The reference and the fast engine side by
-//! side on the same realization (collisions per second and their ratio), the ensemble
+//! `granular bench`: the performance table. The reference, the fast and the runs engine
+//! side by side on the same realization (collisions per second, ratios to the
+//! reference, events the runs engine executed), the ensemble
 //! speed-up from one thread to all, the cost of observation, and memory per
 //! realization. Benchmarks print throughput beside a baseline measured in the same run.
 
@@ -199,25 +200,36 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     ));
     say("## engines (single thread, same realization, interleaved)".into());
     say(format!(
-        "{:>8} {:>14} {:>16} {:>14} {:>8} {:>14}",
-        "delta", "collisions", "reference M/s", "fast M/s", "ratio", "fast bytes"
+        "{:>8} {:>12} {:>14} {:>10} {:>7} {:>10} {:>7} {:>12} {:>12}",
+        "delta",
+        "collisions",
+        "reference M/s",
+        "fast M/s",
+        "ratio",
+        "runs M/s",
+        "ratio",
+        "runs events",
+        "fast bytes"
     ));
     let mut engines = Vec::new();
     for delta in [0.004, 0.001] {
         let c = compare_with(
             &Workload::paper(delta, t_max),
-            &[EngineKind::Reference, EngineKind::Fast],
+            &[EngineKind::Reference, EngineKind::Fast, EngineKind::Runs],
             a.repeats,
             clock,
         )?;
-        let (r, f) = (&c.runs[0], &c.runs[1]);
+        let (r, f, g) = (&c.runs[0], &c.runs[1], &c.runs[2]);
         say(format!(
-            "{:>8} {:>14} {:>16.2} {:>14.2} {:>8.2} {:>14}",
+            "{:>8} {:>12} {:>14.2} {:>10.2} {:>7.2} {:>10.2} {:>7.2} {:>12} {:>12}",
             delta,
             f.counters.collisions,
             r.collisions_per_second / 1e6,
             f.collisions_per_second / 1e6,
             f.ratio,
+            g.collisions_per_second / 1e6,
+            g.ratio,
+            g.events,
             f.state_bytes
         ));
         engines.push(c);

@@ -596,6 +596,8 @@ impl<R: Restitution> RunsEngine<R> {
         new.live = true;
         new.upper_stale = true;
         new.lower_stale = true;
+        new.upper_from_last = false;
+        new.lower_from_first = false;
         if top {
             new.lo = lo + m;
             new.prev = r;
@@ -790,8 +792,12 @@ impl<R: Restitution> Engine for RunsEngine<R> {
             let (g, r) = self.execute(a, time);
             sink.collision(&Collision { time, gap, g, r });
         }
-        if until.is_finite() {
+        // A NaN `until` executes nothing and leaves the clock alone, as in the other
+        // engines; `+inf` (only reached when no gap ever closes) is not settled.
+        if until >= self.now {
             self.now = until;
+        }
+        if until.is_finite() {
             for r in 0..self.runs.len() as u32 {
                 if self.runs[r as usize].live {
                     self.settle(r);
