@@ -167,3 +167,21 @@ fn runs_engine_statistics_match_reference() {
         assert!(z < 4.0, "runs {ma} ± {ea} vs reference {mb} ± {eb}");
     }
 }
+
+/// A collision exactly at an observation time is counted at that time, as the other
+/// engines execute every event with `time <= until`.
+#[test]
+fn collision_exactly_at_the_observation_time_counts() {
+    let law = Step {
+        r0: 0.5,
+        delta: 3.0,
+    };
+    for (length, x, u, t) in [
+        (1.0, vec![0.25, 0.75], vec![1.0, -1.0], 0.25),
+        (3.0, vec![0.5, 1.5, 2.5], vec![1.0, -1.0, 0.0], 0.5),
+        (2.0, vec![0.5, 0.5], vec![1.0, -1.0], 0.0),
+    ] {
+        let ring = Ring::new(length, &x, &u).unwrap();
+        agree(ring, law, &[t, 2.0 * t + 0.1], 1e-12);
+    }
+}

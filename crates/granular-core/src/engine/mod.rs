@@ -15,7 +15,8 @@
 //! - [`sticky::StickyEngine`]: ballistic aggregation (merging aggregates).
 //!
 //! Events are ordered by `(time, gap)`, so engines that share the arithmetic agree event
-//! by event, bit for bit. Numerical robustness: a gap that rounding drove to zero or
+//! by event, bit for bit (the reference and fast engines; the runs engine does other
+//! arithmetic and orders simultaneous events by run). Numerical robustness: a gap that rounding drove to zero or
 //! below and is closing collides at once (at the current time, never earlier); a gap
 //! that is opening is never scheduled.
 

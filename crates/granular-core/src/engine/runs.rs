@@ -31,7 +31,11 @@
 //! [`Engine::counters`] are those of the real gas, while [`Engine::events`] counts only
 //! the boundary collisions the engine executed.
 //!
-//! **What agrees with the other engines.** The physics is the same in exact arithmetic;
+//! **What agrees with the other engines.** Simultaneous events are executed in the order
+//! of their runs' slots, not of their gaps, so where several collisions happen at the
+//! same instant (lattice-like states, particles stuck together) the order, and with it
+//! the outcome of a many-body contact, may differ from the other engines'. The physics
+//! is otherwise the same in exact arithmetic;
 //! the arithmetic differs (positions are not re-stamped at the skipped collisions), so
 //! trajectories agree with the reference engine to rounding for as long as the dynamics
 //! does not amplify it, and statistically after that. Every inelastic collision is a
@@ -246,16 +250,17 @@ fn combine(p: &[Piece], q: &[Piece], t0: f64, sign: f64, out: &mut Vec<Piece>) {
 }
 
 /// Whether ghost `a`, below `b` in key order, has overtaken it by time `now` (`pa`,
-/// `pb` their positions then): it must be ahead now, faster, and faster by at most the
+/// `pb` their positions then): it must be ahead or level now, faster, and faster by at most the
 /// window `w`. Two ghosts on one line (particles that stuck together) thus never cross,
 /// rounding cannot make a slower ghost pass a faster one, and a ghost that has just
 /// joined with a velocity outside the window keeps its place: meeting its neighbour is
 /// an inelastic collision, an event, not a crossing. An approaching pair inside the
-/// window that is ahead only by rounding is counted as crossed: inside a run it meets at
+/// window that is level (a collision exactly at `now`, which the other engines execute
+/// at `now`) or ahead only by rounding is counted as crossed: inside a run it meets at
 /// once, elastically.
 #[inline]
 fn overtook(a: &Ghost, pa: f64, b: &Ghost, pb: f64, w: f64) -> bool {
-    a.u > b.u && a.u - b.u <= w && pa > pb
+    a.u > b.u && a.u - b.u <= w && pa >= pb
 }
 
 /// Puts `ghosts` (in key order, with `pos` their positions at `now`) into their real
@@ -662,9 +667,23 @@ impl<R: Restitution> RunsEngine<R> {
             ra.lower = lower;
         }
         self.runs[after as usize].prev = a;
+        // Up to `SPARE` freed slots keep small buffers for reuse (most new runs are one
+        // ghost); the others give theirs back, so memory follows the live runs, not the
+        // early peak (thousands of runs at t ~ 1).
+        const SPARE: usize = 1024;
+        let keep = self.free.len() < SPARE;
         moved.clear();
+        if !keep || moved.capacity() > 8 {
+            moved = Vec::new();
+        }
         let rb = &mut self.runs[b as usize];
         rb.ghosts = moved;
+        for pieces in [&mut rb.upper, &mut rb.lower] {
+            pieces.clear();
+            if !keep || pieces.capacity() > 4 {
+                *pieces = Vec::new();
+            }
+        }
         rb.live = false;
         self.free.push(b);
         self.tree.set(b as usize, f64::INFINITY);
