@@ -927,10 +927,13 @@ mod tests {
         let g = |x: f64, u: f64, key: i64| Ghost { x, u, t: 0.0, key };
         // Two particles stuck together (same line) never cross; a slower ghost never
         // passes a faster one, whatever rounding says; a pair faster by more than the
-        // window has not crossed inside a run.
-        let mut ghosts = [g(1.0, 0.5, 0), g(1.0, 0.5, 1), g(1.0, 0.1, 2)];
-        let mut pos = [1.0 + 1e-16, 1.0, 1.0];
+        // window has not crossed inside a run; a level pair closing in meets now.
+        let mut ghosts = [g(1.0, 0.5, 0), g(1.0, 0.5, 1)];
+        let mut pos = [1.0 + 1e-16, 1.0];
         assert_eq!(real_order(&mut ghosts, &mut pos, 1.0), 0);
+        let mut ghosts = [g(1.0, 0.5, 0), g(1.0, 0.1, 1)];
+        let mut pos = [1.0, 1.0];
+        assert_eq!(real_order(&mut ghosts, &mut pos, 1.0), 1);
         let mut ghosts = [g(1.0, 0.2, 0), g(1.0, 0.3, 1)];
         let mut pos = [1.0 + 1e-15, 1.0];
         assert_eq!(real_order(&mut ghosts, &mut pos, 1.0), 0);
