@@ -67,6 +67,21 @@ fn read_table(dir: &Path, case: &str, name: &str) -> Table {
     Table::from_csv(&text).unwrap()
 }
 
+/// `Σ_m m N(m,t) = N/B` in the `cluster_number` table of `case` at every time (boxes of
+/// one particle spacing: the sum is 1).
+fn assert_sizes_add_up(dir: &Path, case: &str, times: &[f64]) {
+    let number = read_table(dir, case, "cluster_number");
+    for &t in times {
+        let s: f64 = number
+            .rows
+            .iter()
+            .filter(|r| r[0] == t)
+            .map(|r| r[1] * r[2])
+            .sum();
+        assert!((s - 1.0).abs() < 1e-12, "Σ m N(m, {t}) = {s}");
+    }
+}
+
 /// Every table file of a run, by relative path.
 fn all_tables(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut out = BTreeMap::new();
@@ -280,16 +295,7 @@ fn cluster_sizes_add_up_to_the_particles_exactly() {
             assert_eq!(particles, 600 * realizations, "time index {i}");
         }
         // and the table: Σ_m m N(m,t) = N/B
-        let number = read_table(&dir, &case.name, "cluster_number");
-        for &t in study.schedule.times() {
-            let s: f64 = number
-                .rows
-                .iter()
-                .filter(|r| r[0] == t)
-                .map(|r| r[1] * r[2])
-                .sum();
-            assert!((s - 1.0).abs() < 1e-12, "Σ m N(m, {t}) = {s}");
-        }
+        assert_sizes_add_up(&dir, &case.name, study.schedule.times());
     }
 }
 
@@ -555,16 +561,7 @@ fn runs_engine_study_agrees_with_the_fast_engine() {
         "runs engine: tables depend on threads"
     );
     for case in &runs.cases {
-        let number = read_table(&b, &case.name, "cluster_number");
-        for &t in runs.schedule.times() {
-            let s: f64 = number
-                .rows
-                .iter()
-                .filter(|r| r[0] == t)
-                .map(|r| r[1] * r[2])
-                .sum();
-            assert!((s - 1.0).abs() < 1e-12, "Σ m N(m, {t}) = {s}");
-        }
+        assert_sizes_add_up(&b, &case.name, runs.schedule.times());
         for name in ["energy", "collisions_total", "largest_size"] {
             let (x, y) = (
                 read_table(&a, &case.name, name),

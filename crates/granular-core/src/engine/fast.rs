@@ -283,12 +283,7 @@ impl<R: Restitution> Engine for FastEngine<R> {
 
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(time <= until)` also stops on NaN
     fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError> {
-        if until < self.now {
-            return Err(EngineError::Backwards {
-                now: self.now,
-                target: until,
-            });
-        }
+        EngineError::check_forward(self.now, until)?;
         let n = self.particles.len();
         loop {
             let (time, k) = self.tree.min();

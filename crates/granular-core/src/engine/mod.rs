@@ -108,6 +108,18 @@ pub enum EngineError {
     },
 }
 
+impl EngineError {
+    /// The engines' first step: `Err(Backwards)` if `until` is before `now` (a NaN
+    /// `until` passes and executes nothing).
+    pub(crate) fn check_forward(now: f64, until: f64) -> Result<(), EngineError> {
+        if until < now {
+            Err(EngineError::Backwards { now, target: until })
+        } else {
+            Ok(())
+        }
+    }
+}
+
 /// An event-driven engine for the gas on a ring.
 pub trait Engine {
     /// Short name (`reference`, `fast`, `sticky`).

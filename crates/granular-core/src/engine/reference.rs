@@ -107,12 +107,7 @@ impl<R: Restitution> Engine for ReferenceEngine<R> {
     }
 
     fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError> {
-        if until < self.now {
-            return Err(EngineError::Backwards {
-                now: self.now,
-                target: until,
-            });
-        }
+        EngineError::check_forward(self.now, until)?;
         let n = self.particles.len();
         while let Some(&Reverse(top)) = self.heap.peek() {
             if top.time > until {

@@ -216,14 +216,7 @@ fn combine(p: &[Piece], q: &[Piece], t0: f64, sign: f64, out: &mut Vec<Piece>) {
         }
     }
     out.clear();
-    let mut i = piece_at(p, t0);
-    let mut j = piece_at(q, t0);
-    let mut s = t0;
-    loop {
-        let (a, b) = (p[i].g, q[j].g);
-        let na = p.get(i + 1).map_or(f64::INFINITY, |x| x.from);
-        let nb = q.get(j + 1).map_or(f64::INFINITY, |x| x.from);
-        let end = na.min(nb);
+    for (s, end, a, b) in stretches(p, q, t0) {
         let (ya, yb) = (sign * a.at(s), sign * b.at(s));
         let a_out = ya > yb
             || (ya == yb && (sign * a.u > sign * b.u || (a.u == b.u && outer(&a, &b, sign))));
@@ -236,17 +229,35 @@ fn combine(p: &[Piece], q: &[Piece], t0: f64, sign: f64, out: &mut Vec<Piece>) {
                 push(out, t, inner);
             }
         }
-        if end == f64::INFINITY {
-            break;
-        }
-        if na == end {
-            i += 1;
-        }
-        if nb == end {
-            j += 1;
-        }
-        s = end;
     }
+}
+
+/// The stretches of time from `t0` on over which neither of two envelopes changes
+/// piece, in order: `(start, end, p's ghost, q's ghost)`; the last ends at `+inf`.
+fn stretches<'a>(
+    p: &'a [Piece],
+    q: &'a [Piece],
+    t0: f64,
+) -> impl Iterator<Item = (f64, f64, Ghost, Ghost)> + 'a {
+    let (mut i, mut j, mut s) = (piece_at(p, t0), piece_at(q, t0), t0);
+    let mut done = false;
+    std::iter::from_fn(move || {
+        if done {
+            return None;
+        }
+        let na = p.get(i + 1).map_or(f64::INFINITY, |x| x.from);
+        let nb = q.get(j + 1).map_or(f64::INFINITY, |x| x.from);
+        let end = na.min(nb);
+        let item = (s, end, p[i].g, q[j].g);
+        if end == f64::INFINITY {
+            done = true;
+        } else {
+            i += usize::from(na == end);
+            j += usize::from(nb == end);
+            s = end;
+        }
+        Some(item)
+    })
 }
 
 /// Whether ghost `a`, below `b` in key order, has overtaken it by time `now` (`pa`,
@@ -418,15 +429,8 @@ impl<R: Restitution> RunsEngine<R> {
         let b = self.runs[a as usize].next;
         let off = self.offset_into(b);
         let (ra, rb) = (&self.runs[a as usize], &self.runs[b as usize]);
-        let mut i = piece_at(&ra.upper, self.now);
-        let mut j = piece_at(&rb.lower, self.now);
-        let mut s = self.now;
         let mut found = (f64::INFINITY, (0, 0));
-        loop {
-            let (pa, pb) = (ra.upper[i].g, rb.lower[j].g);
-            let na = ra.upper.get(i + 1).map_or(f64::INFINITY, |p| p.from);
-            let nb = rb.lower.get(j + 1).map_or(f64::INFINITY, |p| p.from);
-            let end = na.min(nb);
+        for (s, end, pa, pb) in stretches(&ra.upper, &rb.lower, self.now) {
             let g = pa.u - pb.u;
             if g > 0.0 {
                 let gap = (pb.at(s) + off) - pa.at(s);
@@ -436,16 +440,6 @@ impl<R: Restitution> RunsEngine<R> {
                     break;
                 }
             }
-            if end == f64::INFINITY {
-                break;
-            }
-            if na == end {
-                i += 1;
-            }
-            if nb == end {
-                j += 1;
-            }
-            s = end;
         }
         self.runs[a as usize].hit = found.1;
         self.tree.set(a as usize, found.0);
@@ -564,7 +558,6 @@ impl<R: Restitution> RunsEngine<R> {
         if self.runs[r as usize].ghosts.len() < 2 {
             return;
         }
-        let id = self.alloc();
         let run = &mut self.runs[r as usize];
         let g = if top {
             run.ghosts.pop()
@@ -589,6 +582,7 @@ impl<R: Restitution> RunsEngine<R> {
         if !top {
             run.lo += 1;
         }
+        let id = self.alloc();
         let mut buf = std::mem::take(&mut self.runs[id as usize].ghosts);
         buf.clear();
         buf.push(Ghost { key: 0, ..g });
@@ -790,12 +784,7 @@ impl<R: Restitution> Engine for RunsEngine<R> {
     }
 
     fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError> {
-        if until < self.now {
-            return Err(EngineError::Backwards {
-                now: self.now,
-                target: until,
-            });
-        }
+        EngineError::check_forward(self.now, until)?;
         loop {
             let (time, a) = self.tree.min();
             #[allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -296,12 +296,7 @@ impl Engine for StickyEngine {
     }
 
     fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError> {
-        if until < self.now {
-            return Err(EngineError::Backwards {
-                now: self.now,
-                target: until,
-            });
-        }
+        EngineError::check_forward(self.now, until)?;
         while let Some(&Reverse(top)) = self.heap.peek() {
             if top.time > until {
                 break;
