@@ -661,25 +661,36 @@ impl<R: Restitution> RunsEngine<R> {
             ra.lower = lower;
         }
         self.runs[after as usize].prev = a;
-        // Up to `SPARE` freed slots keep small buffers for reuse (most new runs are one
-        // ghost); the others give theirs back, so memory follows the live runs, not the
-        // early peak (thousands of runs at t ~ 1).
+        // A freed slot keeps small buffers for its reuse (most new runs are one ghost),
+        // but only the `SPARE` slots on top of the free stack, which are reused first:
+        // one that sinks deeper gives its buffers back, so memory follows the live runs,
+        // not the early peak (thousands of runs at t ~ 1).
         const SPARE: usize = 1024;
-        let keep = self.free.len() < SPARE;
         moved.clear();
-        if !keep || moved.capacity() > 8 {
+        if moved.capacity() > 8 {
             moved = Vec::new();
         }
         let rb = &mut self.runs[b as usize];
         rb.ghosts = moved;
         for pieces in [&mut rb.upper, &mut rb.lower] {
             pieces.clear();
-            if !keep || pieces.capacity() > 4 {
+            if pieces.capacity() > 4 {
                 *pieces = Vec::new();
             }
         }
         rb.live = false;
         self.free.push(b);
+        if let Some(&deep) = self
+            .free
+            .len()
+            .checked_sub(SPARE + 1)
+            .map(|k| &self.free[k])
+        {
+            let r = &mut self.runs[deep as usize];
+            r.ghosts = Vec::new();
+            r.upper = Vec::new();
+            r.lower = Vec::new();
+        }
         self.tree.set(b as usize, f64::INFINITY);
         self.tree.repair(b as usize, b as usize);
         true
