@@ -19,8 +19,8 @@
 //!   with the branchy `predict`, the two neighbours with the branch-free one.
 
 use super::{
-    CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, execute, gap_particles,
-    predict,
+    CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, due, execute,
+    gap_particles, predict,
 };
 use crate::restitution::Restitution;
 use crate::ring::{Particle, Ring, Snapshot};
@@ -281,17 +281,12 @@ impl<R: Restitution> Engine for FastEngine<R> {
         self.now
     }
 
-    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(time <= until)` also stops on NaN
     fn advance_with<S: EventSink>(&mut self, until: f64, sink: &mut S) -> Result<(), EngineError> {
         EngineError::check_forward(self.now, until)?;
         let n = self.particles.len();
         loop {
             let (time, k) = self.tree.min();
-            // `+inf` means no gap is closing: never an event, even for `until = +inf`;
-            // a NaN `until` executes nothing.
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let stop = !(time <= until) || time == f64::INFINITY;
-            if stop {
+            if !due(time, until) {
                 break;
             }
             self.guard.check(time)?;

@@ -120,6 +120,15 @@ impl EngineError {
     }
 }
 
+/// Whether an event predicted at `time` is due in `advance_with(until)` for engines
+/// whose queue holds `+inf` for "never" (fast, runs): `time <= until`, never `+inf`
+/// (not even for `until = +inf`), and nothing for a NaN `until`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn due(time: f64, until: f64) -> bool {
+    time <= until && time != f64::INFINITY
+}
+
 /// An event-driven engine for the gas on a ring.
 pub trait Engine {
     /// Short name (`reference`, `fast`, `sticky`).

@@ -43,7 +43,7 @@
 //! boundaries): the sequence of inelastic collisions can be compared one by one.
 
 use super::fast::Tournament;
-use super::{CollapseGuard, Collision, Counters, Engine, EngineError, EventSink};
+use super::{CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, due};
 use crate::collision::collide;
 use crate::restitution::Restitution;
 use crate::ring::{Ring, Snapshot};
@@ -798,9 +798,7 @@ impl<R: Restitution> Engine for RunsEngine<R> {
         EngineError::check_forward(self.now, until)?;
         loop {
             let (time, a) = self.tree.min();
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let stop = !(time <= until) || time == f64::INFINITY;
-            if stop {
+            if !due(time, until) {
                 break;
             }
             self.guard.check(time)?;
