@@ -134,7 +134,7 @@ impl SystemRequest {
         density: 1.0,
         seed: 1,
         realization: 0,
-        engine: EngineKind::Fast,
+        engine: EngineKind::Hybrid,
         soft: SoftSettings::DEFAULT,
     };
 

@@ -222,3 +222,71 @@ fn ghost_engine_from_the_fast_engines_state() {
     assert!((ghost.energy() / fast.energy() - 1.0).abs() < 0.02);
     assert!(ghost.stats().merges_rebuilt > 0 && ghost.stats().grown > 0);
 }
+
+/// The hybrid engine as a whole on the random small-system sweep: the fast engine, the
+/// hand-off at a check time (thresholds low enough that most systems hand over at
+/// `t = 1 .. 8`), then the ghost engine from the fast engine's state, against the
+/// reference engine: counters exactly, states within 1e-9, the inelastic collisions one
+/// by one.
+#[test]
+fn hybrid_engine_agrees_with_reference_on_small_systems() {
+    use granular_core::engine::hybrid::{Handoff, HybridEngine};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    let (mut handed, mut cases) = (0, 0);
+    for case in 0..300u64 {
+        let n = rng.random_range(2..40);
+        let law = Step {
+            r0: [0.05, 0.1, 0.5, 0.9][rng.random_range(0..4)],
+            delta: rng.random_range(0.05..2.5),
+        };
+        let rule = Handoff {
+            mean_run: rng.random_range(1.5..6.0),
+        };
+        let until = rng.random_range(2.0..30.0);
+        let ring = random_ring(n, case, 4);
+        let mut hybrid = HybridEngine::with_handoff(ring.clone(), law, rule);
+        let mut reference = ReferenceEngine::new(ring, law);
+        let (mut a, mut b) = (Vec::<Collision>::new(), Vec::<Collision>::new());
+        for t in [until / 8.0, until / 4.0, until / 2.0, until] {
+            hybrid.advance_with(t, &mut a).unwrap();
+            reference.advance_with(t, &mut b).unwrap();
+            assert_eq!(
+                hybrid.counters(),
+                reference.counters(),
+                "case {case}: counters at t = {t}"
+            );
+            let (s, q) = (hybrid.snapshot(), reference.snapshot());
+            for i in 0..s.len() {
+                assert!(
+                    (s.x[i] - q.x[i]).abs() <= 1e-9 && (s.u[i] - q.u[i]).abs() <= 1e-9,
+                    "case {case}, particle {i} at t = {t} (hand-off at {:?}): hybrid ({}, {}) reference ({}, {})",
+                    hybrid.handed_at(),
+                    s.x[i],
+                    s.u[i],
+                    q.x[i],
+                    q.u[i]
+                );
+            }
+        }
+        let inelastic = |log: &[Collision]| -> Vec<Collision> {
+            log.iter().copied().filter(|c| c.r < 1.0).collect()
+        };
+        let (ia, ib) = (inelastic(&a), inelastic(&b));
+        assert_eq!(ia.len(), ib.len(), "case {case}");
+        for (x, y) in ia.iter().zip(&ib) {
+            assert_eq!(x.gap, y.gap, "case {case}");
+            assert!(
+                (x.time - y.time).abs() <= 1e-9,
+                "case {case}: {x:?} vs {y:?}"
+            );
+            assert!((x.g - y.g).abs() <= 1e-9, "case {case}: {x:?} vs {y:?}");
+        }
+        if let Some(t) = hybrid.handed_at() {
+            assert!(t >= 1.0 && t <= until, "case {case}: hand-off at {t}");
+            handed += 1;
+        }
+        cases += 1;
+    }
+    // most systems hand over, so the sweep checks the ghost engine after a hand-off
+    assert!(handed * 2 > cases, "{handed} of {cases} handed over");
+}

@@ -16,7 +16,7 @@
 //! # r = 0.9           # constant: one case per value, 0..=1
 //! # chi = 2.0         # smooth (>= 1), soft, tabulated (> 0): exponent(s), one case per value
 //! # points = [[0.001, 0.99], [0.1, 0.5]]  # tabulated: (g, r) points instead of chi and delta
-//! engine = "fast"      # fast | heap | reference | runs | ghost | hybrid (not for sticky); soft (only, and the default) for law soft
+//! engine = "hybrid"    # hybrid (default) | fast | heap | reference | runs | ghost (not for sticky); soft (only, and the default) for law soft
 //!
 //! # [dynamics.soft]    # soft (and tabulated from chi, delta): the contact model, all optional
 //! # a = 1.5              # elastic exponent (Hertz)
@@ -392,7 +392,7 @@ impl Config {
             unused("soft", d.soft.is_some())?;
         }
         if d.law != LawName::Sticky {
-            let engine = *d.engine.get_or_insert(EngineKind::Fast);
+            let engine = *d.engine.get_or_insert(EngineKind::Hybrid);
             if engine == EngineKind::Soft && d.law != LawName::Soft {
                 return err(format!(
                     "dynamics.engine = \"soft\" cannot run law \"{law}\": the soft engine runs \
@@ -555,7 +555,7 @@ times = { kind = "powers_of_two", t_max = 64 }
             .unwrap();
         assert_eq!(c.observe.boxes, Some(100));
         assert_eq!(c.ensemble.blocks, Some(16));
-        assert_eq!(c.dynamics.engine, Some(EngineKind::Fast));
+        assert_eq!(c.dynamics.engine, Some(EngineKind::Hybrid));
         let again = Config::from_toml(&c.to_toml(), "resolved")
             .unwrap()
             .resolve()

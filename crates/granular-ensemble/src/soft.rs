@@ -325,7 +325,7 @@ mod tests {
     #[test]
     fn tabulated_from_a_soft_contact_or_from_points() {
         let c = config("law = \"tabulated\"\nchi = 2.0\ndelta = 0.5").unwrap();
-        assert_eq!(c.dynamics.engine, Some(EngineKind::Fast));
+        assert_eq!(c.dynamics.engine, Some(EngineKind::Hybrid));
         let cases = c.cases().unwrap();
         assert_eq!(cases[0].name, "tabulated_chi_2_delta_0.5");
         let Law::Tabulated(t) = cases[0].law else {

@@ -237,12 +237,12 @@ mod tests {
         let (c, p) = (config(""), program("1", "a"));
         let base = Study::new(&c, p.clone()).expect("study").fingerprint;
         // the default engine is written into the resolved configuration
-        let fast = config("engine = \"fast\"\n");
+        let hybrid = config("engine = \"hybrid\"\n");
         assert_eq!(
-            Study::new(&fast, p.clone()).expect("study").fingerprint,
+            Study::new(&hybrid, p.clone()).expect("study").fingerprint,
             base
         );
-        assert_eq!(difference((&c, &p), (&fast, &p)), None);
+        assert_eq!(difference((&c, &p), (&hybrid, &p)), None);
         let heap = config("engine = \"heap\"\n");
         assert_ne!(
             Study::new(&heap, p.clone()).expect("study").fingerprint,
@@ -250,7 +250,7 @@ mod tests {
         );
         assert_eq!(
             difference((&c, &p), (&heap, &p)).as_deref(),
-            Some("engine fast vs heap")
+            Some("engine hybrid vs heap")
         );
         let rebuilt = program("1", "b");
         assert_ne!(

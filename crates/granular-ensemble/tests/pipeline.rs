@@ -478,7 +478,7 @@ fn merge_names_what_is_wrong_and_writes_nothing() {
     assert_eq!(
         m,
         format!(
-            "{} and {} belong to different studies (engine fast vs reference)",
+            "{} and {} belong to different studies (engine hybrid vs reference)",
             shards[0].display(),
             e.display()
         )
@@ -595,7 +595,7 @@ fn start_or_continue_checks_study_and_shard() {
         &Silent,
     ));
     assert!(
-        m.ends_with("holds another study (engine fast vs runs): choose another --out"),
+        m.ends_with("holds another study (engine hybrid vs runs): choose another --out"),
         "{m}"
     );
     let rebuilt = ProgramInfo {

@@ -211,13 +211,14 @@ pub enum EngineKind {
     /// The straightforward binary-heap engine (the benchmarks' baseline).
     Heap,
     /// The tournament-tree engine.
-    #[default]
     Fast,
     /// The elastic-runs engine.
     Runs,
     /// The ghost engine (runs with kinetic envelopes).
     Ghost,
-    /// The fast engine while runs are short, then the ghost engine.
+    /// The fast engine while runs are short, then the ghost engine (the default: the
+    /// fastest exact engine over a whole run).
+    #[default]
     Hybrid,
     /// Soft contacts in time steps (for `law = "soft"` only).
     Soft,

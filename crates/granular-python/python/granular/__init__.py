@@ -94,7 +94,7 @@ def simulate(
     times: Optional[Sequence[float]] = None,
     seed: int = 1,
     realization: int = 0,
-    engine: str = "fast",
+    engine: str = "hybrid",
     snapshots: bool = False,
 ) -> Simulation:
     """Runs one realization, as ``granular simulate`` does, and returns its energy and
@@ -105,7 +105,8 @@ def simulate(
     (``r = 1 - (1 - r0) min(1, (g/delta)^chi)``) or ``sticky`` (ballistic
     aggregation). ``times`` defaults to ``1, 2, 4, ...`` below ``t_max``, and
     ``t_max``; given, they must increase and end at or before ``t_max``. ``engine`` is
-    ``fast``, ``reference`` or ``runs`` (same physics). Realization ``realization``
+    ``hybrid`` (the fastest), ``fast``, ``ghost``, ``heap``, ``reference`` or ``runs``
+    (same physics). Realization ``realization``
     under master seed ``seed`` is the same initial state as in a study with that seed.
 
     The GIL is released while the engine runs; Ctrl-C raises ``KeyboardInterrupt``.
@@ -197,7 +198,7 @@ class System:
         density: float = 1.0,
         seed: int = 1,
         realization: int = 0,
-        engine: str = "fast",
+        engine: str = "hybrid",
         boxes: Optional[int] = None,
     ) -> None:
         self._native = _native.System(
@@ -262,7 +263,8 @@ class System:
 
     @property
     def events(self) -> int:
-        """Events the engine executed (fewer than the collisions for ``runs``)."""
+        """Events the engine executed (fewer than the collisions for ``runs``, ``ghost`` and
+        ``hybrid`` once it has handed over)."""
         return self._native.events
 
     @property

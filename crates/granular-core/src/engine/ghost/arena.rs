@@ -11,7 +11,7 @@
 //! live blocks of each class to its front and gives the rest back, so memory follows
 //! the live runs rather than the peak of each class.
 
-use super::envelope::{Envelope, Ghost, Node, Range, TOP_SENTINEL};
+use super::envelope::{Envelope, Ghost, Node, Range, SCAN_SLOTS, TOP_SENTINEL};
 
 /// Classes `0..CLASSES`: blocks of up to `2^(CLASSES - 1)` slots.
 const CLASSES: usize = 24;
@@ -126,8 +126,10 @@ impl Arena {
     /// becomes slot `2i` and the tree is copied, not rebuilt. Node `v < p` of the new
     /// tree covers exactly the ghosts old node `v` covered (the new bottom level pairs
     /// each old slot with an empty one), so every winner and validity carries over with
-    /// slot numbers doubled; the nodes above the new leaves are the old leaves.
-    pub(crate) fn grow(&mut self, b: Block) -> Block {
+    /// slot numbers doubled; the nodes above the new leaves are the old leaves. A small
+    /// block ([`SCAN_SLOTS`]) keeps no winners below its root, so a tree grown from one
+    /// is built at `now`.
+    pub(crate) fn grow(&mut self, b: Block, now: f64) -> Block {
         let nb = self.alloc(b.class + 1);
         let (p, q) = (b.p(), nb.p());
         let (lo, hi) = self.classes.split_at_mut(nb.class as usize);
@@ -178,6 +180,9 @@ impl Arena {
         let (skw, dkw) = (key_words(p), key_words(q));
         dst.keys[j * dkw..j * dkw + skw].copy_from_slice(&src.keys[i * skw..(i + 1) * skw]);
         self.release(b);
+        if p <= SCAN_SLOTS {
+            self.envelope(nb).build(now);
+        }
         nb
     }
 
@@ -367,49 +372,54 @@ mod tests {
     }
 
     /// A grown block holds the same ghosts at doubled slots, with the same root, and
-    /// takes new ghosts.
+    /// takes new ghosts: copied from a tree, built from a small block's scanned root
+    /// (the tree's validities are bounds, no later than the scan's exact ones).
     #[test]
     fn grow_copies_the_tree() {
-        let mut a = Arena::new();
-        let b = a.alloc(3);
-        let mut env = a.envelope(b);
-        for (s, (x, u)) in [(0.0, 1.0), (1.0, 0.5), (2.0, -0.5), (2.5, -1.0), (0.5, 2.0)]
-            .into_iter()
-            .enumerate()
-        {
-            env.place(
-                s,
-                Ghost {
-                    x,
-                    u,
+        for class in [3u8, 4] {
+            let mut a = Arena::new();
+            let b = a.alloc(class);
+            let mut env = a.envelope(b);
+            for (s, (x, u)) in [(0.0, 1.0), (1.0, 0.5), (2.0, -0.5), (2.5, -1.0), (0.5, 2.0)]
+                .into_iter()
+                .enumerate()
+            {
+                env.place(
+                    s,
+                    Ghost {
+                        x,
+                        u,
+                        t: 0.0,
+                        key: s as i64,
+                    },
+                );
+            }
+            env.build(0.0);
+            let root = a.root(b);
+            let range = a.range(b);
+            let g = a.grow(b, 0.0);
+            assert_eq!(g.class, class + 1);
+            let r = a.root(g);
+            assert_eq!((r.top, r.bot), (2 * root.top, 2 * root.bot));
+            if b.p() > SCAN_SLOTS {
+                assert_eq!((r.tv, r.bv), (root.tv, root.bv));
+            } else {
+                assert!(r.tv <= root.tv && r.bv <= root.bv, "{r:?} vs {root:?}");
+            }
+            assert_eq!(a.range(g), range);
+            assert_eq!(a.members(g).count(), 5);
+            let mut env = a.envelope(g);
+            env.set(
+                3,
+                Some(Ghost {
+                    x: 9.0,
+                    u: 0.0,
                     t: 0.0,
-                    key: s as i64,
-                },
+                    key: 9,
+                }),
+                0.0,
             );
+            assert_eq!(a.root(g).top, 3);
         }
-        env.build(0.0);
-        let root = a.root(b);
-        let range = a.range(b);
-        let g = a.grow(b);
-        assert_eq!(g.class, 4);
-        let r = a.root(g);
-        assert_eq!(
-            (r.top, r.bot, r.tv, r.bv),
-            (2 * root.top, 2 * root.bot, root.tv, root.bv)
-        );
-        assert_eq!(a.range(g), range);
-        assert_eq!(a.members(g).count(), 5);
-        let mut env = a.envelope(g);
-        env.set(
-            3,
-            Some(Ghost {
-                x: 9.0,
-                u: 0.0,
-                t: 0.0,
-                key: 9,
-            }),
-            0.0,
-        );
-        assert_eq!(a.root(g).top, 3);
     }
 }

@@ -32,6 +32,13 @@
 //! with their ghosts spread over the slots in velocity order, and a joining ghost takes
 //! the free slot nearest its velocity's place ([`Envelope::slot_near`]).
 
+/// Blocks of at most this many slots keep no tournament winners: their root (top,
+/// bottom and validities) is found by a scan of the members ([`Envelope::scan`]), whose
+/// validities are the exact times the top or bottom changes, so a small run's
+/// certificates fail only when its top or bottom does. Their velocity ranges are kept
+/// as in larger blocks (for [`Envelope::slot_near`]).
+pub(crate) const SCAN_SLOTS: usize = 8;
+
 /// A free ghost line: position `x` at time `t`, velocity `u`, and the key that orders it
 /// against the other members of its run as they stood when it joined.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -314,9 +321,76 @@ impl Envelope<'_> {
         let p = self.p;
         for v in (1..p).rev() {
             self.range[v] = Range::union(self.child(2 * v).1, self.child(2 * v + 1).1);
+            if p <= SCAN_SLOTS {
+                continue;
+            }
             let (top, tv) = self.top_of(v, now);
             let (bot, bv) = self.bottom_of(v, now);
             self.nodes[v] = Node { tv, bv, top, bot };
+        }
+        if p <= SCAN_SLOTS && p > 1 {
+            self.scan(now);
+        }
+    }
+
+    /// The root of a small block ([`SCAN_SLOTS`]) from its members at `now`.
+    fn scan(&mut self, now: f64) {
+        let (top, tv) = self.scan_side::<true>(now);
+        let (bot, bv) = self.scan_side::<false>(now);
+        self.nodes[1] = Node { tv, bv, top, bot };
+    }
+
+    /// The top (`UP`) or bottom of a small block at `now` and until when it holds.
+    ///
+    /// The leader is the one ahead outwards, then the one moving outwards faster, then
+    /// the outer key (the matches' order). It holds until the first time a faster
+    /// member overtakes it; a member that would overtake it at a time that rounds to
+    /// `now` (a lead below rounding) takes the lead instead, as in the matches, so the
+    /// validity is always later than `now`. Each hand-over goes to a faster member, so
+    /// the loop ends.
+    fn scan_side<const UP: bool>(&self, now: f64) -> (u32, f64) {
+        let sign = if UP { 1.0 } else { -1.0 };
+        let g = &*self.ghosts;
+        // the members' slots, outward positions and velocities at `now`
+        let (mut slot, mut pos, mut vel) =
+            ([0usize; SCAN_SLOTS], [0.0; SCAN_SLOTS], [0.0; SCAN_SLOTS]);
+        let mut m = 0;
+        let mut bits = self.used[0] & ((1u64 << self.p) - 1);
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            (slot[m], pos[m], vel[m]) = (i, sign * g[i].at(now), sign * g[i].u);
+            m += 1;
+        }
+        if m == 0 {
+            let empty = if UP { self.p } else { self.p + 1 };
+            return (empty as u32, f64::INFINITY);
+        }
+        let outer = |a: i64, b: i64| if UP { a > b } else { a < b };
+        let mut w = 0;
+        for i in 1..m {
+            if pos[i] > pos[w]
+                || (pos[i] == pos[w]
+                    && (vel[i] > vel[w]
+                        || (vel[i] == vel[w] && outer(g[slot[i]].key, g[slot[w]].key))))
+            {
+                w = i;
+            }
+        }
+        loop {
+            let (mut first, mut by) = (f64::INFINITY, w);
+            for i in 0..m {
+                if vel[i] > vel[w] {
+                    let c = now + (pos[w] - pos[i]) / (vel[i] - vel[w]);
+                    if c < first || (c == first && vel[i] > vel[by]) {
+                        (first, by) = (c, i);
+                    }
+                }
+            }
+            if first > now {
+                return (slot[w] as u32, first);
+            }
+            w = by;
         }
     }
 
@@ -356,6 +430,12 @@ impl Envelope<'_> {
             self.ghosts[s] = g;
             self.used[s / 64] |= 1 << (s % 64);
             self.climb_range(s);
+        }
+        if self.p <= SCAN_SLOTS {
+            if self.p > 1 {
+                self.scan(now);
+            }
+            return 1;
         }
         let s32 = s as u32;
         let g = self.ghosts[s];
@@ -440,11 +520,25 @@ impl Envelope<'_> {
     /// right (its validity is `<= tau`). Subtrees whose winners cannot matter yet stay as
     /// they are, to be brought up to date when they do. Returns the nodes recomputed.
     pub(crate) fn fix_top(&mut self, tau: f64) -> u32 {
+        if self.p == 1 {
+            return 0;
+        }
+        if self.p <= SCAN_SLOTS {
+            (self.nodes[1].top, self.nodes[1].tv) = self.scan_side::<true>(tau);
+            return 1;
+        }
         self.fix(1, tau, true)
     }
 
     /// [`Envelope::fix_top`] for the bottom.
     pub(crate) fn fix_bottom(&mut self, tau: f64) -> u32 {
+        if self.p == 1 {
+            return 0;
+        }
+        if self.p <= SCAN_SLOTS {
+            (self.nodes[1].bot, self.nodes[1].bv) = self.scan_side::<false>(tau);
+            return 1;
+        }
         self.fix(1, tau, false)
     }
 
@@ -707,8 +801,8 @@ mod tests {
                 o.env().set(s, g, now);
                 let e = o.env();
                 for v in 1..p {
-                    if e.nodes[v].tv <= now {
-                        continue; // stale, and allowed to be
+                    if e.nodes[v].tv <= now || (p <= SCAN_SLOTS && v > 1) {
+                        continue; // stale, and allowed to be (small blocks keep only a root)
                     }
                     // every node known to be right has its subtree's top
                     let mut best: Option<usize> = None;

@@ -1,7 +1,7 @@
 //! The ghost engine's events: a collision between two runs, and what it does to them
 //! (ghosts leaving and joining, new runs, merges), certificate failures, predictions.
 
-use super::arena::{Arena, key_words};
+use super::arena::{Arena, Block, key_words};
 use super::crossings;
 use super::envelope::Ghost;
 use super::{GhostEngine, Pending};
@@ -39,6 +39,17 @@ fn merge_by_velocity(a: &[Ghost], b: &[Ghost]) -> Vec<Ghost> {
     out.extend_from_slice(&a[i..]);
     out.extend_from_slice(&b[j..]);
     out
+}
+
+/// A run's bottom or top as the pair beside it reads it: block, slot, ghost, validity.
+type Face = (Block, u32, Ghost, f64);
+
+/// What the pairs beside a collision read of its two runs, before it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Beside {
+    a_bottom: Face,
+    b_top: Face,
+    structure: u64,
 }
 
 impl<R: Restitution> GhostEngine<R> {
@@ -130,6 +141,13 @@ impl<R: Restitution> GhostEngine<R> {
             key: 0,
         };
         self.touched.clear();
+        // The pairs beside this one read `a`'s bottom and `b`'s top: if the event leaves
+        // both as they were and changes no run's extent, their predictions stand.
+        let beside = (a != b && self.runs[a as usize].prev != b).then(|| Beside {
+            a_bottom: self.face(a, false),
+            b_top: self.face(b, true),
+            structure: self.structure(),
+        });
         if a == b {
             // One run round the ring: its bottom leaves first, so that a top that has
             // passed the bottom (key below it) counts that crossing.
@@ -161,7 +179,7 @@ impl<R: Restitution> GhostEngine<R> {
                 self.check_run(r, "placed");
             }
         }
-        self.merge_and_predict();
+        self.merge_and_predict(beside.map(|x| (a, b, x)));
         if self.stats.collisions.is_multiple_of(1024) {
             self.tidy_arena();
         }
@@ -400,7 +418,7 @@ impl<R: Restitution> GhostEngine<R> {
             }
             None => {
                 // full: twice the slots, the tree copied (see `Arena::grow`)
-                let block = self.arena.grow(run.block);
+                let block = self.arena.grow(run.block, self.now);
                 self.runs[x as usize].block = block;
                 self.stats.grown += 1;
                 let (mut env, keys) = self.arena.parts(block);
@@ -488,9 +506,26 @@ impl<R: Restitution> GhostEngine<R> {
         self.touched.push(id);
     }
 
+    /// What the pair beside a run reads of it: its bottom (or top) as block, slot,
+    /// ghost and validity.
+    fn face(&self, x: u32, top: bool) -> Face {
+        let block = self.runs[x as usize].block;
+        let n = self.arena.root(block);
+        let (s, v) = if top { (n.top, n.tv) } else { (n.bot, n.bv) };
+        (block, s, self.arena.ghost(block, s), v)
+    }
+
+    /// Runs created or merged so far: unchanged over an event, no run changed extent.
+    fn structure(&self) -> u64 {
+        self.stats.new_runs + self.stats.merges_inserted + self.stats.merges_rebuilt
+    }
+
     /// Merges around every touched run, then re-predicts the pairs on both sides of the
-    /// runs that are left.
-    fn merge_and_predict(&mut self) {
+    /// runs that are left. After a collision between `a` and `b` (`collided`, with what
+    /// the pairs beside them read before it), the pair before `a` is not re-predicted if
+    /// `a`'s bottom is as it was, nor the pair after `b` if `b`'s top is, when no run
+    /// was created or merged: the prediction filed earlier is still the pair's next event.
+    fn merge_and_predict(&mut self, collided: Option<(u32, u32, Beside)>) {
         let mut k = 0;
         while k < self.touched.len() {
             let r = self.touched[k];
@@ -503,14 +538,32 @@ impl<R: Restitution> GhostEngine<R> {
             }
             k += 1;
         }
+        let (mut keep_before, mut keep_after) = (u32::MAX, u32::MAX);
+        if let Some((a, b, x)) = collided
+            && x.structure == self.structure()
+        {
+            self.stats.kept_predictions += 2;
+            if self.face(a, false) == x.a_bottom {
+                keep_before = a;
+            } else {
+                self.stats.kept_predictions -= 1;
+            }
+            if self.face(b, true) == x.b_top {
+                keep_after = b;
+            } else {
+                self.stats.kept_predictions -= 1;
+            }
+        }
         let mut touched = std::mem::take(&mut self.touched);
         touched.retain(|&r| self.runs[r as usize].live);
         touched.sort_unstable();
         touched.dedup();
         for &r in &touched {
-            self.predict(r);
+            if r != keep_after {
+                self.predict(r);
+            }
             let p = self.runs[r as usize].prev;
-            if touched.binary_search(&p).is_err() {
+            if r != keep_before && touched.binary_search(&p).is_err() {
                 self.predict(p);
             }
         }

@@ -116,6 +116,9 @@ pub struct GhostStats {
     pub small_root_changes: u64,
     /// Tournament nodes recomputed on leaf-to-root paths (ghosts leaving and joining).
     pub path_nodes: u64,
+    /// Predictions of the pairs beside a collision left standing (the run's face that
+    /// pair reads did not change).
+    pub kept_predictions: u64,
     /// Runs created for a ghost that fitted no neighbour's window.
     pub new_runs: u64,
     /// Merges done by inserting the smaller run's ghosts into the larger one's tree.
