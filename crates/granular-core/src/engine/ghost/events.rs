@@ -55,6 +55,16 @@ pub(super) struct Beside {
 impl<R: Restitution> GhostEngine<R> {
     /// Predicts the next event of the pair `(a, next(a))` and files it under `a`.
     pub(super) fn predict(&mut self, a: u32) {
+        let (time, pending, hit) = self.prediction(a);
+        let run = &mut self.runs[a as usize];
+        run.hit = hit;
+        run.pending = pending;
+        self.queue.set(a, time);
+    }
+
+    /// The next event of the pair `(a, next(a))` at `now`: its time, kind, and the slots
+    /// of `a`'s top and `next(a)`'s bottom.
+    fn prediction(&self, a: u32) -> (f64, Pending, (u32, u32)) {
         let b = self.runs[a as usize].next;
         let off = self.offset_into(b);
         let (ba, bb) = (self.runs[a as usize].block, self.runs[b as usize].block);
@@ -69,10 +79,31 @@ impl<R: Restitution> GhostEngine<R> {
         } else {
             (nb.bv, Pending::Bottom)
         };
-        let run = &mut self.runs[a as usize];
-        run.hit = (na.top, nb.bot);
-        run.pending = pending;
-        self.queue.set(a, time);
+        (time, pending, (na.top, nb.bot))
+    }
+
+    /// Checks (debug builds) that the prediction filed under `a` is the one a fresh
+    /// prediction makes now: the same kind and slots, a certificate at the same time, a
+    /// collision at the same time up to the rounding of a prediction made earlier. Where
+    /// a collision and a certificate fall within that rounding of each other, either may
+    /// be filed: the events are simultaneous to rounding, and either order is exact.
+    #[cfg(debug_assertions)]
+    fn check_prediction(&self, a: u32) {
+        let (time, pending, hit) = self.prediction(a);
+        let run = &self.runs[a as usize];
+        let filed = self.queue.get(a);
+        let near = (filed - time).abs() <= 1e-9 * time.abs().max(1.0);
+        let same = (run.pending, run.hit) == (pending, hit);
+        let ok = if same && pending != Pending::Collision {
+            filed == time
+        } else {
+            near
+        };
+        assert!(
+            ok,
+            "run {a}: kept prediction {:?} {:?} at {filed}, fresh {pending:?} {hit:?} at {time}, now {}",
+            run.pending, run.hit, self.now
+        );
     }
 
     /// A certificate of run `a`'s top failed at `time`.
@@ -565,6 +596,15 @@ impl<R: Restitution> GhostEngine<R> {
             let p = self.runs[r as usize].prev;
             if r != keep_before && touched.binary_search(&p).is_err() {
                 self.predict(p);
+            }
+        }
+        #[cfg(debug_assertions)]
+        {
+            if keep_after != u32::MAX {
+                self.check_prediction(keep_after);
+            }
+            if keep_before != u32::MAX {
+                self.check_prediction(self.runs[keep_before as usize].prev);
             }
         }
         self.touched = touched;

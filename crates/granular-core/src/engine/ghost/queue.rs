@@ -94,6 +94,12 @@ impl PairQueue {
         self.node = node;
     }
 
+    /// The time filed under `id` (debug checks).
+    #[cfg(debug_assertions)]
+    pub(crate) fn get(&self, id: u32) -> f64 {
+        f64::from_bits(self.node[self.p + id as usize].bits)
+    }
+
     /// The earliest `(time, id)`, ties to the smaller id.
     #[inline]
     pub(crate) fn min(&self) -> (f64, u32) {
