@@ -46,7 +46,7 @@ type Face = (Block, u32, Ghost, f64);
 
 /// What the pairs beside a collision read of its two runs, before it.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Beside {
+struct Beside {
     a_bottom: Face,
     b_top: Face,
     structure: u64,
@@ -573,17 +573,15 @@ impl<R: Restitution> GhostEngine<R> {
         if let Some((a, b, x)) = collided
             && x.structure == self.structure()
         {
-            self.stats.kept_predictions += 2;
-            if self.face(a, false) == x.a_bottom {
+            let before = self.face(a, false) == x.a_bottom;
+            let after = self.face(b, true) == x.b_top;
+            if before {
                 keep_before = a;
-            } else {
-                self.stats.kept_predictions -= 1;
             }
-            if self.face(b, true) == x.b_top {
+            if after {
                 keep_after = b;
-            } else {
-                self.stats.kept_predictions -= 1;
             }
+            self.stats.kept_predictions += u64::from(before) + u64::from(after);
         }
         let mut touched = std::mem::take(&mut self.touched);
         touched.retain(|&r| self.runs[r as usize].live);

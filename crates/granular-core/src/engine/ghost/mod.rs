@@ -19,7 +19,8 @@
 //!   kinetic tournament over its ghosts, kept in velocity order; a ghost leaving or
 //!   joining recomputes one leaf-to-root path, and a pair's next event is the earlier
 //!   of the two boundary ghosts' meeting and the first certificate that could change
-//!   one of them.
+//!   one of them. Runs in blocks of at most [`envelope::SCAN_SLOTS`] slots have no tree:
+//!   a scan of their members gives the top, the bottom and the exact times they change.
 //! - **Crossings by rank** ([`crossings`]): a ghost leaving at the top has passed the
 //!   members above it in key order, a count of bits in the run's key bitset; the
 //!   crossings still inside runs at an observation time are inversions, counted by a
