@@ -20,23 +20,29 @@ fn random_ring(n: usize, seed: u64, realization: u64) -> Ring {
     .expect("ring")
 }
 
-/// Runs both engines to each of `times`, comparing counters exactly and positions and
-/// velocities to `tol`, and finally the inelastic collisions one by one. Returns the
-/// number of events the ghost engine executed and the number of collisions.
-fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u64) {
-    let mut fast = GhostEngine::new(ring.clone(), law);
+/// Runs `e` and the reference engine (from the same ring and law) to each of `times`,
+/// comparing counters exactly and positions and velocities to `tol`, and finally the
+/// inelastic collisions one by one. Returns the collisions `e` reported to its sink.
+fn agree_with_reference<E: Engine, R: Restitution>(
+    e: &mut E,
+    ring: Ring,
+    law: R,
+    times: &[f64],
+    tol: f64,
+) -> Vec<Collision> {
     let mut reference = ReferenceEngine::new(ring, law);
     let (mut a, mut b) = (Vec::<Collision>::new(), Vec::<Collision>::new());
     for &t in times {
-        fast.advance_with(t, &mut a).unwrap();
+        e.advance_with(t, &mut a).unwrap();
         reference.advance_with(t, &mut b).unwrap();
-        assert_eq!(fast.counters(), reference.counters(), "counters at t = {t}");
-        let (s, q) = (fast.snapshot(), reference.snapshot());
+        assert_eq!(e.counters(), reference.counters(), "counters at t = {t}");
+        let (s, q) = (e.snapshot(), reference.snapshot());
         assert_eq!(s.time, q.time);
         for i in 0..s.len() {
             assert!(
                 (s.x[i] - q.x[i]).abs() <= tol && (s.u[i] - q.u[i]).abs() <= tol,
-                "particle {i} at t = {t}: runs ({}, {}) reference ({}, {})",
+                "particle {i} at t = {t}: {} ({}, {}) reference ({}, {})",
+                e.name(),
                 s.x[i],
                 s.u[i],
                 q.x[i],
@@ -54,14 +60,23 @@ fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u
         assert!((x.time - y.time).abs() <= tol, "{x:?} vs {y:?}");
         assert!((x.g - y.g).abs() <= tol, "{x:?} vs {y:?}");
     }
-    assert!(a.len() as u64 <= fast.counters().collisions);
-    let st = fast.stats();
+    a
+}
+
+/// The ghost engine against the reference engine ([`agree_with_reference`]), with its
+/// event counts checked. Returns the number of events the ghost engine executed and
+/// the number of collisions.
+fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u64) {
+    let mut ghost = GhostEngine::new(ring.clone(), law);
+    let a = agree_with_reference(&mut ghost, ring, law, times, tol);
+    assert!(a.len() as u64 <= ghost.counters().collisions);
+    let st = ghost.stats();
     assert_eq!(a.len() as u64, st.collisions);
     assert_eq!(
-        fast.events(),
+        ghost.events(),
         st.collisions + st.top_certificates + st.bottom_certificates
     );
-    (st.collisions, fast.counters().collisions)
+    (st.collisions, ghost.counters().collisions)
 }
 
 /// Many random small systems with a wide elastic window (so that runs are long and
@@ -245,42 +260,8 @@ fn hybrid_engine_agrees_with_reference_on_small_systems() {
         let until = rng.random_range(2.0..30.0);
         let ring = random_ring(n, case, 4);
         let mut hybrid = HybridEngine::with_handoff(ring.clone(), law, rule);
-        let mut reference = ReferenceEngine::new(ring, law);
-        let (mut a, mut b) = (Vec::<Collision>::new(), Vec::<Collision>::new());
-        for t in [until / 8.0, until / 4.0, until / 2.0, until] {
-            hybrid.advance_with(t, &mut a).unwrap();
-            reference.advance_with(t, &mut b).unwrap();
-            assert_eq!(
-                hybrid.counters(),
-                reference.counters(),
-                "case {case}: counters at t = {t}"
-            );
-            let (s, q) = (hybrid.snapshot(), reference.snapshot());
-            for i in 0..s.len() {
-                assert!(
-                    (s.x[i] - q.x[i]).abs() <= 1e-9 && (s.u[i] - q.u[i]).abs() <= 1e-9,
-                    "case {case}, particle {i} at t = {t} (hand-off at {:?}): hybrid ({}, {}) reference ({}, {})",
-                    hybrid.handed_at(),
-                    s.x[i],
-                    s.u[i],
-                    q.x[i],
-                    q.u[i]
-                );
-            }
-        }
-        let inelastic = |log: &[Collision]| -> Vec<Collision> {
-            log.iter().copied().filter(|c| c.r < 1.0).collect()
-        };
-        let (ia, ib) = (inelastic(&a), inelastic(&b));
-        assert_eq!(ia.len(), ib.len(), "case {case}");
-        for (x, y) in ia.iter().zip(&ib) {
-            assert_eq!(x.gap, y.gap, "case {case}");
-            assert!(
-                (x.time - y.time).abs() <= 1e-9,
-                "case {case}: {x:?} vs {y:?}"
-            );
-            assert!((x.g - y.g).abs() <= 1e-9, "case {case}: {x:?} vs {y:?}");
-        }
+        let times = [until / 8.0, until / 4.0, until / 2.0, until];
+        agree_with_reference(&mut hybrid, ring, law, &times, 1e-9);
         if let Some(t) = hybrid.handed_at() {
             assert!(t >= 1.0 && t <= until, "case {case}: hand-off at {t}");
             handed += 1;
