@@ -77,9 +77,9 @@ dt = 0
 
 /// The inelastic study run with another engine than the default one (the hybrid
 /// engine, which by `t = 256` has not handed over: there it is the fast engine). In the
-/// full tier it is half the default engine's study (its first 20 realizations, `t <= 128`; its checks
-/// read `t <= 64`): the runs engine is the slowest exact engine, and its checks are the
-/// same exact values at the same tolerance.
+/// full tier it is half the default engine's study (its first 20 realizations,
+/// `t <= 128`; its checks read `t <= 64`): the runs engine is the slowest exact engine,
+/// and its checks are the same exact values at the same tolerance.
 fn inelastic_engine_toml(tier: Tier, engine: &str) -> String {
     let toml = inelastic_toml(tier)
         .replace(
