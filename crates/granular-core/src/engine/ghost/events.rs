@@ -157,8 +157,21 @@ impl<R: Restitution> GhostEngine<R> {
         let g = ga.u - gb.u;
         let r = self.law.coefficient(g);
         let (ua, ub) = collide(ga.u, gb.u, r);
-        self.counters.count(r);
         self.stats.collisions += 1;
+        // An elastic collision where one of the two ghosts fits the other run beside
+        // the ghost it has passed is executed by moving it there (`move_across`), which
+        // counts the collision.
+        let movable = r == 1.0 && g <= self.w && a != b && b != self.first;
+        let across = if movable && ra.len >= 2 && self.fits(b, ga.u) {
+            Some(true)
+        } else if movable && self.runs[b as usize].len >= 2 && self.fits(a, gb.u) {
+            Some(false)
+        } else {
+            None
+        };
+        if across.is_none() {
+            self.counters.count(r);
+        }
         let top = Ghost {
             x: meet,
             u: ua,
@@ -179,7 +192,9 @@ impl<R: Restitution> GhostEngine<R> {
             b_top: self.face(b, true),
             structure: self.structure(),
         });
-        if a == b {
+        if let Some(down) = across {
+            self.move_across(a, b, down, (sa, sb), (ga, gb), time);
+        } else if a == b {
             // One run round the ring: its bottom leaves first, so that a top that has
             // passed the bottom (key below it) counts that crossing.
             self.leave(a, sb, gb.key, false);
@@ -215,6 +230,45 @@ impl<R: Restitution> GhostEngine<R> {
             self.tidy_arena();
         }
         Collision { time, gap, g, r }
+    }
+
+    /// Executes an elastic collision at `time` between run `a`'s top ghost and the
+    /// bottom ghost of `b = next(a)` (slots `s`, ghosts `g`) by moving one of them
+    /// across: `a`'s top into `b`, keyed below `b`'s bottom, which stays where it is
+    /// (`down`: the boundary moves down by one particle), or `b`'s bottom into `a`,
+    /// keyed above `a`'s top. The moved line is stamped at the position of the ghost it
+    /// has passed, so the two are level at `time`. One ghost changes run instead of
+    /// two. The collision is not counted here: in key order the moved ghost and the one
+    /// it has passed are inverted, a crossing that [`crossings`] counts with the others.
+    fn move_across(
+        &mut self,
+        a: u32,
+        b: u32,
+        down: bool,
+        s: (u32, u32),
+        g: (Ghost, Ghost),
+        time: f64,
+    ) {
+        self.stats.moved_across += 1;
+        let (from, to, slot, moved, passed) = if down {
+            (a, b, s.0, g.0, g.1)
+        } else {
+            (b, a, s.1, g.1, g.0)
+        };
+        self.leave(from, slot, moved.key, down);
+        let key = self.next_key(to, !down);
+        let x = passed.at(time);
+        self.insert(
+            to,
+            Ghost {
+                x,
+                t: time,
+                key,
+                ..moved
+            },
+        );
+        let ra = self.runs[a as usize];
+        self.runs[b as usize].lo = ra.lo + ra.len;
     }
 
     /// Checks run `x`'s bookkeeping (debug builds): members, keys and their bounds.

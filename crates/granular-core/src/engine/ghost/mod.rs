@@ -28,6 +28,13 @@
 //! - **A queue over run pairs** ([`queue`]), not over gaps: hundreds of entries late.
 //! - **One arena** ([`arena`]) for every run's ghosts, tree and bitsets.
 //!
+//! An elastic collision between runs moves one ghost across the boundary when the run
+//! on the other side can take it: the left run's top joins the right run beside the
+//! bottom ghost it has just passed (or the right run's bottom joins the left run), and
+//! the boundary moves by one particle. The passed ghost stays in its slot, so one ghost
+//! changes run instead of two, and the collision is counted as the crossing its keys
+//! now show.
+//!
 //! A ghost that joins a run with a velocity outside its window forms a run of its own
 //! (it is the outermost particle, so nothing is sorted); neighbouring runs whose
 //! velocities fit one window are merged, the smaller one's ghosts inserted into the
@@ -103,6 +110,9 @@ pub struct GhostStats {
     /// Collisions executed (between runs): every inelastic one, and the elastic ones at
     /// run boundaries.
     pub collisions: u64,
+    /// Of those, elastic ones executed by moving one ghost into the other run (the
+    /// boundary moves by one particle) instead of swapping two ghosts.
+    pub moved_across: u64,
     /// Failures of a certificate of some run's top (each a queue event).
     pub top_certificates: u64,
     /// Failures of a certificate of some run's bottom.
@@ -461,5 +471,6 @@ mod tests {
             assert!(e.queue.min().0 >= e.now);
         }
         assert!(e.stats().collisions > 0);
+        assert!(e.stats().moved_across > 0);
     }
 }
