@@ -159,8 +159,9 @@ impl<R: Restitution> GhostEngine<R> {
         let (ua, ub) = collide(ga.u, gb.u, r);
         self.stats.collisions += 1;
         // An elastic collision where one of the two ghosts fits the other run beside
-        // the ghost it has passed is executed by moving it there (`move_across`), which
-        // counts the collision.
+        // the ghost it has passed is executed by moving it there (`move_across`); it is
+        // then counted as a crossing inside that run, which needs `g <= w` (see
+        // `crossings::overtook`), not only `r == 1`.
         let movable = r == 1.0 && g <= self.w && a != b && b != self.first;
         let across = if movable && ra.len >= 2 && self.fits(b, ga.u) {
             Some(true)
