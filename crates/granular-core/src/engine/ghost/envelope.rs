@@ -579,6 +579,15 @@ impl Envelope<'_> {
         nearest_zero(self.used, p, s, up)
     }
 
+    /// The empty slot nearest to slot `s`: its sibling if that is empty, else the
+    /// nearest one (ties to the upper one if `up`), or `None` if every slot is used.
+    pub(crate) fn slot_beside(&self, s: usize, up: bool) -> Option<usize> {
+        if self.p > 1 && !self.is_used(s ^ 1) {
+            return Some(s ^ 1);
+        }
+        nearest_zero(self.used, self.p, s, up)
+    }
+
     /// The occupied slots, in slot order.
     pub(crate) fn members(&self) -> impl Iterator<Item = usize> + '_ {
         let p = self.p;

@@ -87,12 +87,26 @@ impl<R: Restitution> GhostEngine<R> {
     /// collision at the same time up to the rounding of a prediction made earlier. Where
     /// a collision and a certificate fall within that rounding of each other, either may
     /// be filed: the events are simultaneous to rounding, and either order is exact.
+    /// The rounding of a meeting time is that of the gap (a few ulps of the positions)
+    /// over the approach speed, large when the two are nearly level in velocity.
     #[cfg(debug_assertions)]
     fn check_prediction(&self, a: u32) {
         let (time, pending, hit) = self.prediction(a);
         let run = &self.runs[a as usize];
         let filed = self.queue.get(a);
-        let near = (filed - time).abs() <= 1e-9 * time.abs().max(1.0);
+        let next = &self.runs[run.next as usize];
+        let (top, bottom) = (
+            self.arena.ghost(run.block, hit.0),
+            self.arena.ghost(next.block, hit.1),
+        );
+        let g = top.u - bottom.u;
+        let scale = top.at(self.now).abs() + bottom.at(self.now).abs() + self.length;
+        let rounding = if g > 0.0 {
+            16.0 * f64::EPSILON * scale / g
+        } else {
+            0.0
+        };
+        let near = (filed - time).abs() <= 1e-9 * time.abs().max(1.0) + rounding;
         let same = (run.pending, run.hit) == (pending, hit);
         let ok = if same && pending != Pending::Collision {
             filed == time
@@ -259,7 +273,8 @@ impl<R: Restitution> GhostEngine<R> {
         self.leave(from, slot, moved.key, down);
         let key = self.next_key(to, !down);
         let x = passed.at(time);
-        self.insert(
+        let beside = if down { s.1 } else { s.0 };
+        self.insert_beside(
             to,
             Ghost {
                 x,
@@ -267,6 +282,8 @@ impl<R: Restitution> GhostEngine<R> {
                 key,
                 ..moved
             },
+            beside as usize,
+            down,
         );
         let ra = self.runs[a as usize];
         self.runs[b as usize].lo = ra.lo + ra.len;
@@ -516,6 +533,24 @@ impl<R: Restitution> GhostEngine<R> {
         }
         #[cfg(debug_assertions)]
         self.check_run(x, "insert");
+    }
+
+    /// Inserts ghost `g` (its key set) into run `x` in the free slot nearest to slot
+    /// `s` (ties to the upper one if `up`): beside the ghost it has just passed, so that
+    /// the two share their ancestors and only the nodes below their common one see a
+    /// new winner. Falls back to [`Self::insert`] when the block is full.
+    fn insert_beside(&mut self, x: u32, g: Ghost, s: usize, up: bool) {
+        let run = self.runs[x as usize];
+        let (mut env, keys) = self.arena.parts(run.block);
+        let Some(slot) = env.slot_beside(s, up) else {
+            self.insert(x, g);
+            return;
+        };
+        crossings::insert(keys, g.key);
+        self.stats.path_nodes += u64::from(env.set(slot, Some(g), self.now));
+        self.runs[x as usize].len += 1;
+        #[cfg(debug_assertions)]
+        self.check_run(x, "insert beside");
     }
 
     /// Moves run `x` to a new block holding the ghosts in `self.scratch` (keys as
