@@ -409,3 +409,64 @@ fn analyze_and_figures_read_a_run_directory() {
         assert_eq!(stderr(&o).lines().count(), 1);
     }
 }
+
+/// The projection split into phases: per engine, every phase's collisions add up to
+/// the run's, and the baseline's speed-up over itself is 1.
+#[test]
+fn bench_projection_reports_phases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = granular(
+        tmp.path(),
+        &[
+            "bench",
+            "--projection",
+            "--t-max",
+            "4",
+            "--phase-at",
+            "2",
+            "--phase-at",
+            "1",
+            "--phase-at",
+            "9",
+            "--engine",
+            "fast",
+            "--engine",
+            "ghost",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = &v["projection"];
+    // sorted, and the one after t_max left out
+    assert_eq!(p["phases"], serde_json::json!([1.0, 2.0]));
+    let comparisons = p["comparisons"].as_array().unwrap();
+    let engines = p["engines"].as_array().unwrap();
+    assert_eq!(engines.len(), 2);
+    for (e, cost) in engines.iter().enumerate() {
+        let phases = cost["phases"].as_array().unwrap();
+        let bounds: Vec<(f64, f64)> = phases
+            .iter()
+            .map(|x| (x["from"].as_f64().unwrap(), x["to"].as_f64().unwrap()))
+            .collect();
+        assert_eq!(bounds, vec![(0.0, 1.0), (1.0, 2.0), (2.0, 4.0)]);
+        let in_phases: u64 = phases
+            .iter()
+            .map(|x| x["collisions"].as_u64().unwrap())
+            .sum();
+        let total: u64 = comparisons
+            .iter()
+            .map(|c| c["runs"][e]["counters"]["collisions"].as_u64().unwrap())
+            .sum();
+        assert_eq!(in_phases, total);
+        for x in phases {
+            let s = x["speedup"].as_f64().unwrap();
+            assert!(x["ns_per_collision"].as_f64().unwrap() > 0.0);
+            if e == 0 {
+                assert!((s - 1.0).abs() < 1e-12, "{s}");
+            } else {
+                assert!(s > 0.0 && s.is_finite(), "{s}");
+            }
+        }
+    }
+}

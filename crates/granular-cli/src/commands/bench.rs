@@ -61,6 +61,11 @@ pub struct Args {
     /// (default: fast, heap, ghost, hybrid).
     #[arg(long = "engine", value_name = "ENGINE", value_parser = crate::flags::named::<EngineKind>())]
     pub engines: Vec<EngineKind>,
+    /// Where the projection's runs are split into phases, each reported per collision
+    /// beside the baseline's; repeatable (default: 2048 and 8192, the late-time window
+    /// 2048..8192).
+    #[arg(long = "phase-at", value_name = "T")]
+    pub phase_at: Vec<f64>,
     /// Interleaved repeats of each measurement (medians are reported).
     #[arg(long, default_value_t = 1)]
     pub repeats: usize,
@@ -287,8 +292,18 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     } else {
         a.engines.clone()
     };
+    if !a.phase_at.is_empty() && !a.projection && a.quick {
+        return Err(input(
+            "--phase-at: only the projection takes phases, and --quick has none",
+        ));
+    }
+    let phases = if a.phase_at.is_empty() {
+        super::projection::DEFAULT_PHASES.to_vec()
+    } else {
+        a.phase_at.clone()
+    };
     if a.projection {
-        let p = super::projection::measure(&projected, a.t_max, a.repeats, clock, &say)?;
+        let p = super::projection::measure(&projected, (a.t_max, &phases), a.repeats, clock, &say)?;
         if a.json {
             let report = Report {
                 program: program(),
@@ -396,7 +411,11 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         None
     } else {
         Some(super::projection::measure(
-            &projected, None, a.repeats, clock, &say,
+            &projected,
+            (None, &phases),
+            a.repeats,
+            clock,
+            &say,
         )?)
     };
     if a.json {

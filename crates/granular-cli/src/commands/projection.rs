@@ -5,11 +5,17 @@
 //! sum over deltas of the median seconds per realization times the preset's
 //! realizations per delta. Dynamics only (observation adds 0.3 %, see
 //! `docs/performance.md`), and one realization per delta, not a sample of them.
+//!
+//! Each run is also split into phases (by default at t = 2048 and 8192: the late-time
+//! window `2048..8192` is one of the ghost engine's targets), and every phase's cost
+//! per collision is reported beside the baseline's, per delta and summed over them.
 
 use crate::failure::input;
 use granular_api::program;
 use granular_core::engine::EngineKind;
-use granular_core::engine::throughput::{Clock, Comparison, Workload, compare_with, median};
+use granular_core::engine::throughput::{
+    Clock, Comparison, Phase, Workload, compare_phased, median,
+};
 use granular_core::restitution::Law;
 use granular_ensemble::config::Config;
 use granular_ensemble::study::Study;
@@ -22,6 +28,26 @@ pub const DEFAULT_ENGINES: &[EngineKind] = &[
     EngineKind::Ghost,
     EngineKind::Hybrid,
 ];
+
+/// Where the runs are split by default: the late-time window `2048..8192`.
+pub const DEFAULT_PHASES: &[f64] = &[2048.0, 8192.0];
+
+/// One phase of one engine's runs, summed over the deltas.
+#[derive(Debug, Serialize)]
+pub struct PhaseCost {
+    /// Start time.
+    pub from: f64,
+    /// End time.
+    pub to: f64,
+    /// Collisions in the phase, all deltas.
+    pub collisions: u64,
+    /// Median CPU seconds of the phase, summed over the deltas.
+    pub seconds: f64,
+    /// Nanoseconds per collision over the phase, all deltas.
+    pub ns_per_collision: f64,
+    /// The first engine's nanoseconds per collision over this one's.
+    pub speedup: f64,
+}
 
 /// One engine's cost of the preset.
 #[derive(Debug, Serialize)]
@@ -38,6 +64,8 @@ pub struct EngineCost {
     pub state_bytes: Vec<usize>,
     /// Projected core-hours of the whole preset.
     pub core_hours: f64,
+    /// The runs' phases, summed over the deltas.
+    pub phases: Vec<PhaseCost>,
 }
 
 /// The projection section.
@@ -51,6 +79,8 @@ pub struct Projection {
     pub realizations: u64,
     /// The time each realization runs to (the preset's last time unless overridden).
     pub t_max: f64,
+    /// Where the runs were split into phases (those before `t_max`).
+    pub phases: Vec<f64>,
     /// The measurements, one comparison per delta.
     pub comparisons: Vec<Comparison>,
     /// The cost per engine, in the order measured.
@@ -80,18 +110,77 @@ fn preset(name: &str) -> anyhow::Result<(Vec<f64>, u64, f64)> {
     Ok((deltas, study.realizations(), study.schedule.t_max()))
 }
 
+/// One delta's phases of one engine, as a line: nanoseconds per collision and the
+/// speed-up per collision over the baseline's same phase.
+fn phase_line(phases: &[Phase], base: &[Phase]) -> String {
+    let parts: Vec<String> = phases
+        .iter()
+        .zip(base)
+        .map(|(p, b)| {
+            format!(
+                "{}..{} {:.1} ns/collision {:.2}x",
+                p.from,
+                p.to,
+                p.ns_per_collision(),
+                p.speedup_over(b)
+            )
+        })
+        .collect();
+    format!("{:>19} phases: {}", "", parts.join(" | "))
+}
+
+/// Engine `e`'s phases summed over the deltas of `comparisons`, against engine 0's.
+fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
+    let sum = |e: usize, k: usize| -> (u64, f64) {
+        comparisons.iter().fold((0, 0.0), |(c, s), cmp| {
+            let p = &cmp.runs[e].phases[k];
+            (c + p.collisions, s + median(&p.seconds))
+        })
+    };
+    let Some(first) = comparisons.first() else {
+        return Vec::new();
+    };
+    first.runs[e]
+        .phases
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let (collisions, seconds) = sum(e, k);
+            let (bc, bs) = sum(0, k);
+            let ns = 1e9 * seconds / collisions as f64;
+            PhaseCost {
+                from: p.from,
+                to: p.to,
+                collisions,
+                seconds,
+                ns_per_collision: ns,
+                speedup: (1e9 * bs / bc as f64) / ns,
+            }
+        })
+        .collect()
+}
+
 /// Measures the paper preset's cost with `engines` (the first is the ratios' baseline),
-/// each realization run to `t_max` (default: the preset's last time), `repeats`
-/// interleaved repeats. `say` gets each line of the table as it is measured.
+/// each realization run to `t_max` (default: the preset's last time) and split at
+/// `phases`, `repeats` interleaved repeats. `say` gets each line of the table as it is
+/// measured.
 pub fn measure(
     engines: &[EngineKind],
-    t_max: Option<f64>,
+    (t_max, phases): (Option<f64>, &[f64]),
     repeats: usize,
     clock: Clock,
     say: &dyn Fn(String),
 ) -> anyhow::Result<Projection> {
     let (deltas, realizations, preset_t) = preset("paper")?;
     let t_max = t_max.unwrap_or(preset_t);
+    for &t in phases {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(input(format!("--phase-at {t}: need a finite time > 0")));
+        }
+    }
+    let mut phases: Vec<f64> = phases.iter().copied().filter(|&t| t < t_max).collect();
+    phases.sort_by(f64::total_cmp);
+    phases.dedup();
     say(format!(
         "## projection: the paper preset ({} deltas x {realizations} realizations, t = 0..{t_max}), \
          one realization per delta, {} clock",
@@ -104,7 +193,13 @@ pub fn measure(
     ));
     let mut comparisons = Vec::new();
     for &delta in &deltas {
-        let c = compare_with(&Workload::paper(delta, t_max), engines, repeats, clock)?;
+        let c = compare_phased(
+            &Workload::paper(delta, t_max),
+            engines,
+            repeats,
+            clock,
+            &phases,
+        )?;
         for r in &c.runs {
             say(format!(
                 "{:>8} {:>10} {:>14} {:>10.2} {:>10.2} {:>9.2}x {:>12}",
@@ -116,6 +211,9 @@ pub fn measure(
                 time_ratio(&c.runs[0].seconds, &r.seconds),
                 r.state_bytes
             ));
+            if r.phases.len() > 1 {
+                say(phase_line(&r.phases, &c.runs[0].phases));
+            }
         }
         comparisons.push(c);
     }
@@ -137,6 +235,7 @@ pub fn measure(
                 speedup: base / all,
                 state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
                 core_hours: all * realizations as f64 / 3600.0,
+                phases: phase_costs(&comparisons, e),
             }
         })
         .collect();
@@ -150,11 +249,27 @@ pub fn measure(
             c.core_hours
         ));
     }
+    if !phases.is_empty() {
+        for c in &costs {
+            for p in &c.phases {
+                say(format!(
+                    "phase {}..{}, all deltas, {}: {:.1} ns per collision, {:.2}x {} per collision",
+                    p.from,
+                    p.to,
+                    c.engine.name(),
+                    p.ns_per_collision,
+                    p.speedup,
+                    engines[0].name()
+                ));
+            }
+        }
+    }
     Ok(Projection {
         preset: "paper",
         deltas,
         realizations,
         t_max,
+        phases,
         comparisons,
         engines: costs,
     })

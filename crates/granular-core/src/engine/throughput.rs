@@ -12,6 +12,10 @@
 //! engine is the tests' oracle, slower than a plain heap engine, and no yardstick): a
 //! ratio measured within one repeat is far less noisy than the ratio of two medians.
 //!
+//! [`compare_phased`] also splits each run at given times and reports every phase's
+//! seconds and collisions, so that one run gives the cost of early and late times side
+//! by side (the engines' advantages differ between them).
+//!
 //! This module only times and returns numbers; printing is left to the caller (the
 //! `engines` example, the `granular bench` command).
 //!
@@ -127,6 +131,48 @@ pub struct EngineRun {
     /// Bytes of engine state for this workload's `N` after the run
     /// ([`Engine::state_bytes`]).
     pub state_bytes: usize,
+    /// The run split at the phase times of [`compare_phased`] (one phase, the whole
+    /// run, without them).
+    pub phases: Vec<Phase>,
+}
+
+/// One phase `from..to` of a timed run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Phase {
+    /// Start time.
+    pub from: f64,
+    /// End time.
+    pub to: f64,
+    /// Collisions in the phase (identical across repeats).
+    pub collisions: u64,
+    /// Seconds of the phase in each repeat, in order.
+    pub seconds: Vec<f64>,
+}
+
+impl Phase {
+    /// Median over repeats of the nanoseconds per collision.
+    #[must_use]
+    pub fn ns_per_collision(&self) -> f64 {
+        let ns: Vec<f64> = self
+            .seconds
+            .iter()
+            .map(|&s| rate(s * 1e9, self.collisions as f64))
+            .collect();
+        median(&ns)
+    }
+
+    /// This phase's speed per collision as a multiple of `base`'s (the same phase of
+    /// another engine): the median over repeats of the ratio within each repeat.
+    #[must_use]
+    pub fn speedup_over(&self, base: &Phase) -> f64 {
+        let within: Vec<f64> = self
+            .seconds
+            .iter()
+            .zip(&base.seconds)
+            .map(|(&s, &b)| rate(b, base.collisions as f64) / rate(s, self.collisions as f64))
+            .collect();
+        median(&within)
+    }
 }
 
 /// This engine's speed as a multiple of engine `to`'s (median over repeats of the ratio
@@ -179,6 +225,9 @@ pub enum ThroughputError {
     /// Nothing to measure.
     #[error("need at least one engine and one repeat")]
     Empty,
+    /// A phase time that is not a finite positive time, or not after the one before.
+    #[error("phase time {0}: need finite times > 0, increasing")]
+    Phases(f64),
     /// The soft engine runs soft contacts, not the workload's step law: time it with
     /// [`soft_run`].
     #[error("the soft engine does not run the step law; use soft_run")]
@@ -191,22 +240,39 @@ struct Timed {
     events: u64,
     seconds: f64,
     state_bytes: usize,
+    /// Per phase: collisions and seconds.
+    phases: Vec<(u64, f64)>,
 }
 
-fn time_one<E: Engine>(mut engine: E, t_max: f64, clock: Clock) -> Result<Timed, ThroughputError> {
-    let start = (clock.seconds)();
-    engine
-        .advance(t_max)
-        .map_err(|source| ThroughputError::Engine {
-            engine: engine.name(),
-            source,
-        })?;
-    let seconds = (clock.seconds)() - start;
+/// Times `engine` advanced to `t_max`, split at `edges` (increasing, inside
+/// `0..t_max`): only the advances are timed; the counters read at each edge are not.
+fn time_one<E: Engine>(
+    mut engine: E,
+    t_max: f64,
+    edges: &[f64],
+    clock: Clock,
+) -> Result<Timed, ThroughputError> {
+    let mut phases = Vec::with_capacity(edges.len() + 1);
+    let mut before = engine.counters().collisions;
+    for &until in edges.iter().chain(std::iter::once(&t_max)) {
+        let start = (clock.seconds)();
+        engine
+            .advance(until)
+            .map_err(|source| ThroughputError::Engine {
+                engine: engine.name(),
+                source,
+            })?;
+        let seconds = (clock.seconds)() - start;
+        let now = engine.counters().collisions;
+        phases.push((now - before, seconds));
+        before = now;
+    }
     Ok(Timed {
         counters: engine.counters(),
         events: engine.events(),
-        seconds,
+        seconds: phases.iter().map(|p| p.1).sum(),
         state_bytes: engine.state_bytes(),
+        phases,
     })
 }
 
@@ -215,21 +281,30 @@ fn run_kind(
     kind: EngineKind,
     ring: Ring,
     law: Step,
-    t_max: f64,
+    (t_max, edges): (f64, &[f64]),
     clock: Clock,
 ) -> Result<Timed, ThroughputError> {
-    struct Time {
+    struct Time<'a> {
         t_max: f64,
+        edges: &'a [f64],
         clock: Clock,
     }
-    impl EngineVisitor for Time {
+    impl EngineVisitor for Time<'_> {
         type Output = Result<Timed, ThroughputError>;
         fn visit<E: Engine + Send + 'static>(self, engine: E) -> Self::Output {
-            time_one(engine, self.t_max, self.clock)
+            time_one(engine, self.t_max, self.edges, self.clock)
         }
     }
-    kind.build(ring, law, Time { t_max, clock })
-        .map_err(|_| ThroughputError::NotEventDriven)?
+    kind.build(
+        ring,
+        law,
+        Time {
+            t_max,
+            edges,
+            clock,
+        },
+    )
+    .map_err(|_| ThroughputError::NotEventDriven)?
 }
 
 /// One engine timed on one run, for engines compared by simulated time rather than
@@ -285,7 +360,7 @@ pub fn time_engine<E: Engine>(
     for _ in 0..repeats {
         let e = make();
         let n = e.snapshot().len();
-        let t = time_one(e, t_max, clock)?;
+        let t = time_one(e, t_max, &[], clock)?;
         seconds.push(t.seconds);
         last = Some((t, n));
     }
@@ -344,9 +419,35 @@ pub fn compare_with(
     repeats: usize,
     clock: Clock,
 ) -> Result<Comparison, ThroughputError> {
+    compare_phased(workload, engines, repeats, clock, &[])
+}
+
+/// [`compare_with`], each run also split at the times `phases` (finite, positive,
+/// increasing; those at or after the workload's `t_max` are left out): every
+/// [`EngineRun::phases`] has the seconds and collisions of `0..phases[0]`,
+/// `phases[0]..phases[1]`, ..., `..t_max`.
+pub fn compare_phased(
+    workload: &Workload,
+    engines: &[EngineKind],
+    repeats: usize,
+    clock: Clock,
+    phases: &[f64],
+) -> Result<Comparison, ThroughputError> {
     if engines.is_empty() || repeats == 0 {
         return Err(ThroughputError::Empty);
     }
+    let mut last = 0.0;
+    for &t in phases {
+        if !(t.is_finite() && t > last) {
+            return Err(ThroughputError::Phases(t));
+        }
+        last = t;
+    }
+    let edges: Vec<f64> = phases
+        .iter()
+        .copied()
+        .filter(|&t| t < workload.t_max)
+        .collect();
     let ring = workload.ring()?;
     let mut timed: Vec<Vec<Timed>> = engines.iter().map(|_| Vec::new()).collect();
     for _ in 0..repeats {
@@ -355,7 +456,7 @@ pub fn compare_with(
                 kind,
                 ring.clone(),
                 workload.law,
-                workload.t_max,
+                (workload.t_max, &edges),
                 clock,
             )?);
         }
@@ -390,6 +491,7 @@ pub fn compare_with(
                 ratio: ratios[0].ratio,
                 ratios,
                 state_bytes: runs[0].state_bytes,
+                phases: phases_of(runs, &edges, workload.t_max),
             }
         })
         .collect();
@@ -399,6 +501,24 @@ pub fn compare_with(
         clock: clock.name,
         runs,
     })
+}
+
+/// The phases of an engine's repeats (`edges` inside `0..t_max`).
+fn phases_of(runs: &[Timed], edges: &[f64], t_max: f64) -> Vec<Phase> {
+    let bounds: Vec<f64> = std::iter::once(0.0)
+        .chain(edges.iter().copied())
+        .chain(std::iter::once(t_max))
+        .collect();
+    bounds
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| Phase {
+            from: w[0],
+            to: w[1],
+            collisions: runs[0].phases[k].0,
+            seconds: runs.iter().map(|t| t.phases[k].1).collect(),
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -420,6 +540,49 @@ mod tests {
             compare(&w, &[EngineKind::Fast], 0),
             Err(ThroughputError::Empty)
         );
+    }
+
+    #[test]
+    fn phases_split_the_run() {
+        let mut w = Workload::paper(0.01, 8.0);
+        w.initial.n = 300;
+        let engines = [EngineKind::Fast, EngineKind::Ghost];
+        let c = compare_phased(&w, &engines, 2, Clock::wall(), &[2.0, 4.0, 8.0, 16.0]).unwrap();
+        for r in &c.runs {
+            let bounds: Vec<(f64, f64)> = r.phases.iter().map(|p| (p.from, p.to)).collect();
+            assert_eq!(bounds, vec![(0.0, 2.0), (2.0, 4.0), (4.0, 8.0)]);
+            let sum: u64 = r.phases.iter().map(|p| p.collisions).sum();
+            assert_eq!(sum, r.counters.collisions);
+            assert!(
+                r.phases
+                    .iter()
+                    .all(|p| p.collisions > 0 && p.seconds.len() == 2)
+            );
+            for k in 0..2 {
+                let total: f64 = r.phases.iter().map(|p| p.seconds[k]).sum();
+                assert!((total - r.seconds[k]).abs() <= 1e-9 * r.seconds[k].max(1.0));
+            }
+        }
+        // the same dynamics: the same collisions in each phase, to the ghost engine's
+        // rounding
+        for (f, g) in c.runs[0].phases.iter().zip(&c.runs[1].phases) {
+            let (a, b) = (f.collisions as f64, g.collisions as f64);
+            assert!((a - b).abs() <= 0.01 * a, "{a} {b}");
+            assert_eq!(f.speedup_over(f), 1.0);
+            assert!(g.speedup_over(f) > 0.0 && g.ns_per_collision() > 0.0);
+        }
+        let whole = compare_with(&w, &engines, 1, Clock::wall()).unwrap();
+        assert_eq!(whole.runs[0].phases.len(), 1);
+        assert_eq!(
+            whole.runs[0].phases[0].collisions,
+            whole.runs[0].counters.collisions
+        );
+        for bad in [[2.0, 2.0], [0.0, 1.0], [1.0, f64::NAN]] {
+            assert!(matches!(
+                compare_phased(&w, &engines, 1, Clock::wall(), &bad),
+                Err(ThroughputError::Phases(_))
+            ));
+        }
     }
 
     #[test]

@@ -1,0 +1,2 @@
+# command: granular bench --projection --t-max 4 --phase-at inf
+# error: --phase-at inf: need a finite time > 0
