@@ -8,7 +8,9 @@
 //! r0 = 0.1, seed 1, realization 0) to `T_MAX` (default 1024) and prints, per delta, the
 //! hand-off time, the collisions up to it and the mean elastic run length at powers of
 //! two of `t` (from the fast engine's state, as the rule measures it).
-use granular_core::engine::hybrid::{DEFAULT_MEAN_RUN, HybridEngine, mean_run};
+use granular_core::engine::hybrid::{
+    DEFAULT_INELASTIC_FRACTION, DEFAULT_MEAN_RUN, HybridEngine, mean_run,
+};
 use granular_core::engine::{Engine, fast::FastEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::{Restitution, Step};
@@ -35,7 +37,7 @@ fn main() {
             t *= 2.0;
         }
         println!(
-            "delta {delta}: hand-off (mean run >= {DEFAULT_MEAN_RUN}) at t = {:?}; mean run{line}",
+            "delta {delta}: hand-off (inelastic fraction <= {DEFAULT_INELASTIC_FRACTION}, mean run >= {DEFAULT_MEAN_RUN}) at t = {:?}; mean run{line}",
             h.handed_at()
         );
     }

@@ -1,15 +1,17 @@
 //! The hybrid engine's hand-off threshold against the whole-run cost:
 //!
 //! ```text
-//! cargo run --release -p granular-core --example hybrid_threshold -- T_MAX DELTA REPEATS MEAN_RUN...
+//! cargo run --release -p granular-core --example hybrid_threshold -- T_MAX DELTA REPEATS RULE...
 //! ```
 //!
 //! On the paper's system (N = 20000, r0 = 0.1, seed 1, realization 0), runs the fast
-//! engine and the hybrid engine with each hand-off threshold `MEAN_RUN` (mean elastic
-//! run length) from t = 0 to `T_MAX`, interleaved repeat by repeat, timed by the
-//! measuring thread's CPU time, and prints each one's median CPU seconds, its hand-off
-//! time and the median over repeats of the fast engine's time over its own.
-use granular_core::engine::hybrid::{Handoff, HybridEngine};
+//! engine and the hybrid engine with each hand-off rule from t = 0 to `T_MAX`,
+//! interleaved repeat by repeat, timed by the measuring thread's CPU time, and prints
+//! each one's median CPU seconds, its hand-off time and the median over repeats of the
+//! fast engine's time over its own. A `RULE` below 1 is an inelastic fraction
+//! (`Handoff::inelastic_fraction`, with the default mean-run floor); from 1 on, a mean
+//! run length alone (`Handoff::mean_run`, any fraction).
+use granular_core::engine::hybrid::{DEFAULT_MEAN_RUN, Handoff, HybridEngine};
 use granular_core::engine::{Engine, fast::FastEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::Step;
@@ -50,7 +52,18 @@ fn main() {
         collisions.0 = f.counters().collisions;
         for (k, &m) in rules.iter().enumerate() {
             let s = cpu();
-            let mut h = HybridEngine::with_handoff(ring.clone(), law, Handoff { mean_run: m });
+            let rule = if m < 1.0 {
+                Handoff {
+                    mean_run: DEFAULT_MEAN_RUN,
+                    inelastic_fraction: m,
+                }
+            } else {
+                Handoff {
+                    mean_run: m,
+                    inelastic_fraction: 1.0,
+                }
+            };
+            let mut h = HybridEngine::with_handoff(ring.clone(), law, rule);
             h.advance(t_max).expect("advance");
             let th = cpu() - s;
             hyb[k].push(th);
@@ -66,7 +79,7 @@ fn main() {
     );
     for (k, m) in rules.iter().enumerate() {
         println!(
-            "  hybrid mean_run {m}: {:.2} s, hand-off at {:?}, {} collisions, fast/hybrid {:.3}",
+            "  hybrid rule {m}: {:.2} s, hand-off at {:?}, {} collisions, fast/hybrid {:.3}",
             median(&mut hyb[k]),
             handed[k],
             collisions.1[k],

@@ -256,6 +256,7 @@ fn hybrid_engine_agrees_with_reference_on_small_systems() {
         };
         let rule = Handoff {
             mean_run: rng.random_range(1.5..6.0),
+            inelastic_fraction: 1.0,
         };
         let until = rng.random_range(2.0..30.0);
         let ring = random_ring(n, case, 4);

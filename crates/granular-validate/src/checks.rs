@@ -378,7 +378,7 @@ pub fn late_hybrid(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Val
             ratio(&|c| energy(c, t)),
             1.0,
             tol,
-            "same realizations up to the hand-off (t = 790)",
+            "same realizations up to the hand-off",
         ));
         out.push(Check::new(
             g,
@@ -386,7 +386,7 @@ pub fn late_hybrid(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Val
             ratio(&|c| Some(c.collisions_total.as_ref()?.at(t)?.mean / n)),
             1.0,
             tol,
-            "same realizations up to the hand-off (t = 790)",
+            "same realizations up to the hand-off",
         ));
     }
     let t: f64 = 2048.0;
@@ -405,7 +405,7 @@ pub fn late_hybrid(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Val
         }),
         1.0,
         2.0 * tol,
-        "same realizations up to the hand-off (t = 790)",
+        "same realizations up to the hand-off",
     ));
     Ok(out)
 }

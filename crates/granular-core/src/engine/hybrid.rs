@@ -4,13 +4,17 @@
 //! crossed, the fast engine one per collision. Early in a run the elastic runs are a few
 //! particles long, a boundary event saves few collisions and costs more than the
 //! collisions it replaces; late they are hundreds long and the ghost engine is the
-//! faster. So the hybrid engine runs the fast engine and, at fixed check times (eight per
-//! doubling of `t`, from `t = 1`), measures the runs the ghost engine would cut the ring
-//! into (an `O(N)` scan of the velocities); once their mean length reaches
+//! faster. What the ghost engine's time goes into is mostly the inelastic collisions
+//! (each costs it 30-40 collisions of the fast engine) and the events at run boundaries,
+//! so the hybrid engine runs the fast engine and, at fixed check times (eight per
+//! doubling of `t`, from `t = 1`), looks at the fraction of the collisions since the
+//! previous check that were inelastic and at the runs the ghost engine would cut the
+//! ring into (an `O(N)` scan of the velocities); once the fraction is at most
+//! [`Handoff::inelastic_fraction`] and their mean length at least
 //! [`Handoff::mean_run`], it hands the exact state over (particles as the fast engine
 //! left them, the time, the collision counts) to [`GhostEngine::from_state`] and goes on
-//! with it. The check times and the rule depend only on the state, never on how
-//! `advance` is sliced, so the engine is deterministic.
+//! with it. The check times and the rule depend only on the state and the counts,
+//! never on how `advance` is sliced, so the engine is deterministic.
 //!
 //! The hand-off changes nothing physical: both engines are exact, and from the
 //! hand-off on the trajectory is the ghost engine's (its arithmetic differs from the
@@ -24,26 +28,37 @@ use super::{Counters, Engine, EngineError, EventSink};
 use crate::restitution::Restitution;
 use crate::ring::{Ring, Snapshot};
 
-/// When to hand over from the fast engine to the ghost engine.
+/// When to hand over from the fast engine to the ghost engine: at the first check time
+/// at which both conditions hold.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Handoff {
-    /// Hand over at the first check time at which the mean length of the elastic runs
-    /// (particles per run, runs cut greedily from particle 0 with the law's elastic
-    /// window) is at least this.
+    /// The mean length of the elastic runs (particles per run, runs cut greedily from
+    /// particle 0 with the law's elastic window) is at least this.
     pub mean_run: f64,
+    /// At most this fraction of the collisions since the previous check time were
+    /// inelastic (none since then: the condition does not hold).
+    pub inelastic_fraction: f64,
 }
 
 impl Default for Handoff {
     fn default() -> Self {
         Handoff {
             mean_run: DEFAULT_MEAN_RUN,
+            inelastic_fraction: DEFAULT_INELASTIC_FRACTION,
         }
     }
 }
 
-/// The default [`Handoff::mean_run`]: where the ghost engine's cost per collision drops
-/// below the fast engine's on the paper's system (measured, `docs/performance.md`).
-pub const DEFAULT_MEAN_RUN: f64 = 60.0;
+/// The default [`Handoff::mean_run`]: a floor, below the runs of the hand-off the
+/// default fraction gives on the paper's system.
+pub const DEFAULT_MEAN_RUN: f64 = 40.0;
+
+/// The default [`Handoff::inelastic_fraction`]: where handing over costs least on the
+/// paper's system, for `delta = 0.001` and `0.008` alike (measured,
+/// `docs/performance.md`, "The ghost engine", fourth round); at equal mean run length
+/// the smaller `delta` has the larger fraction, which a rule on run lengths alone
+/// missed.
+pub const DEFAULT_INELASTIC_FRACTION: f64 = 0.022;
 
 /// The mean number of particles per elastic run of velocities `u` (in ring order) for
 /// the window `w`: `u.len()` divided by the number of maximal stretches, cut greedily
@@ -82,6 +97,8 @@ pub struct HybridEngine<R> {
     check: u32,
     /// Events the fast engine executed before the hand-off.
     fast_events: u64,
+    /// Collisions and inelastic collisions at the previous check time.
+    checked: (u64, u64),
     handed_at: Option<f64>,
 }
 
@@ -107,6 +124,7 @@ impl<R: Restitution> HybridEngine<R> {
             rule,
             check: 0,
             fast_events: 0,
+            checked: (0, 0),
             handed_at: None,
         }
     }
@@ -131,6 +149,13 @@ impl<R: Restitution> HybridEngine<R> {
         let Inner::Fast(fast) = &self.inner else {
             return;
         };
+        let c = fast.counters();
+        let (collisions, inelastic) = (c.collisions - self.checked.0, c.inelastic - self.checked.1);
+        self.checked = (c.collisions, c.inelastic);
+        // no collisions since the last check: the condition does not hold
+        if collisions == 0 || inelastic as f64 > self.rule.inelastic_fraction * collisions as f64 {
+            return;
+        }
         let w = self.law.elastic_up_to();
         if mean_run(fast.particles().iter().map(|p| p.u), w) < self.rule.mean_run {
             return;
@@ -241,7 +266,10 @@ mod tests {
             r0: 0.1,
             delta: 0.02,
         };
-        let rule = Handoff { mean_run: 8.0 };
+        let rule = Handoff {
+            mean_run: 8.0,
+            inelastic_fraction: 1.0,
+        };
         let mut a = HybridEngine::with_handoff(ring.clone(), law, rule);
         let mut b = HybridEngine::with_handoff(ring, law, rule);
         a.advance(60.0).unwrap();
