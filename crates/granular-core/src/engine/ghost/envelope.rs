@@ -30,7 +30,9 @@
 //! fail at the collision rate; siblings in velocity order overtake each other slowly
 //! (measured in `docs/performance.md`, "The ghost engine"). Runs are therefore built
 //! with their ghosts spread over the slots in velocity order, and a joining ghost takes
-//! the free slot nearest its velocity's place ([`Envelope::slot_near`]).
+//! the free slot nearest its velocity's place ([`Envelope::slot_near`]); a ghost moved
+//! across a boundary takes the one nearest the ghost it has just passed
+//! ([`Envelope::slot_beside`]), which stays the winner of every subtree holding both.
 
 /// Blocks of at most this many slots keep no tournament winners: their root (top,
 /// bottom and validities) is found by a scan of the members ([`Envelope::scan`]), whose
