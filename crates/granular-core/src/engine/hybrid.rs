@@ -285,6 +285,44 @@ mod tests {
         assert!(a.events() < a.counters().collisions);
     }
 
+    /// The inelastic fraction holds the hand-off back past the mean-run rule alone, and
+    /// it too is independent of the slicing.
+    #[test]
+    fn inelastic_fraction_holds_the_handoff_back() {
+        let ring = InitialState {
+            n: 3000,
+            density: 1.0,
+            zero_momentum: true,
+        }
+        .sample(2, 0)
+        .unwrap();
+        let law = Step {
+            r0: 0.1,
+            delta: 0.02,
+        };
+        let by_runs = Handoff {
+            mean_run: 8.0,
+            inelastic_fraction: 1.0,
+        };
+        let both = Handoff {
+            mean_run: 8.0,
+            inelastic_fraction: 0.05,
+        };
+        let mut a = HybridEngine::with_handoff(ring.clone(), law, by_runs);
+        let mut b = HybridEngine::with_handoff(ring.clone(), law, both);
+        let mut c = HybridEngine::with_handoff(ring, law, both);
+        a.advance(200.0).unwrap();
+        b.advance(200.0).unwrap();
+        for k in 1..=41 {
+            c.advance(200.0 * f64::from(k) / 41.0).unwrap();
+        }
+        let (ta, tb) = (a.handed_at().unwrap(), b.handed_at().expect("handed over"));
+        assert!(tb > ta, "{ta} {tb}");
+        assert_eq!(c.handed_at(), Some(tb));
+        assert_eq!(b.counters(), c.counters());
+        assert_eq!(b.snapshot(), c.snapshot());
+    }
+
     /// No elastic window: runs are single particles and it never hands over.
     #[test]
     fn no_window_never_hands_over() {
