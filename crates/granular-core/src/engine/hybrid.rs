@@ -251,10 +251,8 @@ mod tests {
         assert_eq!(mean_run([1.0, 2.0].into_iter(), 0.0), 1.0);
     }
 
-    /// It hands over once the runs are long, and the slicing of `advance` changes
-    /// nothing: the same hand-off time and the same state.
-    #[test]
-    fn hands_over_once_and_independently_of_slicing() {
+    /// The system of the hand-off tests: N = 3000, a wide elastic window.
+    fn system() -> (Ring, Step) {
         let ring = InitialState {
             n: 3000,
             density: 1.0,
@@ -262,10 +260,20 @@ mod tests {
         }
         .sample(2, 0)
         .unwrap();
-        let law = Step {
-            r0: 0.1,
-            delta: 0.02,
-        };
+        (
+            ring,
+            Step {
+                r0: 0.1,
+                delta: 0.02,
+            },
+        )
+    }
+
+    /// It hands over once the runs are long, and the slicing of `advance` changes
+    /// nothing: the same hand-off time and the same state.
+    #[test]
+    fn hands_over_once_and_independently_of_slicing() {
+        let (ring, law) = system();
         let rule = Handoff {
             mean_run: 8.0,
             inelastic_fraction: 1.0,
@@ -289,17 +297,7 @@ mod tests {
     /// it too is independent of the slicing.
     #[test]
     fn inelastic_fraction_holds_the_handoff_back() {
-        let ring = InitialState {
-            n: 3000,
-            density: 1.0,
-            zero_momentum: true,
-        }
-        .sample(2, 0)
-        .unwrap();
-        let law = Step {
-            r0: 0.1,
-            delta: 0.02,
-        };
+        let (ring, law) = system();
         let by_runs = Handoff {
             mean_run: 8.0,
             inelastic_fraction: 1.0,
