@@ -9,7 +9,7 @@
 //! 3. [`fit`] and [`collapse`]: weighted power-law fits with an automatic fit-range
 //!    rule; the collapse-quality measure and its minimisation.
 //! 4. [`estimate`]: every exponent of SPEC §4 from a `StudyData` ([`estimate::estimate_all`]).
-//! 5. [`jackknife`]: the same estimates on delete-one-block replicas -> uncertainties.
+//! 5. [`jackknife`](mod@jackknife): the same estimates on delete-one-block replicas -> uncertainties.
 //! 6. [`output`]: `analysis.json` and `report.md`; [`figures`]: the paper's nine figures
 //!    and the energy figure, PNG and SVG.
 //!

@@ -2,7 +2,7 @@
 //! functions, their signatures, defaults and docstrings are in `python/granular/`; they
 //! call these with their keyword arguments, and these call the library API
 //! (`granular_api`) that the command line calls too. Long calls release the GIL and
-//! honour Ctrl-C ([`wait`]).
+//! honour Ctrl-C (`wait`).
 
 mod errors;
 mod options;

@@ -17,7 +17,7 @@
 //! fit-based standard error, the fit ranges or collapse regions used ([`Part`]), a
 //! status, and the paper's value for comparison only. What each estimate measured is
 //! recorded as an explicit [`Selection`], which jackknife replicas replay
-//! ([`crate::jackknife`]).
+//! ([`crate::jackknife`](mod@crate::jackknife)).
 //!
 //! # Where each exponent is measured
 //!
@@ -47,8 +47,8 @@
 //! # Adding a family
 //!
 //! A new family of scaling relations is one more module: a `pub(crate) fn
-//! estimate(a: &mut Pass)` that makes its estimates with [`pass::Draft`],
-//! [`pass::Pass::power_fit`] and [`pass::Pass::collapse`] (or pushes derived ones), its
+//! estimate(a: &mut Pass)` that makes its estimates with `pass::Draft`,
+//! `pass::Pass::power_fit` and `pass::Pass::collapse` (or pushes derived ones), its
 //! ids in [`EstimateId`], its `CLAIMS` (the paper's statements it tests,
 //! [`claims::Claim`]), and one line in [`FAMILIES`]. Replicas, the report and
 //! `analysis.json` pick it up from the [`Selection`] and the estimates.

@@ -374,7 +374,7 @@ fn grid_columns(f: &Figure) -> Option<usize> {
     (f.panels.len() > 3 && f.panels.iter().all(|p| p.inset.is_none())).then_some(2)
 }
 
-/// Pixel size of a figure: its panels side by side, or in the grid of [`grid_columns`].
+/// Pixel size of a figure: its panels side by side, or in the grid of `grid_columns`.
 #[must_use]
 pub fn figure_size(f: &Figure) -> (u32, u32) {
     match grid_columns(f) {

@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub struct Args {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// Output run directory (must not exist); default: runs/<name>-<UTC time>.
+    /// Output run directory (must not exist); default: runs/{name}-{UTC time}.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     #[command(flatten)]

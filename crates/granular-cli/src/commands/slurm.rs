@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     pub tasks: u64,
     /// Study directory for the scripts, shards, logs and the merge (must not exist;
-    /// on a file system every node sees); default: runs/<name>-slurm-<UTC time>.
+    /// on a file system every node sees); default: runs/{name}-slurm-{UTC time}.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Slurm partition (default: the cluster's default partition).

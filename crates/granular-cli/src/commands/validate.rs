@@ -11,7 +11,7 @@ pub struct Args {
     /// The fast tier (small systems, loose tolerances) instead of the full one.
     #[arg(long)]
     pub fast: bool,
-    /// Output directory for the validation runs; default: runs/validate-<UTC time>.
+    /// Output directory for the validation runs; default: runs/validate-{UTC time}.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     #[command(flatten)]

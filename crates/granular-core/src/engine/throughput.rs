@@ -229,8 +229,8 @@ pub enum ThroughputError {
     #[error("phase time {0}: need finite times > 0, increasing")]
     Phases(f64),
     /// The soft engine runs soft contacts, not the workload's step law: time it with
-    /// [`soft_run`].
-    #[error("the soft engine does not run the step law; use soft_run")]
+    /// [`time_engine`].
+    #[error("the soft engine does not run the step law; time it with time_engine")]
     NotEventDriven,
 }
 

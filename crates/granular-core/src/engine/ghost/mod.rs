@@ -15,18 +15,18 @@
 //!
 //! What makes it polylogarithmic where the runs engine rescans a run per event:
 //!
-//! - **Kinetic envelopes** ([`envelope`]): a run's top and bottom are the roots of a
+//! - **Kinetic envelopes** (`envelope`): a run's top and bottom are the roots of a
 //!   kinetic tournament over its ghosts, kept in velocity order; a ghost leaving or
 //!   joining recomputes one leaf-to-root path, and a pair's next event is the earlier
 //!   of the two boundary ghosts' meeting and the first certificate that could change
-//!   one of them. Runs in blocks of at most [`envelope::SCAN_SLOTS`] slots have no tree:
+//!   one of them. Runs in blocks of at most `envelope::SCAN_SLOTS` slots have no tree:
 //!   a scan of their members gives the top, the bottom and the exact times they change.
-//! - **Crossings by rank** ([`crossings`]): a ghost leaving at the top has passed the
+//! - **Crossings by rank** (`crossings`): a ghost leaving at the top has passed the
 //!   members above it in key order, a count of bits in the run's key bitset; the
 //!   crossings still inside runs at an observation time are inversions, counted by a
 //!   merge sort.
-//! - **A queue over run pairs** ([`queue`]), not over gaps: hundreds of entries late.
-//! - **One arena** ([`arena`]) for every run's ghosts, tree and bitsets.
+//! - **A queue over run pairs** (`queue`), not over gaps: hundreds of entries late.
+//! - **One arena** (`arena`) for every run's ghosts, tree and bitsets.
 //!
 //! An elastic collision between runs moves one ghost across the boundary when the run
 //! on the other side can take it: the left run's top joins the right run beside the

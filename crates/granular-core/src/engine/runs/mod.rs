@@ -24,7 +24,7 @@
 //! run is settled, above everything for a ghost entering at the top, below everything at
 //! the bottom, a merged right run above the left one), and a run keeps its ghosts in key
 //! order. A pair has crossed iff its order now differs from its key order (see
-//! [`lines::overtook`]): a ghost that leaves at the top has crossed the members above
+//! `lines::overtook`): a ghost that leaves at the top has crossed the members above
 //! it in key order that it is faster than; when the engine settles at the end of
 //! [`Engine::advance_with`], an insertion sort from key order to real order swaps each
 //! crossed pair once. Every crossing is one elastic collision of the real gas, so

@@ -24,8 +24,8 @@
 //! (checked every step).
 //!
 //! **Dynamics.** Velocity Verlet with the forces of ring neighbours only
-//! ([`kernel`]), over a structure of arrays of gaps and velocities; the step resolves
-//! the shortest contact present and grows as the gas cools ([`timestep`]).
+//! (`kernel`), over a structure of arrays of gaps and velocities; the step resolves
+//! the shortest contact present and grows as the gas cools (`timestep`).
 //!
 //! **Collisions, for the counters.** A collision is a contact that begins (a gap
 //! closes) and ends (it opens again); it is counted when it ends, with restitution

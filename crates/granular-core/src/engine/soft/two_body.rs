@@ -3,7 +3,7 @@
 //!
 //! [`measure`] collides two particles head-on at approach speed `v` on an otherwise
 //! empty ring with the [`SoftEngine`] itself (same integrator, same step rule as a gas)
-//! and returns `r = (separation speed) / v`. [`reference`] integrates the contact's
+//! and returns `r = (separation speed) / v`. [`reference`](fn@reference) integrates the contact's
 //! dimensionless equation of motion (see [`super::contact`])
 //!
 //! ```text
@@ -126,7 +126,7 @@ pub fn reference(c: &Contact, beta: f64) -> f64 {
     f64::NAN
 }
 
-/// The restitution at approach speed `v` by [`reference`] (`beta = C v^chi`).
+/// The restitution at approach speed `v` by [`reference`](fn@reference) (`beta = C v^chi`).
 #[must_use]
 pub fn reference_at(c: &Contact, v: f64) -> f64 {
     reference(c, c.beta(v))
