@@ -335,8 +335,8 @@ pub fn inelastic(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Valid
 
 /// The same study run with the runs engine (the pass-through picture, other
 /// arithmetic): the same checks against the same exact values, up to `t = 64` (its
-/// full-tier study is half the size and stops at `t = 128`, where the gas already
-/// leaves the sticky value by 2 %: `t1 ~ 100` at this delta).
+/// full-tier study is half the size and stops at `t = 64`: by `t = 128` the gas already
+/// leaves the sticky value by 2 %, `t1 ~ 100` at this delta).
 pub fn inelastic_runs(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
     inelastic_checks(
         dir,

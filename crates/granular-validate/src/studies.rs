@@ -77,9 +77,10 @@ dt = 0
 
 /// The inelastic study run with another engine than the default one (the hybrid
 /// engine, which by `t = 256` has not handed over: there it is the fast engine). In the
-/// full tier it is half the default engine's study (its first 20 realizations,
-/// `t <= 128`; its checks read `t <= 64`): the runs engine is the slowest exact engine,
-/// and its checks are the same exact values at the same tolerance.
+/// full tier it is half the default engine's study (its first 20 realizations), run to
+/// `t = 64`, the last time its checks read: the runs engine is the slowest exact engine
+/// (its octave 64..128 alone cost more than the times before it), and its checks are
+/// the same exact values at the same tolerance.
 fn inelastic_engine_toml(tier: Tier, engine: &str) -> String {
     let toml = inelastic_toml(tier)
         .replace(
@@ -94,12 +95,12 @@ fn inelastic_engine_toml(tier: Tier, engine: &str) -> String {
         Tier::Fast => toml,
         Tier::Full => toml
             .replace("realizations = 40\n", "realizations = 20\n")
-            .replace("t_max = 256 }", "t_max = 128 }"),
+            .replace("t_max = 256 }", "t_max = 64 }"),
     }
 }
 
-/// The step law past the hybrid engine's hand-off (t = 790 on the paper's system at
-/// every paper delta), run by `engine`: the same seeds, so the two runs are the same
+/// The step law past the hybrid engine's hand-off (t = 609-1218 on the paper's system,
+/// by delta; before t = 1024 for this study's N = 5000 at delta = 0.004), run by `engine`: the same seeds, so the two runs are the same
 /// realizations up to the hand-off and statistically equal after it.
 fn late_toml(tier: Tier, engine: &str) -> String {
     let (n, r) = match tier {
@@ -211,7 +212,7 @@ mod tests {
     fn the_full_tier_runs_engine_study_is_the_smaller_one() {
         let full = inelastic_engine_toml(Tier::Full, "runs");
         assert!(full.contains("realizations = 20\n"), "{full}");
-        assert!(full.contains("t_max = 128 }"), "{full}");
+        assert!(full.contains("t_max = 64 }"), "{full}");
         assert!(full.contains("engine = \"runs\""), "{full}");
         assert_eq!(
             inelastic_engine_toml(Tier::Fast, "runs"),
