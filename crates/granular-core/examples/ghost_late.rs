@@ -11,7 +11,10 @@
 //! `target/ghost_late_FROM_DELTA.bin`: time, counters, then `x, u, t` of every particle
 //! as little-endian `f64`); later calls read it. Then the ghost engine is built from that
 //! state and run to `TO`, timed by the thread's CPU time (building included). Printed:
-//! CPU seconds, nanoseconds per collision, events per collision.
+//! CPU seconds, nanoseconds per collision, events per collision. With `GHOST_STATS=1`
+//! also the engine's event counts by kind; with `GHOST_MEM=1` the state's bytes by part
+//! ([`GhostEngine::memory`]) at each doubling of `t` from `FROM` on the way (the
+//! slicing changes nothing; the printing is inside the timed part).
 use granular_core::engine::ghost::GhostEngine;
 use granular_core::engine::{Counters, Engine, fast::FastEngine};
 use granular_core::init::InitialState;
@@ -91,7 +94,21 @@ fn main() {
     let (ring, counters) = state(from, law, &cache);
     let s = cpu();
     let mut g = GhostEngine::from_state(ring, from, counters, law);
-    g.advance(to).expect("advance");
+    if std::env::var_os("GHOST_MEM").is_some() {
+        let mut tt = from;
+        while tt < to {
+            tt = (2.0 * tt).max(tt + 1e-3).min(to);
+            g.advance(tt).expect("advance");
+            println!(
+                "t {tt}: runs {} memory (free, blocks, arena, runs, queue) {:?} state {}",
+                g.runs(),
+                g.memory(),
+                g.state_bytes()
+            );
+        }
+    } else {
+        g.advance(to).expect("advance");
+    }
     let c = g.counters().collisions - counters.collisions;
     let t = cpu() - s;
     println!(

@@ -75,8 +75,13 @@ impl Arena {
         }
     }
 
-    /// The class for a run of `m` members: room for half as many more.
+    /// The class for a run of `m` members: room for half as many more; a single ghost
+    /// gets a block of one slot (early on nearly every run is one ghost, and a block of
+    /// two would take 1.9 MB more at N = 20000; a join grows it by copying).
     pub(crate) fn class_for(m: usize) -> u8 {
+        if m == 1 {
+            return 0;
+        }
         let want = (m + m / 2 + 1).next_power_of_two();
         want.trailing_zeros() as u8
     }
@@ -349,7 +354,8 @@ mod tests {
     #[test]
     fn blocks_are_recycled_and_cleared() {
         let mut a = Arena::new();
-        assert_eq!(Arena::class_for(1), 1);
+        assert_eq!(Arena::class_for(1), 0);
+        assert_eq!(Arena::class_for(2), 2);
         assert_eq!(Arena::class_for(10), 4);
         let b = a.alloc(3);
         let g = Ghost {

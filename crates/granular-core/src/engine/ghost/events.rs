@@ -108,11 +108,12 @@ impl<R: Restitution> GhostEngine<R> {
         };
         let near = (filed - time).abs() <= 1e-9 * time.abs().max(1.0) + rounding;
         let same = (run.pending, run.hit) == (pending, hit);
-        let ok = if same && pending != Pending::Collision {
-            filed == time
-        } else {
-            near
-        };
+        let ok = filed >= self.now
+            && if same && pending != Pending::Collision {
+                filed == time
+            } else {
+                near
+            };
         assert!(
             ok,
             "run {a}: kept prediction {:?} {:?} at {filed}, fresh {pending:?} {hit:?} at {time}, now {}",
@@ -603,8 +604,14 @@ impl<R: Restitution> GhostEngine<R> {
                 id
             }
             None => {
+                // grown by a quarter, as the arena: at early times there are nearly
+                // as many runs as particles, and doubling would hold memory no run uses
+                let len = self.runs.len();
+                if len == self.runs.capacity() {
+                    self.runs.reserve_exact(len / 4 + 1);
+                }
                 self.runs.push(run);
-                (self.runs.len() - 1) as u32
+                len as u32
             }
         };
         if after {

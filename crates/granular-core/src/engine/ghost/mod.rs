@@ -65,6 +65,7 @@ mod arena;
 mod crossings;
 mod envelope;
 mod events;
+mod free_slots;
 mod queue;
 
 use super::{CollapseGuard, Counters, Engine, EngineError, EventSink, due};
@@ -240,6 +241,7 @@ impl<R: Restitution> GhostEngine<R> {
             });
             start = end;
         }
+        e.runs.shrink_to_fit();
         let k = e.runs.len() as u32;
         for i in 0..k {
             e.runs[i as usize].next = (i + 1) % k;
