@@ -19,8 +19,9 @@
 //! The hand-off changes nothing physical: both engines are exact, and from the
 //! hand-off on the trajectory is the ghost engine's (its arithmetic differs from the
 //! fast engine's, so a chaotic system then parts from the fast engine's trajectory as two
-//! differently rounded engines do). The default threshold is the measured crossover of
-//! the two engines' cost per collision (`docs/performance.md`, "The ghost engine").
+//! differently rounded engines do). The default fraction is where handing over cost
+//! least in whole runs at the paper's smallest and largest delta alike
+//! (`docs/performance.md`, "The ghost engine", fourth round).
 
 use super::fast::FastEngine;
 use super::ghost::GhostEngine;
@@ -152,8 +153,10 @@ impl<R: Restitution> HybridEngine<R> {
         let c = fast.counters();
         let (collisions, inelastic) = (c.collisions - self.checked.0, c.inelastic - self.checked.1);
         self.checked = (c.collisions, c.inelastic);
-        // no collisions since the last check: the condition does not hold
-        if collisions == 0 || inelastic as f64 > self.rule.inelastic_fraction * collisions as f64 {
+        // no collisions since the last check: the condition does not hold (nor does a
+        // NaN fraction)
+        let few = inelastic as f64 <= self.rule.inelastic_fraction * collisions as f64;
+        if collisions == 0 || !few {
             return;
         }
         let w = self.law.elastic_up_to();
@@ -319,6 +322,29 @@ mod tests {
         assert_eq!(c.handed_at(), Some(tb));
         assert_eq!(b.counters(), c.counters());
         assert_eq!(b.snapshot(), c.snapshot());
+    }
+
+    /// No collisions between two checks: the fraction `0 / 0` does not let it hand
+    /// over, though the one run spans the whole ring.
+    #[test]
+    fn no_collisions_no_handoff() {
+        use crate::ring::Particle;
+        let particles = (0..100)
+            .map(|i| Particle {
+                x: f64::from(i),
+                u: 0.5,
+                t: 0.0,
+            })
+            .collect();
+        let ring = Ring::from_parts(100.0, particles);
+        let law = Step {
+            r0: 0.1,
+            delta: 0.01,
+        };
+        let mut e = HybridEngine::new(ring, law);
+        e.advance(300.0).unwrap();
+        assert_eq!(e.counters().collisions, 0);
+        assert_eq!(e.handed_at(), None);
     }
 
     /// No elastic window: runs are single particles and it never hands over.
