@@ -50,7 +50,7 @@ fn clock(wall: bool) -> Clock {
 pub struct Args {
     /// Run the engines to this time (default 2048; 256 with --quick; with --projection
     /// the paper preset's last time, 32768).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub t_max: Option<f64>,
     /// Only the projection: seconds per realization of each paper delta and the paper
     /// preset's projected core-hours per engine (a quarter of an hour with the default
@@ -63,8 +63,8 @@ pub struct Args {
     pub engines: Vec<EngineKind>,
     /// Where the projection's runs are split into phases, each reported per collision
     /// beside the baseline's; repeatable (default: 2048 and 8192, the late-time window
-    /// 2048..8192).
-    #[arg(long = "phase-at", value_name = "T")]
+    /// 2048..8192); times >= 1, an edge within 1 of the one before or of the end dropped.
+    #[arg(long = "phase-at", value_name = "T", allow_negative_numbers = true)]
     pub phase_at: Vec<f64>,
     /// Interleaved repeats of each measurement (medians are reported).
     #[arg(long, default_value_t = 1)]
@@ -297,6 +297,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             "--phase-at: only the projection takes phases, and --quick has none",
         ));
     }
+    super::projection::check_phases(&a.phase_at)?;
     let phases = if a.phase_at.is_empty() {
         super::projection::DEFAULT_PHASES.to_vec()
     } else {

@@ -110,6 +110,32 @@ fn preset(name: &str) -> anyhow::Result<(Vec<f64>, u64, f64)> {
     Ok((deltas, study.realizations(), study.schedule.t_max()))
 }
 
+/// Refuses phase times that are not finite or below 1 (the first phase, from 0, would
+/// be too short to hold collisions at every delta); called before anything is measured.
+pub fn check_phases(phases: &[f64]) -> anyhow::Result<()> {
+    for &t in phases {
+        if !(t.is_finite() && t >= 1.0) {
+            return Err(input(format!("--phase-at {t}: need a finite time >= 1")));
+        }
+    }
+    Ok(())
+}
+
+/// The edges of the phases of runs to `t_max`, in order: an edge less than one time
+/// unit after the one before (or before `t_max`) is dropped, so that every phase holds
+/// collisions at every delta.
+fn phase_edges(phases: &[f64], t_max: f64) -> Vec<f64> {
+    let mut sorted = phases.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mut edges: Vec<f64> = Vec::new();
+    for t in sorted {
+        if t - edges.last().copied().unwrap_or(0.0) >= 1.0 && t <= t_max - 1.0 {
+            edges.push(t);
+        }
+    }
+    edges
+}
+
 /// One delta's phases of one engine, as a line: nanoseconds per collision and the
 /// speed-up per collision over the baseline's same phase.
 fn phase_line(phases: &[Phase], base: &[Phase]) -> String {
@@ -173,14 +199,8 @@ pub fn measure(
 ) -> anyhow::Result<Projection> {
     let (deltas, realizations, preset_t) = preset("paper")?;
     let t_max = t_max.unwrap_or(preset_t);
-    for &t in phases {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(input(format!("--phase-at {t}: need a finite time > 0")));
-        }
-    }
-    let mut phases: Vec<f64> = phases.iter().copied().filter(|&t| t < t_max).collect();
-    phases.sort_by(f64::total_cmp);
-    phases.dedup();
+    check_phases(phases)?;
+    let phases = phase_edges(phases, t_max);
     say(format!(
         "## projection: the paper preset ({} deltas x {realizations} realizations, t = 0..{t_max}), \
          one realization per delta, {} clock",
@@ -273,4 +293,26 @@ pub fn measure(
         comparisons,
         engines: costs,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phase_edges_leave_no_short_phase() {
+        assert_eq!(
+            phase_edges(&[8192.0, 2048.0], 32769.0),
+            vec![2048.0, 8192.0]
+        );
+        // duplicates, edges closer than 1 to the one before or to the end: dropped
+        assert_eq!(
+            phase_edges(&[2.0, 2.0, 2.5, 3.0, 31.5, 40.0], 32.0),
+            vec![2.0, 3.0]
+        );
+        assert!(phase_edges(&[1.0], 1.5).is_empty());
+        assert!(check_phases(&[0.5]).is_err());
+        assert!(check_phases(&[f64::NAN]).is_err());
+        assert!(check_phases(&[1.0, 7.0]).is_ok());
+    }
 }

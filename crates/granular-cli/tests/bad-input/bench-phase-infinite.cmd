@@ -1,2 +1,2 @@
 # command: granular bench --projection --t-max 4 --phase-at inf
-# error: --phase-at inf: need a finite time > 0
+# error: --phase-at inf: need a finite time >= 1
