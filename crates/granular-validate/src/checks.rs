@@ -6,7 +6,9 @@ use crate::studies::Tier;
 use granular_analysis::data::CaseData;
 use granular_analysis::run::RunData;
 use granular_analysis::theory;
-use granular_core::restitution::Law;
+use granular_core::engine::Engine;
+use granular_core::engine::hybrid::HybridEngine;
+use granular_core::restitution::{Law, Step};
 use granular_ensemble::study::Study;
 use serde::Serialize;
 use std::path::Path;
@@ -28,8 +30,11 @@ pub struct Check {
     pub tolerance: f64,
     /// Where the exact value comes from.
     pub reference: String,
-    /// Whether the deviation is within the tolerance.
+    /// Whether the deviation is within the tolerance (for a bound, whether the
+    /// measurement is at most `exact`).
     pub passed: bool,
+    /// A one-sided check: `exact` is an upper bound, not a value to reach.
+    pub bound: bool,
 }
 
 impl Check {
@@ -51,6 +56,28 @@ impl Check {
             tolerance,
             reference: reference.into(),
             passed,
+            bound: false,
+        }
+    }
+
+    /// A one-sided check: `measured` must be finite and at most `bound`.
+    pub(crate) fn at_most(
+        group: &str,
+        quantity: String,
+        measured: f64,
+        bound: f64,
+        reference: &str,
+    ) -> Self {
+        Check {
+            group: group.into(),
+            quantity,
+            measured,
+            stderr: f64::NAN,
+            exact: bound,
+            tolerance: 0.0,
+            reference: reference.into(),
+            passed: measured.is_finite() && measured <= bound,
+            bound: true,
         }
     }
 
@@ -92,8 +119,13 @@ impl Report {
             } else {
                 String::new()
             };
+            let tolerance = if c.bound {
+                "at most".to_string()
+            } else {
+                format!("{:.1}%", 100.0 * c.tolerance)
+            };
             s.push_str(&format!(
-                "| {} | {} | {:.5} ± {:.5} | {:.5} | {:+.2}%{} | {:.1}% | {} | {} |\n",
+                "| {} | {} | {:.5} ± {:.5} | {:.5} | {:+.2}%{} | {} | {} | {} |\n",
                 c.group,
                 c.quantity,
                 c.measured,
@@ -101,7 +133,7 @@ impl Report {
                 c.exact,
                 100.0 * dev,
                 z,
-                100.0 * c.tolerance,
+                tolerance,
                 if c.passed { "pass" } else { "FAIL" },
                 c.reference
             ));
@@ -347,6 +379,22 @@ pub fn inelastic_runs(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, 
     )
 }
 
+/// When the hybrid engine (its default hand-off rule, as `engine = "hybrid"` runs it)
+/// hands over on realization 0 of `study`'s first case, if it does by `until`.
+fn handoff_time(study: &Study, until: f64) -> Result<Option<f64>, ValidateError> {
+    let bad = |e: String| ValidateError::Table(format!("hybrid hand-off: {e}"));
+    let Some(Law::Step { r0, delta }) = study.cases.first().map(|c| c.law) else {
+        return Err(bad("the late study must use the step law".into()));
+    };
+    let ring = study
+        .init
+        .sample(study.seed(), 0)
+        .map_err(|e| bad(e.to_string()))?;
+    let mut engine = HybridEngine::new(ring, Step { r0, delta });
+    engine.advance(until).map_err(|e| bad(e.to_string()))?;
+    Ok(engine.handed_at())
+}
+
 /// A study whose checks are made by another study's evaluation.
 pub fn none(_dir: &Path, _all: &Path, _tier: Tier) -> Result<Vec<Check>, ValidateError> {
     Ok(Vec::new())
@@ -354,11 +402,22 @@ pub fn none(_dir: &Path, _all: &Path, _tier: Tier) -> Result<Vec<Check>, Validat
 
 /// The hybrid engine past its hand-off against the fast engine on the same
 /// realizations (`late-fast`): energy and collisions per particle after the hand-off,
-/// and the large-m cluster distribution, as ratios that must be 1.
+/// and the large-m cluster distribution, as ratios that must be 1; and the hand-off
+/// itself, before the first time compared (else the ratios would compare the fast
+/// engine with itself), on the study's first realization rebuilt and run again.
 pub fn late_hybrid(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
     let g = "hybrid engine after its hand-off, against the fast engine";
     let hybrid = Run::load(dir)?;
     let fast = Run::load(&all.join("late-fast"))?;
+    let first = 1024.0;
+    let handed = handoff_time(hybrid.study(), first)?;
+    let mut out = vec![Check::at_most(
+        g,
+        format!("hand-off time of the hybrid engine, realization 0 (none by t = {first}: inf)"),
+        handed.unwrap_or(f64::INFINITY),
+        first,
+        "the comparisons below are after it",
+    )];
     let tol = match tier {
         Tier::Fast => 0.05,
         Tier::Full => 0.02,
@@ -370,8 +429,7 @@ pub fn late_hybrid(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Val
         let r = a / b;
         (r, r * ((sa / a).powi(2) + (sb / b).powi(2)).sqrt())
     };
-    let mut out = Vec::new();
-    for t in [1024.0, 2048.0] {
+    for t in [first, 2048.0] {
         out.push(Check::new(
             g,
             format!("E at t = {t}, hybrid / fast"),

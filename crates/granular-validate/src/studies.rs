@@ -100,8 +100,9 @@ fn inelastic_engine_toml(tier: Tier, engine: &str) -> String {
 }
 
 /// The step law past the hybrid engine's hand-off (t = 609-1218 on the paper's system,
-/// by delta; before t = 1024 for this study's N = 5000 at delta = 0.004), run by `engine`: the same seeds, so the two runs are the same
-/// realizations up to the hand-off and statistically equal after it.
+/// by delta; before t = 1024 here, which `checks::late_hybrid` checks), run by
+/// `engine`: the same seeds, so the two runs are the same realizations up to the
+/// hand-off and statistically equal after it.
 fn late_toml(tier: Tier, engine: &str) -> String {
     let (n, r) = match tier {
         Tier::Fast => (1_000, 4),
