@@ -411,7 +411,8 @@ fn analyze_and_figures_read_a_run_directory() {
 }
 
 /// The projection split into phases: per engine, every phase's collisions add up to
-/// the run's, and the baseline's speed-up over itself is 1.
+/// the run's, and the baseline's speed-up over itself is 1; with two repeats, each
+/// speed-up lies between its two repeats' own (the median of two is their mean).
 #[test]
 fn bench_projection_reports_phases() {
     let tmp = tempfile::tempdir().unwrap();
@@ -432,12 +433,29 @@ fn bench_projection_reports_phases() {
             "fast",
             "--engine",
             "ghost",
+            "--repeats",
+            "2",
             "--json",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let p = &v["projection"];
+    let within = |x: &serde_json::Value| {
+        let s = x["speedup"].as_f64().unwrap();
+        let r: Vec<f64> = x["speedup_by_repeat"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_f64().unwrap())
+            .collect();
+        assert_eq!(r.len(), 2);
+        let (lo, hi) = (r[0].min(r[1]), r[0].max(r[1]));
+        assert!(
+            s >= lo * (1.0 - 1e-12) && s <= hi * (1.0 + 1e-12),
+            "{s} {r:?}"
+        );
+    };
     // sorted, and the one after t_max left out
     assert_eq!(p["phases"], serde_json::json!([1.0, 2.0]));
     let comparisons = p["comparisons"].as_array().unwrap();
@@ -450,6 +468,8 @@ fn bench_projection_reports_phases() {
             .map(|x| (x["from"].as_f64().unwrap(), x["to"].as_f64().unwrap()))
             .collect();
         assert_eq!(bounds, vec![(0.0, 1.0), (1.0, 2.0), (2.0, 4.0)]);
+        within(cost);
+        phases.iter().for_each(within);
         let in_phases: u64 = phases
             .iter()
             .map(|x| x["collisions"].as_u64().unwrap())

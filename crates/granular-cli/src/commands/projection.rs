@@ -47,6 +47,9 @@ pub struct PhaseCost {
     pub ns_per_collision: f64,
     /// The first engine's nanoseconds per collision over this one's.
     pub speedup: f64,
+    /// The same within each repeat (the phase's times of that repeat summed over the
+    /// deltas), in repeat order: the spread of the median above.
+    pub speedup_by_repeat: Vec<f64>,
 }
 
 /// One engine's cost of the preset.
@@ -60,6 +63,9 @@ pub struct EngineCost {
     pub seconds_all_deltas: f64,
     /// The first engine's total over this one's (the speed-up of a whole realization).
     pub speedup: f64,
+    /// The same within each repeat (that repeat's times summed over the deltas), in
+    /// repeat order: the spread of the speed-up above.
+    pub speedup_by_repeat: Vec<f64>,
     /// Engine state after the last time, per delta (bytes).
     pub state_bytes: Vec<usize>,
     /// Projected core-hours of the whole preset.
@@ -155,6 +161,25 @@ fn phase_line(phases: &[Phase], base: &[Phase]) -> String {
     format!("{:>19} phases: {}", "", parts.join(" | "))
 }
 
+/// For each repeat, `seconds(comparison, repeat)` summed over the comparisons (the
+/// deltas).
+fn by_repeat(comparisons: &[Comparison], seconds: impl Fn(&Comparison, usize) -> f64) -> Vec<f64> {
+    let repeats = comparisons.first().map_or(0, |c| c.repeats);
+    (0..repeats)
+        .map(|r| comparisons.iter().map(|c| seconds(c, r)).sum())
+        .collect()
+}
+
+/// The range of `values` as text, `" (repeats a-b)"`, or nothing for fewer than two.
+fn spread(values: &[f64]) -> String {
+    if values.len() < 2 {
+        return String::new();
+    }
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    format!(" (repeats {lo:.2}-{hi:.2}x)")
+}
+
 /// Engine `e`'s phases summed over the deltas of `comparisons`, against engine 0's.
 fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
     let sum = |e: usize, k: usize| -> (u64, f64) {
@@ -174,6 +199,13 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
             let (collisions, seconds) = sum(e, k);
             let (bc, bs) = sum(0, k);
             let ns = 1e9 * seconds / collisions as f64;
+            let per_repeat =
+                |e: usize| by_repeat(comparisons, |c, r| c.runs[e].phases[k].seconds[r]);
+            let speedup_by_repeat = per_repeat(0)
+                .iter()
+                .zip(per_repeat(e))
+                .map(|(b, s)| (b / bc as f64) / (s / collisions as f64))
+                .collect();
             PhaseCost {
                 from: p.from,
                 to: p.to,
@@ -181,6 +213,7 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
                 seconds,
                 ns_per_collision: ns,
                 speedup: (1e9 * bs / bc as f64) / ns,
+                speedup_by_repeat,
             }
         })
         .collect()
@@ -248,11 +281,17 @@ pub fn measure(
                 .map(|c| median(&c.runs[e].seconds))
                 .collect();
             let all = total(e);
+            let per_repeat = |e: usize| by_repeat(&comparisons, |c, r| c.runs[e].seconds[r]);
             EngineCost {
                 engine,
                 seconds,
                 seconds_all_deltas: all,
                 speedup: base / all,
+                speedup_by_repeat: per_repeat(0)
+                    .iter()
+                    .zip(per_repeat(e))
+                    .map(|(b, s)| b / s)
+                    .collect(),
                 state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
                 core_hours: all * realizations as f64 / 3600.0,
                 phases: phase_costs(&comparisons, e),
@@ -261,11 +300,12 @@ pub fn measure(
         .collect();
     for c in &costs {
         say(format!(
-            "projected paper preset, {}: {:.1} CPU s per realization of all deltas, {:.2}x {}, {:.0} core-hours",
+            "projected paper preset, {}: {:.1} CPU s per realization of all deltas, {:.2}x {}{}, {:.0} core-hours",
             c.engine.name(),
             c.seconds_all_deltas,
             c.speedup,
             engines[0].name(),
+            spread(&c.speedup_by_repeat),
             c.core_hours
         ));
     }
@@ -273,13 +313,14 @@ pub fn measure(
         for c in &costs {
             for p in &c.phases {
                 say(format!(
-                    "phase {}..{}, all deltas, {}: {:.1} ns per collision, {:.2}x {} per collision",
+                    "phase {}..{}, all deltas, {}: {:.1} ns per collision, {:.2}x {} per collision{}",
                     p.from,
                     p.to,
                     c.engine.name(),
                     p.ns_per_collision,
                     p.speedup,
-                    engines[0].name()
+                    engines[0].name(),
+                    spread(&p.speedup_by_repeat)
                 ));
             }
         }
@@ -314,5 +355,11 @@ mod tests {
         assert!(check_phases(&[0.5]).is_err());
         assert!(check_phases(&[f64::NAN]).is_err());
         assert!(check_phases(&[1.0, 7.0]).is_ok());
+    }
+
+    #[test]
+    fn spread_of_repeats() {
+        assert_eq!(spread(&[1.5]), "");
+        assert_eq!(spread(&[1.5, 1.25, 1.75]), " (repeats 1.25-1.75x)");
     }
 }
