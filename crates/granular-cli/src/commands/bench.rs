@@ -268,7 +268,9 @@ fn observation(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Obser
     })
 }
 
-pub fn exec(a: Args) -> anyhow::Result<()> {
+/// The flags checked before anything runs: the engines' time, the projection's
+/// engines and phase edges (defaults filled in).
+fn checked(a: &Args) -> anyhow::Result<(f64, Vec<EngineKind>, Vec<f64>)> {
     let t_max = a.t_max.unwrap_or(if a.quick { 256.0 } else { 2048.0 });
     if !(t_max.is_finite() && t_max >= 1.0) {
         return Err(input(format!("--t-max {t_max}: need t_max >= 1")));
@@ -281,48 +283,32 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             "--engine: only the projection takes engines, and --quick has none",
         ));
     }
-    let clock = clock(a.wall);
-    let say = |s: String| {
-        if !a.json {
-            println!("{s}");
-        }
-    };
-    let projected = if a.engines.is_empty() {
-        super::projection::DEFAULT_ENGINES.to_vec()
-    } else {
-        a.engines.clone()
-    };
     if !a.phase_at.is_empty() && !a.projection && a.quick {
         return Err(input(
             "--phase-at: only the projection takes phases, and --quick has none",
         ));
     }
     super::projection::check_phases(&a.phase_at)?;
+    let projected = if a.engines.is_empty() {
+        super::projection::DEFAULT_ENGINES.to_vec()
+    } else {
+        a.engines.clone()
+    };
     let phases = if a.phase_at.is_empty() {
         super::projection::DEFAULT_PHASES.to_vec()
     } else {
         a.phase_at.clone()
     };
-    if a.projection {
-        let p = super::projection::measure(&projected, (a.t_max, &phases), a.repeats, clock, &say)?;
-        if a.json {
-            let report = Report {
-                program: program(),
-                clock: clock.name,
-                engines: Vec::new(),
-                soft: Vec::new(),
-                scaling: None,
-                observation: None,
-                projection: Some(p),
-            };
-            println!("{}", serde_json::to_string(&report)?);
-        }
-        return Ok(());
-    }
-    say(format!(
-        "# granular bench: N = 20000, r0 = 0.1, t = 0..{t_max}, clock {}, {} repeat(s)",
-        clock.name, a.repeats
-    ));
+    Ok((t_max, projected, phases))
+}
+
+/// The engine table: heap, fast and runs engine at two deltas.
+fn engine_table(
+    t_max: f64,
+    repeats: usize,
+    clock: Clock,
+    say: &dyn Fn(String),
+) -> anyhow::Result<Vec<Comparison>> {
     say("## engines (single thread, same realization, interleaved)".into());
     say(format!(
         "{:>8} {:>12} {:>10} {:>10} {:>8} {:>10} {:>8} {:>8} {:>12} {:>12}",
@@ -342,7 +328,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         let c = compare_with(
             &Workload::paper(delta, t_max),
             &[EngineKind::Heap, EngineKind::Fast, EngineKind::Runs],
-            a.repeats,
+            repeats,
             clock,
         )?;
         let (h, f, g) = (&c.runs[0], &c.runs[1], &c.runs[2]);
@@ -365,7 +351,17 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         engines.push(c);
     }
     say("(x heap: speed as a multiple of the straightforward heap engine's; x fast: of the fast engine's)".into());
-    let soft_t = if a.quick { 2.0 } else { 16.0 };
+    Ok(engines)
+}
+
+/// The soft-contact rows beside the fast engine.
+fn soft_table(
+    quick: bool,
+    repeats: usize,
+    clock: Clock,
+    say: &dyn Fn(String),
+) -> anyhow::Result<Vec<Timing>> {
+    let soft_t = if quick { 2.0 } else { 16.0 };
     say(format!(
         "## soft contacts beside the fast engine (N = 20000, t = 0..{soft_t}, single thread, {} clock)",
         clock.name
@@ -374,7 +370,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         "{:<36} {:>8} {:>12} {:>12} {:>16} {:>14}",
         "engine, law", "engine", "collisions", "events", "particle-steps/s", "time units/s"
     ));
-    let soft = soft_rows(soft_t, a.repeats, clock)?;
+    let soft = soft_rows(soft_t, repeats, clock)?;
     for t in &soft {
         let steps = if t.engine == "soft" {
             format!("{:.3e}", t.n as f64 * t.events_per_second)
@@ -386,6 +382,39 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             t.law, t.engine, t.collisions, t.events, steps, t.time_per_second
         ));
     }
+    Ok(soft)
+}
+
+pub fn exec(a: Args) -> anyhow::Result<()> {
+    let (t_max, projected, phases) = checked(&a)?;
+    let clock = clock(a.wall);
+    let say = |s: String| {
+        if !a.json {
+            println!("{s}");
+        }
+    };
+    if a.projection {
+        let p = super::projection::measure(&projected, (a.t_max, &phases), a.repeats, clock, &say)?;
+        if a.json {
+            let report = Report {
+                program: program(),
+                clock: clock.name,
+                engines: Vec::new(),
+                soft: Vec::new(),
+                scaling: None,
+                observation: None,
+                projection: Some(p),
+            };
+            println!("{}", serde_json::to_string(&report)?);
+        }
+        return Ok(());
+    }
+    say(format!(
+        "# granular bench: N = 20000, r0 = 0.1, t = 0..{t_max}, clock {}, {} repeat(s)",
+        clock.name, a.repeats
+    ));
+    let engines = engine_table(t_max, a.repeats, clock, &say)?;
+    let soft = soft_table(a.quick, a.repeats, clock, &say)?;
     let (realizations, scale_t) = if a.quick { (4, 64.0) } else { (8, 256.0) };
     say(format!(
         "## ensemble: {realizations} realizations to t = {scale_t}, wall clock"

@@ -219,6 +219,76 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
         .collect()
 }
 
+/// Each engine's cost of the preset from the deltas' comparisons (engine 0 the
+/// baseline), for `realizations` per delta.
+fn engine_costs(
+    comparisons: &[Comparison],
+    engines: &[EngineKind],
+    realizations: u64,
+) -> Vec<EngineCost> {
+    let total = |e: usize| -> f64 { comparisons.iter().map(|c| median(&c.runs[e].seconds)).sum() };
+    let base = total(0);
+    engines
+        .iter()
+        .enumerate()
+        .map(|(e, &engine)| {
+            let seconds: Vec<f64> = comparisons
+                .iter()
+                .map(|c| median(&c.runs[e].seconds))
+                .collect();
+            let all = total(e);
+            let per_repeat = |e: usize| by_repeat(comparisons, |c, r| c.runs[e].seconds[r]);
+            EngineCost {
+                engine,
+                seconds,
+                seconds_all_deltas: all,
+                speedup: base / all,
+                speedup_by_repeat: per_repeat(0)
+                    .iter()
+                    .zip(per_repeat(e))
+                    .map(|(b, s)| b / s)
+                    .collect(),
+                state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
+                core_hours: all * realizations as f64 / 3600.0,
+                phases: phase_costs(comparisons, e),
+            }
+        })
+        .collect()
+}
+
+/// The summary lines: each engine's projected preset, then (with `phased`) each
+/// phase over all deltas, against `baseline`.
+fn summary(costs: &[EngineCost], baseline: EngineKind, phased: bool, say: &dyn Fn(String)) {
+    for c in costs {
+        say(format!(
+            "projected paper preset, {}: {:.1} CPU s per realization of all deltas, {:.2}x {}{}, {:.0} core-hours",
+            c.engine.name(),
+            c.seconds_all_deltas,
+            c.speedup,
+            baseline.name(),
+            spread(&c.speedup_by_repeat),
+            c.core_hours
+        ));
+    }
+    if !phased {
+        return;
+    }
+    for c in costs {
+        for p in &c.phases {
+            say(format!(
+                "phase {}..{}, all deltas, {}: {:.1} ns per collision, {:.2}x {} per collision{}",
+                p.from,
+                p.to,
+                c.engine.name(),
+                p.ns_per_collision,
+                p.speedup,
+                baseline.name(),
+                spread(&p.speedup_by_repeat)
+            ));
+        }
+    }
+}
+
 /// Measures the paper preset's cost with `engines` (the first is the ratios' baseline),
 /// each realization run to `t_max` (default: the preset's last time) and split at
 /// `phases`, `repeats` interleaved repeats. `say` gets each line of the table as it is
@@ -270,61 +340,8 @@ pub fn measure(
         }
         comparisons.push(c);
     }
-    let total = |e: usize| -> f64 { comparisons.iter().map(|c| median(&c.runs[e].seconds)).sum() };
-    let base = total(0);
-    let costs: Vec<EngineCost> = engines
-        .iter()
-        .enumerate()
-        .map(|(e, &engine)| {
-            let seconds: Vec<f64> = comparisons
-                .iter()
-                .map(|c| median(&c.runs[e].seconds))
-                .collect();
-            let all = total(e);
-            let per_repeat = |e: usize| by_repeat(&comparisons, |c, r| c.runs[e].seconds[r]);
-            EngineCost {
-                engine,
-                seconds,
-                seconds_all_deltas: all,
-                speedup: base / all,
-                speedup_by_repeat: per_repeat(0)
-                    .iter()
-                    .zip(per_repeat(e))
-                    .map(|(b, s)| b / s)
-                    .collect(),
-                state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
-                core_hours: all * realizations as f64 / 3600.0,
-                phases: phase_costs(&comparisons, e),
-            }
-        })
-        .collect();
-    for c in &costs {
-        say(format!(
-            "projected paper preset, {}: {:.1} CPU s per realization of all deltas, {:.2}x {}{}, {:.0} core-hours",
-            c.engine.name(),
-            c.seconds_all_deltas,
-            c.speedup,
-            engines[0].name(),
-            spread(&c.speedup_by_repeat),
-            c.core_hours
-        ));
-    }
-    if !phases.is_empty() {
-        for c in &costs {
-            for p in &c.phases {
-                say(format!(
-                    "phase {}..{}, all deltas, {}: {:.1} ns per collision, {:.2}x {} per collision{}",
-                    p.from,
-                    p.to,
-                    c.engine.name(),
-                    p.ns_per_collision,
-                    p.speedup,
-                    engines[0].name(),
-                    spread(&p.speedup_by_repeat)
-                ));
-            }
-        }
-    }
+    let costs = engine_costs(&comparisons, engines, realizations);
+    summary(&costs, engines[0], !phases.is_empty(), say);
     Ok(Projection {
         preset: "paper",
         deltas,
