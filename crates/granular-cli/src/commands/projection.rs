@@ -14,7 +14,7 @@ use crate::failure::input;
 use granular_api::program;
 use granular_core::engine::EngineKind;
 use granular_core::engine::throughput::{
-    Clock, Comparison, Phase, Workload, compare_phased, median,
+    Clock, Comparison, EngineRun, Phase, Workload, compare_phased, median,
 };
 use granular_core::restitution::Law;
 use granular_ensemble::config::Config;
@@ -161,13 +161,17 @@ fn phase_line(phases: &[Phase], base: &[Phase]) -> String {
     format!("{:>19} phases: {}", "", parts.join(" | "))
 }
 
-/// For each repeat, `seconds(comparison, repeat)` summed over the comparisons (the
-/// deltas).
-fn by_repeat(comparisons: &[Comparison], seconds: impl Fn(&Comparison, usize) -> f64) -> Vec<f64> {
+/// For each repeat, engine 0's time over engine `e`'s, each summed over the
+/// comparisons (the deltas); `seconds(run, repeat)` reads a run's time.
+fn speedups_by_repeat(
+    comparisons: &[Comparison],
+    e: usize,
+    seconds: impl Fn(&EngineRun, usize) -> f64,
+) -> Vec<f64> {
     let repeats = comparisons.first().map_or(0, |c| c.repeats);
-    (0..repeats)
-        .map(|r| comparisons.iter().map(|c| seconds(c, r)).sum())
-        .collect()
+    let sum =
+        |e: usize, r: usize| -> f64 { comparisons.iter().map(|c| seconds(&c.runs[e], r)).sum() };
+    (0..repeats).map(|r| sum(0, r) / sum(e, r)).collect()
 }
 
 /// The range of `values` as text, `" (repeats a-b)"`, or nothing for fewer than two.
@@ -199,13 +203,11 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
             let (collisions, seconds) = sum(e, k);
             let (bc, bs) = sum(0, k);
             let ns = 1e9 * seconds / collisions as f64;
-            let per_repeat =
-                |e: usize| by_repeat(comparisons, |c, r| c.runs[e].phases[k].seconds[r]);
-            let speedup_by_repeat = per_repeat(0)
-                .iter()
-                .zip(per_repeat(e))
-                .map(|(b, s)| (b / bc as f64) / (s / collisions as f64))
-                .collect();
+            let speedup_by_repeat =
+                speedups_by_repeat(comparisons, e, |run, r| run.phases[k].seconds[r])
+                    .iter()
+                    .map(|x| x * collisions as f64 / bc as f64)
+                    .collect();
             PhaseCost {
                 from: p.from,
                 to: p.to,
@@ -237,17 +239,12 @@ fn engine_costs(
                 .map(|c| median(&c.runs[e].seconds))
                 .collect();
             let all = total(e);
-            let per_repeat = |e: usize| by_repeat(comparisons, |c, r| c.runs[e].seconds[r]);
             EngineCost {
                 engine,
                 seconds,
                 seconds_all_deltas: all,
                 speedup: base / all,
-                speedup_by_repeat: per_repeat(0)
-                    .iter()
-                    .zip(per_repeat(e))
-                    .map(|(b, s)| b / s)
-                    .collect(),
+                speedup_by_repeat: speedups_by_repeat(comparisons, e, |run, r| run.seconds[r]),
                 state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
                 core_hours: all * realizations as f64 / 3600.0,
                 phases: phase_costs(comparisons, e),
