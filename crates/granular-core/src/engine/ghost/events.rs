@@ -1,5 +1,6 @@
 //! The ghost engine's events: a collision between two runs, and what it does to them
-//! (ghosts leaving and joining, new runs, merges), certificate failures, predictions.
+//! (ghosts leaving and joining, new runs; the merges that follow are in
+//! [`super::merge`]), certificate failures, predictions.
 
 use super::arena::{Arena, Block, key_words};
 use super::crossings;
@@ -21,24 +22,6 @@ fn meeting(a: &Ghost, b: &Ghost, offset: f64, now: f64) -> f64 {
     } else {
         f64::INFINITY
     }
-}
-
-/// Two sequences in (near) velocity order merged into one.
-fn merge_by_velocity(a: &[Ghost], b: &[Ghost]) -> Vec<Ghost> {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() && j < b.len() {
-        if b[j].u < a[i].u {
-            out.push(b[j]);
-            j += 1;
-        } else {
-            out.push(a[i]);
-            i += 1;
-        }
-    }
-    out.extend_from_slice(&a[i..]);
-    out.extend_from_slice(&b[j..]);
-    out
 }
 
 /// A run's bottom or top as the pair beside it reads it: block, slot, ghost, validity.
@@ -447,7 +430,7 @@ impl<R: Restitution> GhostEngine<R> {
 
     /// The key for a ghost joining run `x` at its top or bottom (renumbering the run's
     /// keys if they ran out at that end); updates the run's key bounds.
-    fn next_key(&mut self, x: u32, top: bool) -> i64 {
+    pub(super) fn next_key(&mut self, x: u32, top: bool) -> i64 {
         let run = self.runs[x as usize];
         let kbits = 64 * key_words(run.block.p()) as i64;
         if run.len == 0 {
@@ -497,7 +480,7 @@ impl<R: Restitution> GhostEngine<R> {
     /// A slot that a ghost left in this event (still vacant, its winners not yet
     /// recomputed) is taken first: one pass up the tree then does both the departure and
     /// the arrival.
-    fn insert(&mut self, x: u32, g: Ghost) {
+    pub(super) fn insert(&mut self, x: u32, g: Ghost) {
         let run = self.runs[x as usize];
         if let Some(k) = self
             .vacant
@@ -552,33 +535,6 @@ impl<R: Restitution> GhostEngine<R> {
         self.runs[x as usize].len += 1;
         #[cfg(debug_assertions)]
         self.check_run(x, "insert beside");
-    }
-
-    /// Moves run `x` to a new block holding the ghosts in `self.scratch` (keys as
-    /// they are), sized for `m` of them, and gives the old block back.
-    /// The ghosts are taken in the order they are in: in velocity order, or nearly
-    /// (slot order, which is velocity order up to the joins that found no free slot at
-    /// their place), which only changes how often certificates fail.
-    fn restore(&mut self, x: u32, m: usize) {
-        let run = self.runs[x as usize];
-        let block = self.arena.alloc(Arena::class_for(m));
-        let p = block.p();
-        let (mut env, keys) = self.arena.parts(block);
-        let mut kmin = i64::MAX;
-        let mut kmax = i64::MIN;
-        for (i, g) in self.scratch.iter().enumerate() {
-            env.place(i * p / m, *g);
-            crossings::insert(keys, g.key);
-            kmin = kmin.min(g.key);
-            kmax = kmax.max(g.key);
-        }
-        env.build(self.now);
-        self.arena.release(run.block);
-        let r = &mut self.runs[x as usize];
-        r.block = block;
-        r.len = m as u32;
-        r.kmin = kmin;
-        r.kmax = kmax;
     }
 
     /// A run of the ghosts `g` (in real order), linked after run `x` (`after`) or
@@ -703,120 +659,6 @@ impl<R: Restitution> GhostEngine<R> {
             }
         }
         self.touched = touched;
-    }
-
-    /// Merges run `b = next(a)` into `a` if they are different, do not meet across the
-    /// wrap-around point and their velocities fit in one window. Returns whether it did.
-    fn try_merge(&mut self, a: u32) -> bool {
-        let b = self.runs[a as usize].next;
-        if b == a || b == self.first {
-            return false;
-        }
-        let (ra, rb) = (self.runs[a as usize], self.runs[b as usize]);
-        let (ga, gb) = (self.arena.range(ra.block), self.arena.range(rb.block));
-        if ga.hi.max(gb.hi) - ga.lo.min(gb.lo) > self.w {
-            return false;
-        }
-        let (ma, mb) = (ra.len as usize, rb.len as usize);
-        debug_assert_eq!(self.arena.members(ra.block).count(), ma, "run {a}");
-        debug_assert_eq!(self.arena.members(rb.block).count(), mb, "run {b}");
-        let (big, small) = if ma >= mb { (ra, rb) } else { (rb, ra) };
-        let room = big.block.p() - big.len as usize;
-        let levels = big.block.class as usize + 1;
-        if small.len as usize <= room && small.len as usize * levels <= 2 * (ma + mb) {
-            self.merge_inserting(a, b, ma >= mb);
-            self.stats.merges_inserted += 1;
-        } else {
-            // Both rebuilt: `b`'s keys go above `a`'s, the two slot orders merged by
-            // velocity.
-            let kbits = 64 * key_words(1 << Arena::class_for(ma + mb)) as i64;
-            let span = (ra.kmax - ra.kmin + 1) + (rb.kmax - rb.kmin + 1);
-            let (shift_a, shift_b) = if span <= kbits {
-                let base = (kbits - span) / 2;
-                (base - ra.kmin, base + (ra.kmax - ra.kmin + 1) - rb.kmin)
-            } else {
-                (0, ra.kmax + 1 - rb.kmin)
-            };
-            let mut left: Vec<Ghost> = std::mem::take(&mut self.scratch);
-            left.clear();
-            left.extend(self.arena.members(ra.block).map(|g| Ghost {
-                key: g.key + shift_a,
-                ..g
-            }));
-            let right: Vec<Ghost> = self
-                .arena
-                .members(rb.block)
-                .map(|g| Ghost {
-                    key: g.key + shift_b,
-                    ..g
-                })
-                .collect();
-            self.scratch = merge_by_velocity(&left, &right);
-            if span > kbits {
-                self.renumber_scratch();
-            }
-            self.restore(a, ma + mb);
-            self.arena.release(rb.block);
-            self.stats.merges_rebuilt += 1;
-        }
-        let after = rb.next;
-        let r = &mut self.runs[a as usize];
-        r.next = after;
-        r.len = (ma + mb) as u32;
-        self.runs[after as usize].prev = a;
-        self.runs[b as usize].live = false;
-        self.free_runs.push(b);
-        self.queue.set(b, f64::INFINITY);
-        #[cfg(debug_assertions)]
-        self.check_run(a, "merge");
-        true
-    }
-
-    /// Renumbers the keys of the ghosts in `self.scratch` to `0..` (keeping their
-    /// order), for a block whose bitset is then recentred by [`Self::restore`].
-    fn renumber_scratch(&mut self) {
-        let mut order: Vec<usize> = (0..self.scratch.len()).collect();
-        order.sort_unstable_by_key(|&i| self.scratch[i].key);
-        let p = Arena::class_for(self.scratch.len());
-        let kbits = 64 * key_words(1 << p) as i64;
-        let base = (kbits - self.scratch.len() as i64) / 2;
-        for (k, &i) in order.iter().enumerate() {
-            self.scratch[i].key = base + k as i64;
-        }
-    }
-
-    /// Merges `b = next(a)` into `a` by inserting the smaller run's ghosts (in key
-    /// order, keyed beyond the larger run's end that faces it) into the larger one's
-    /// tree; `a_is_big` says which is the larger. `a` ends up with the larger's block.
-    fn merge_inserting(&mut self, a: u32, b: u32, a_is_big: bool) {
-        let (big, small) = if a_is_big { (a, b) } else { (b, a) };
-        let sb = self.runs[small as usize].block;
-        self.scratch.clear();
-        self.scratch.extend(self.arena.members(sb));
-        self.scratch.sort_unstable_by_key(|g| g.key);
-        let moved = std::mem::take(&mut self.scratch);
-        // The small run is `b` (above `a`): its ghosts join at the top in key order;
-        // or it is `a` (below `b`): they join at the bottom, highest key first.
-        if a_is_big {
-            for g in &moved {
-                let key = self.next_key(big, true);
-                self.insert(big, Ghost { key, ..*g });
-            }
-        } else {
-            for g in moved.iter().rev() {
-                let key = self.next_key(big, false);
-                self.insert(big, Ghost { key, ..*g });
-            }
-        }
-        self.scratch = moved;
-        self.arena.release(sb);
-        if !a_is_big {
-            let rb = self.runs[b as usize];
-            let r = &mut self.runs[a as usize];
-            r.block = rb.block;
-            r.kmin = rb.kmin;
-            r.kmax = rb.kmax;
-        }
     }
 
     /// The runs as `(first label, size)` in ring order from particle 0 (for tests).

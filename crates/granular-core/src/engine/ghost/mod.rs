@@ -66,6 +66,7 @@ mod crossings;
 mod envelope;
 mod events;
 mod free_slots;
+mod merge;
 mod queue;
 
 use super::{CollapseGuard, Counters, Engine, EngineError, EventSink, due};
