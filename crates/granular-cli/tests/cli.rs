@@ -410,6 +410,104 @@ fn analyze_and_figures_read_a_run_directory() {
     }
 }
 
+/// The projection of a study given by its file: its cases, system, seed, realizations
+/// and last time; the core-hours are the seconds of one realization of every case
+/// times the realizations; the engines see the same collisions.
+#[test]
+fn bench_projection_prices_a_study_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("s.toml"),
+        util::study("priced", 400, 1500, 32),
+    )
+    .unwrap();
+    let o = granular(
+        tmp.path(),
+        &[
+            "bench",
+            "--projection",
+            "--config",
+            "s.toml",
+            "--engine",
+            "fast",
+            "--engine",
+            "hybrid",
+            "--phase-at",
+            "8",
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = &v["projection"];
+    assert_eq!(p["study"], "priced");
+    assert_eq!(p["source"], "s.toml");
+    assert_eq!(p["realizations"], 1500);
+    // the schedule's last time: powers of two up to 32, and 33 for the rates at 32
+    assert_eq!(p["t_max"], 33.0);
+    let names: Vec<&str> = p["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["delta_0.01", "delta_0.05"]);
+    assert_eq!(p["cases"][1]["law"]["delta"], 0.05);
+    for (c, case) in p["comparisons"].as_array().unwrap().iter().zip(&names) {
+        let w = &c["workload"];
+        assert_eq!(w["initial"]["n"], 400);
+        assert_eq!(w["seed"], 11);
+        assert_eq!(w["realization"], 0);
+        assert_eq!(w["t_max"], 33.0);
+        assert_eq!(
+            w["law"]["delta"].as_f64(),
+            Some(if *case == "delta_0.01" { 0.01 } else { 0.05 })
+        );
+        assert_eq!(c["runs"][0]["counters"], c["runs"][1]["counters"], "{case}");
+    }
+    for e in p["engines"].as_array().unwrap() {
+        let seconds: f64 = e["seconds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .sum();
+        let all = e["seconds_all_cases"].as_f64().unwrap();
+        assert!(
+            (seconds - all).abs() <= 1e-12 * all.max(1.0),
+            "{seconds} {all}"
+        );
+        let hours = e["core_hours"].as_f64().unwrap();
+        assert!((hours - all * 1500.0 / 3600.0).abs() <= 1e-9 * hours.max(1.0));
+    }
+    // the table names the study and prints its core-hours
+    let o = granular(
+        tmp.path(),
+        &[
+            "bench",
+            "--projection",
+            "--config",
+            "s.toml",
+            "--engine",
+            "fast",
+            "--t-max",
+            "4",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains(
+            "## projection: study priced (s.toml), 2 cases x 1500 realizations, t = 0..4, N = 400"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("projected study priced (s.toml), fast: "),
+        "{text}"
+    );
+}
+
 /// The projection split into phases: per engine, every phase's collisions add up to
 /// the run's, and the baseline's speed-up over itself is 1; with two repeats, each
 /// speed-up lies between its two repeats' own (the median of two is their mean).

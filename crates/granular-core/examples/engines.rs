@@ -17,6 +17,7 @@
 
 use granular_core::engine::EngineKind;
 use granular_core::engine::throughput::{Clock, Comparison, Workload, compare_with};
+use granular_core::restitution::Law;
 use std::process::ExitCode;
 
 /// CPU time of the calling thread, from `/proc/thread-self/schedstat` (first field,
@@ -150,8 +151,8 @@ fn json(results: &[Comparison]) -> String {
                 "{{\"n\":{},\"r0\":{},\"delta\":{},\"t_max\":{},\"seed\":{},\"realization\":{},\
                  \"repeats\":{},\"clock\":\"{}\",\"runs\":[{}]}}",
                 w.initial.n,
-                w.law.r0,
-                w.law.delta,
+                step_of(w).0,
+                step_of(w).1,
                 w.t_max,
                 w.seed,
                 w.realization,
@@ -162,6 +163,14 @@ fn json(results: &[Comparison]) -> String {
         })
         .collect();
     format!("{{\"cases\":[{}]}}", cases.join(","))
+}
+
+/// The workload's step law as `(r0, delta)` (every workload here is the paper's).
+fn step_of(w: &Workload) -> (f64, f64) {
+    match w.law {
+        Law::Step { r0, delta } => (r0, delta),
+        _ => (f64::NAN, f64::NAN),
+    }
 }
 
 fn main() -> ExitCode {
@@ -215,7 +224,7 @@ fn main() -> ExitCode {
                 .map_or_else(|| "-".to_string(), |q| format!("{q:.2}x"));
             println!(
                 "{:>7} {:>10} {:>12} {:>9.2}% {:>8.3} {:>12.3} M {:>8.2}x {:>9} {:>12}",
-                c.workload.law.delta,
+                step_of(&c.workload).1,
                 r.engine.name(),
                 r.counters.collisions,
                 100.0 * r.counters.elastic as f64 / r.counters.collisions.max(1) as f64,

@@ -4,11 +4,13 @@
 //! and of the fast engine's, events the runs engine executed), the ensemble
 //! speed-up from one thread to all, the cost of observation, and memory per
 //! realization. Benchmarks print throughput beside a baseline measured in the same run.
-//! The full bench ends with the paper preset's projected cost per engine
-//! ([`super::projection`]); `--projection` runs that section alone.
+//! The full bench ends with a study's projected cost per engine, the paper preset's
+//! unless `--preset` or `--config` names another ([`super::projection`]);
+//! `--projection` runs that section alone.
 
 use crate::failure::input;
 use granular_api::program;
+use granular_api::study::StudySource;
 use granular_core::engine::soft::{SoftEngine, SoftLaw, SoftSettings, two_body};
 use granular_core::engine::throughput::{
     Clock, Comparison, Timing, Workload, compare_with, median, time_engine,
@@ -49,14 +51,22 @@ fn clock(wall: bool) -> Clock {
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Run the engines to this time (default 2048; 256 with --quick; with --projection
-    /// the paper preset's last time, 32768).
+    /// the study's last time, 32769 for the paper preset).
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub t_max: Option<f64>,
-    /// Only the projection: seconds per realization of each paper delta and the paper
-    /// preset's projected core-hours per engine (a quarter of an hour with the default
-    /// engines; part of the full bench, not of --quick).
+    /// Only the projection: seconds per realization of each case of a study (the paper
+    /// preset's four deltas unless --preset or --config names another) and the study's
+    /// projected core-hours per engine (a quarter of an hour for the paper preset with
+    /// the default engines; part of the full bench, not of --quick).
     #[arg(long)]
     pub projection: bool,
+    /// The study the projection prices: an embedded preset (default: paper; see
+    /// `granular presets`).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// The study the projection prices: a configuration file.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<std::path::PathBuf>,
     /// An engine of the projection, repeatable, the first the baseline of its ratios
     /// (default: fast, heap, ghost, hybrid).
     #[arg(long = "engine", value_name = "ENGINE", value_parser = crate::flags::named::<EngineKind>())]
@@ -149,7 +159,15 @@ fn soft_rows(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Vec<Tim
         clock,
     )?);
     rows.push(time_engine(
-        move || FastEngine::new(ring.clone(), w.law),
+        move || {
+            FastEngine::new(
+                ring.clone(),
+                Step {
+                    r0: 0.1,
+                    delta: 0.004,
+                },
+            )
+        },
         "step r0=0.1 delta=0.004".into(),
         t_max,
         repeats,
@@ -268,9 +286,21 @@ fn observation(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Obser
     })
 }
 
+/// What the flags ask for, checked before anything runs (defaults filled in).
+struct Checked {
+    /// The engine table's time.
+    t_max: f64,
+    /// The projection's engines, the baseline first.
+    projected: Vec<EngineKind>,
+    /// The projection's phase edges.
+    phases: Vec<f64>,
+    /// The study the projection prices and where it came from (none with `--quick`).
+    study: Option<(Study, String)>,
+}
+
 /// The flags checked before anything runs: the engines' time, the projection's
-/// engines and phase edges (defaults filled in).
-fn checked(a: &Args) -> anyhow::Result<(f64, Vec<EngineKind>, Vec<f64>)> {
+/// engines, phase edges and study (loaded and checked).
+fn checked(a: &Args) -> anyhow::Result<Checked> {
     let t_max = a.t_max.unwrap_or(if a.quick { 256.0 } else { 2048.0 });
     if !(t_max.is_finite() && t_max >= 1.0) {
         return Err(input(format!("--t-max {t_max}: need t_max >= 1")));
@@ -278,28 +308,41 @@ fn checked(a: &Args) -> anyhow::Result<(f64, Vec<EngineKind>, Vec<f64>)> {
     if a.repeats == 0 {
         return Err(input("--repeats 0: need at least 1"));
     }
-    if !a.engines.is_empty() && !a.projection && a.quick {
-        return Err(input(
-            "--engine: only the projection takes engines, and --quick has none",
-        ));
-    }
-    if !a.phase_at.is_empty() && !a.projection && a.quick {
-        return Err(input(
-            "--phase-at: only the projection takes phases, and --quick has none",
-        ));
+    let no_projection = a.quick && !a.projection;
+    for (given, flag, what) in [
+        (!a.engines.is_empty(), "--engine", "engines"),
+        (!a.phase_at.is_empty(), "--phase-at", "phases"),
+        (a.preset.is_some(), "--preset", "a study"),
+        (a.config.is_some(), "--config", "a study"),
+    ] {
+        if given && no_projection {
+            return Err(input(format!(
+                "{flag}: only the projection takes {what}, and --quick has none"
+            )));
+        }
     }
     super::projection::check_phases(&a.phase_at)?;
-    let projected = if a.engines.is_empty() {
-        super::projection::DEFAULT_ENGINES.to_vec()
+    let source = StudySource::choose(a.config.clone(), a.preset.clone())
+        .map_err(|_| input("--config and --preset: give one study, not both"))?;
+    let study = if no_projection {
+        None
     } else {
-        a.engines.clone()
+        Some(super::projection::study(source)?)
     };
-    let phases = if a.phase_at.is_empty() {
-        super::projection::DEFAULT_PHASES.to_vec()
-    } else {
-        a.phase_at.clone()
-    };
-    Ok((t_max, projected, phases))
+    Ok(Checked {
+        t_max,
+        projected: if a.engines.is_empty() {
+            super::projection::DEFAULT_ENGINES.to_vec()
+        } else {
+            a.engines.clone()
+        },
+        phases: if a.phase_at.is_empty() {
+            super::projection::DEFAULT_PHASES.to_vec()
+        } else {
+            a.phase_at.clone()
+        },
+        study,
+    })
 }
 
 /// The engine table: heap, fast and runs engine at two deltas.
@@ -386,15 +429,27 @@ fn soft_table(
 }
 
 pub fn exec(a: Args) -> anyhow::Result<()> {
-    let (t_max, projected, phases) = checked(&a)?;
+    let Checked {
+        t_max,
+        projected,
+        phases,
+        study,
+    } = checked(&a)?;
     let clock = clock(a.wall);
     let say = |s: String| {
         if !a.json {
             println!("{s}");
         }
     };
-    if a.projection {
-        let p = super::projection::measure(&projected, (a.t_max, &phases), a.repeats, clock, &say)?;
+    if let (true, Some(study)) = (a.projection, &study) {
+        let p = super::projection::measure(
+            study,
+            &projected,
+            (a.t_max, &phases),
+            a.repeats,
+            clock,
+            &say,
+        )?;
         if a.json {
             let report = Report {
                 program: program(),
@@ -437,16 +492,16 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         o.seconds_with_observation,
         100.0 * o.overhead
     ));
-    let projection = if a.quick {
-        None
-    } else {
-        Some(super::projection::measure(
+    let projection = match &study {
+        None => None,
+        Some(study) => Some(super::projection::measure(
+            study,
             &projected,
             (None, &phases),
             a.repeats,
             clock,
             &say,
-        )?)
+        )?),
     };
     if a.json {
         let report = Report {

@@ -1,23 +1,23 @@
-//! The projection section of `granular bench`: what the paper preset costs with each
-//! engine. One realization (seed 1, realization 0) of each of the preset's deltas is
-//! run from `t = 0` to the preset's last time by every engine, interleaved, timed by
-//! the measuring thread's CPU time; the preset's projected core-hours per engine are the
-//! sum over deltas of the median seconds per realization times the preset's
-//! realizations per delta. Dynamics only (observation adds 0.3 %, see
-//! `docs/performance.md`), and one realization per delta, not a sample of them.
+//! The projection section of `granular bench`: what a study costs with each engine (by
+//! default the paper preset; `--preset` or `--config` names another). The study's first
+//! realization (its seed, realization 0) of each of its cases (one per law: the paper's
+//! four deltas) is run from `t = 0` to the study's last time by every engine,
+//! interleaved, timed by the measuring thread's CPU time; the study's projected
+//! core-hours per engine are the sum over cases of the median seconds per realization
+//! times the study's realizations per case. Dynamics only (observation adds 0.3 %, see
+//! `docs/performance.md`), and one realization per case, not a sample of them.
 //!
 //! Each run is also split into phases (by default at t = 2048 and 8192: the late-time
 //! window `2048..8192` is one of the ghost engine's targets), and every phase's cost
-//! per collision is reported beside the baseline's, per delta and summed over them.
+//! per collision is reported beside the baseline's, per case and summed over them.
 
 use crate::failure::input;
-use granular_api::program;
+use granular_api::study::StudySource;
 use granular_core::engine::EngineKind;
 use granular_core::engine::throughput::{
     Clock, Comparison, EngineRun, Phase, Workload, compare_phased, median,
 };
 use granular_core::restitution::Law;
-use granular_ensemble::config::Config;
 use granular_ensemble::study::Study;
 use serde::Serialize;
 
@@ -32,62 +32,76 @@ pub const DEFAULT_ENGINES: &[EngineKind] = &[
 /// Where the runs are split by default: the late-time window `2048..8192`.
 pub const DEFAULT_PHASES: &[f64] = &[2048.0, 8192.0];
 
-/// One phase of one engine's runs, summed over the deltas.
+/// The study a bare projection prices.
+pub const DEFAULT_STUDY: &str = "paper";
+
+/// One phase of one engine's runs, summed over the cases.
 #[derive(Debug, Serialize)]
 pub struct PhaseCost {
     /// Start time.
     pub from: f64,
     /// End time.
     pub to: f64,
-    /// Collisions in the phase, all deltas.
+    /// Collisions in the phase, all cases.
     pub collisions: u64,
-    /// Median CPU seconds of the phase, summed over the deltas.
+    /// Median CPU seconds of the phase, summed over the cases.
     pub seconds: f64,
-    /// Nanoseconds per collision over the phase, all deltas.
+    /// Nanoseconds per collision over the phase, all cases.
     pub ns_per_collision: f64,
     /// The first engine's nanoseconds per collision over this one's.
     pub speedup: f64,
     /// The same within each repeat (the phase's times of that repeat summed over the
-    /// deltas), in repeat order: the spread of the median above.
+    /// cases), in repeat order: the spread of the median above.
     pub speedup_by_repeat: Vec<f64>,
 }
 
-/// One engine's cost of the preset.
+/// One engine's cost of the study.
 #[derive(Debug, Serialize)]
 pub struct EngineCost {
     /// The engine.
     pub engine: EngineKind,
-    /// Median CPU seconds of one realization, per delta (in the preset's order).
+    /// Median CPU seconds of one realization, per case (in the study's order).
     pub seconds: Vec<f64>,
-    /// Their sum: one realization of every delta.
-    pub seconds_all_deltas: f64,
+    /// Their sum: one realization of every case.
+    pub seconds_all_cases: f64,
     /// The first engine's total over this one's (the speed-up of a whole realization).
     pub speedup: f64,
-    /// The same within each repeat (that repeat's times summed over the deltas), in
+    /// The same within each repeat (that repeat's times summed over the cases), in
     /// repeat order: the spread of the speed-up above.
     pub speedup_by_repeat: Vec<f64>,
-    /// Engine state after the last time, per delta (bytes).
+    /// Engine state after the last time, per case (bytes).
     pub state_bytes: Vec<usize>,
-    /// Projected core-hours of the whole preset.
+    /// Projected core-hours of the whole study.
     pub core_hours: f64,
-    /// The runs' phases, summed over the deltas.
+    /// The runs' phases, summed over the cases.
     pub phases: Vec<PhaseCost>,
+}
+
+/// One case of the study projected.
+#[derive(Debug, Serialize)]
+pub struct ProjectedCase {
+    /// The case's name (its tables' directory in a run).
+    pub name: String,
+    /// Its law.
+    pub law: Law,
 }
 
 /// The projection section.
 #[derive(Debug, Serialize)]
 pub struct Projection {
-    /// The preset projected.
-    pub preset: &'static str,
-    /// Its deltas.
-    pub deltas: Vec<f64>,
-    /// Realizations per delta in the preset.
+    /// The study projected: its name.
+    pub study: String,
+    /// Where its configuration came from (`preset paper`, a file's path).
+    pub source: String,
+    /// Its cases.
+    pub cases: Vec<ProjectedCase>,
+    /// Realizations per case in the study.
     pub realizations: u64,
-    /// The time each realization runs to (the preset's last time unless overridden).
+    /// The time each realization runs to (the study's last time unless overridden).
     pub t_max: f64,
     /// Where the runs were split into phases (those before `t_max`).
     pub phases: Vec<f64>,
-    /// The measurements, one comparison per delta.
+    /// The measurements, one comparison per case.
     pub comparisons: Vec<Comparison>,
     /// The cost per engine, in the order measured.
     pub engines: Vec<EngineCost>,
@@ -99,21 +113,25 @@ fn time_ratio(base: &[f64], other: &[f64]) -> f64 {
     median(&within)
 }
 
-/// The preset's deltas, realizations and last time.
-fn preset(name: &str) -> anyhow::Result<(Vec<f64>, u64, f64)> {
-    let text =
-        granular_api::presets::get(name).ok_or_else(|| input(format!("no preset named {name}")))?;
-    let config = Config::from_toml(text, name).map_err(|e| input(e.0))?;
-    let study = Study::new(&config, program()).map_err(|e| input(e.0))?;
-    let deltas = study
-        .cases
-        .iter()
-        .filter_map(|c| match c.law {
-            Law::Step { delta, .. } => Some(delta),
-            _ => None,
-        })
-        .collect();
-    Ok((deltas, study.realizations(), study.schedule.t_max()))
+/// The study a projection prices: the one named, else [`DEFAULT_STUDY`]; loaded and
+/// checked (called before anything is measured). The soft law is refused: its engine
+/// is timed by simulated time, not by collisions.
+pub fn study(source: Option<StudySource>) -> anyhow::Result<(Study, String)> {
+    let source = source.unwrap_or_else(|| StudySource::Preset(DEFAULT_STUDY.into()));
+    let origin = match &source {
+        StudySource::File(path) => path.display().to_string(),
+        StudySource::Preset(name) => format!("preset {name}"),
+        StudySource::Text { origin, .. } => origin.clone(),
+    };
+    let study = source.load()?;
+    if let Some(c) = study.cases.iter().find(|c| matches!(c.law, Law::Soft(_))) {
+        return Err(input(format!(
+            "{origin}: case {} has the soft law, which the projection does not time \
+             (it times event-driven engines by collisions)",
+            c.name
+        )));
+    }
+    Ok((study, origin))
 }
 
 /// Refuses phase times that are not finite or below 1 (the first phase, from 0, would
@@ -142,9 +160,9 @@ fn phase_edges(phases: &[f64], t_max: f64) -> Vec<f64> {
     edges
 }
 
-/// One delta's phases of one engine, as a line: nanoseconds per collision and the
-/// speed-up per collision over the baseline's same phase.
-fn phase_line(phases: &[Phase], base: &[Phase]) -> String {
+/// One case's phases of one engine, as a line indented by `width`: nanoseconds per
+/// collision and the speed-up per collision over the baseline's same phase.
+fn phase_line(phases: &[Phase], base: &[Phase], width: usize) -> String {
     let parts: Vec<String> = phases
         .iter()
         .zip(base)
@@ -158,11 +176,11 @@ fn phase_line(phases: &[Phase], base: &[Phase]) -> String {
             )
         })
         .collect();
-    format!("{:>19} phases: {}", "", parts.join(" | "))
+    format!("{:>w$} phases: {}", "", parts.join(" | "), w = width + 11)
 }
 
 /// For each repeat, engine 0's time over engine `e`'s, each summed over the
-/// comparisons (the deltas); `seconds(run, repeat)` reads a run's time.
+/// comparisons (the cases); `seconds(run, repeat)` reads a run's time.
 fn speedups_by_repeat(
     comparisons: &[Comparison],
     e: usize,
@@ -184,7 +202,21 @@ fn spread(values: &[f64]) -> String {
     format!(" (repeats {lo:.2}-{hi:.2}x)")
 }
 
-/// Engine `e`'s phases summed over the deltas of `comparisons`, against engine 0's.
+/// Core-hours as text: whole hours from 10 on, two significant digits below.
+fn hours(h: f64) -> String {
+    if h >= 10.0 {
+        format!("{h:.0}")
+    } else {
+        let digits = if h > 0.0 {
+            (1.0 - h.log10().floor()).max(0.0) as usize
+        } else {
+            0
+        };
+        format!("{h:.digits$}")
+    }
+}
+
+/// Engine `e`'s phases summed over the cases of `comparisons`, against engine 0's.
 fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
     let sum = |e: usize, k: usize| -> (u64, f64) {
         comparisons.iter().fold((0, 0.0), |(c, s), cmp| {
@@ -221,8 +253,8 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
         .collect()
 }
 
-/// Each engine's cost of the preset from the deltas' comparisons (engine 0 the
-/// baseline), for `realizations` per delta.
+/// Each engine's cost of the study from the cases' comparisons (engine 0 the
+/// baseline), for `realizations` per case.
 fn engine_costs(
     comparisons: &[Comparison],
     engines: &[EngineKind],
@@ -242,7 +274,7 @@ fn engine_costs(
             EngineCost {
                 engine,
                 seconds,
-                seconds_all_deltas: all,
+                seconds_all_cases: all,
                 speedup: base / all,
                 speedup_by_repeat: speedups_by_repeat(comparisons, e, |run, r| run.seconds[r]),
                 state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
@@ -253,18 +285,23 @@ fn engine_costs(
         .collect()
 }
 
-/// The summary lines: each engine's projected preset, then (with `phased`) each
-/// phase over all deltas, against `baseline`.
-fn summary(costs: &[EngineCost], baseline: EngineKind, phased: bool, say: &dyn Fn(String)) {
+/// The summary lines: each engine's projected study (named `what`), then (with
+/// `phased`) each phase over all cases, against `baseline`.
+fn summary(
+    costs: &[EngineCost],
+    (what, baseline): (&str, EngineKind),
+    phased: bool,
+    say: &dyn Fn(String),
+) {
     for c in costs {
         say(format!(
-            "projected paper preset, {}: {:.1} CPU s per realization of all deltas, {:.2}x {}{}, {:.0} core-hours",
+            "projected {what}, {}: {:.1} CPU s per realization of all cases, {:.2}x {}{}, {} core-hours",
             c.engine.name(),
-            c.seconds_all_deltas,
+            c.seconds_all_cases,
             c.speedup,
             baseline.name(),
             spread(&c.speedup_by_repeat),
-            c.core_hours
+            hours(c.core_hours)
         ));
     }
     if !phased {
@@ -273,7 +310,7 @@ fn summary(costs: &[EngineCost], baseline: EngineKind, phased: bool, say: &dyn F
     for c in costs {
         for p in &c.phases {
             say(format!(
-                "phase {}..{}, all deltas, {}: {:.1} ns per collision, {:.2}x {} per collision{}",
+                "phase {}..{}, all cases, {}: {:.1} ns per collision, {:.2}x {} per collision{}",
                 p.from,
                 p.to,
                 c.engine.name(),
@@ -286,44 +323,59 @@ fn summary(costs: &[EngineCost], baseline: EngineKind, phased: bool, say: &dyn F
     }
 }
 
-/// Measures the paper preset's cost with `engines` (the first is the ratios' baseline),
-/// each realization run to `t_max` (default: the preset's last time) and split at
-/// `phases`, `repeats` interleaved repeats. `say` gets each line of the table as it is
-/// measured.
+/// Measures the cost of `study` (loaded from `origin`) with `engines` (the first is
+/// the ratios' baseline), each realization run to `t_max` (default: the study's last
+/// time) and split at `phases`, `repeats` interleaved repeats. `say` gets each line of
+/// the table as it is measured.
 pub fn measure(
+    (study, origin): &(Study, String),
     engines: &[EngineKind],
     (t_max, phases): (Option<f64>, &[f64]),
     repeats: usize,
     clock: Clock,
     say: &dyn Fn(String),
 ) -> anyhow::Result<Projection> {
-    let (deltas, realizations, preset_t) = preset("paper")?;
-    let t_max = t_max.unwrap_or(preset_t);
+    let realizations = study.realizations();
+    let t_max = t_max.unwrap_or(study.schedule.t_max());
     check_phases(phases)?;
     let phases = phase_edges(phases, t_max);
+    let what = if *origin == format!("preset {}", study.name()) {
+        origin.clone()
+    } else {
+        format!("study {} ({origin})", study.name())
+    };
     say(format!(
-        "## projection: the paper preset ({} deltas x {realizations} realizations, t = 0..{t_max}), \
-         one realization per delta, {} clock",
-        deltas.len(),
+        "## projection: {what}, {} cases x {realizations} realizations, t = 0..{t_max}, \
+         N = {}, one realization per case, {} clock",
+        study.cases.len(),
+        study.init.n,
         clock.name
     ));
+    let width = study
+        .cases
+        .iter()
+        .map(|c| c.name.len())
+        .max()
+        .unwrap_or(0)
+        .max(4);
     say(format!(
-        "{:>8} {:>10} {:>14} {:>10} {:>10} {:>10} {:>12}",
-        "delta", "engine", "collisions", "CPU s", "M/s", "x first", "state bytes"
+        "{:>width$} {:>10} {:>14} {:>10} {:>10} {:>10} {:>12}",
+        "case", "engine", "collisions", "CPU s", "M/s", "x first", "state bytes"
     ));
     let mut comparisons = Vec::new();
-    for &delta in &deltas {
-        let c = compare_phased(
-            &Workload::paper(delta, t_max),
-            engines,
-            repeats,
-            clock,
-            &phases,
-        )?;
+    for case in &study.cases {
+        let workload = Workload {
+            initial: study.init,
+            seed: study.seed(),
+            realization: 0,
+            law: case.law,
+            t_max,
+        };
+        let c = compare_phased(&workload, engines, repeats, clock, &phases)?;
         for r in &c.runs {
             say(format!(
-                "{:>8} {:>10} {:>14} {:>10.2} {:>10.2} {:>9.2}x {:>12}",
-                delta,
+                "{:>width$} {:>10} {:>14} {:>10.2} {:>10.2} {:>9.2}x {:>12}",
+                case.name,
                 r.engine.name(),
                 r.counters.collisions,
                 median(&r.seconds),
@@ -332,16 +384,24 @@ pub fn measure(
                 r.state_bytes
             ));
             if r.phases.len() > 1 {
-                say(phase_line(&r.phases, &c.runs[0].phases));
+                say(phase_line(&r.phases, &c.runs[0].phases, width));
             }
         }
         comparisons.push(c);
     }
     let costs = engine_costs(&comparisons, engines, realizations);
-    summary(&costs, engines[0], !phases.is_empty(), say);
+    summary(&costs, (&what, engines[0]), !phases.is_empty(), say);
     Ok(Projection {
-        preset: "paper",
-        deltas,
+        study: study.name().to_string(),
+        source: origin.clone(),
+        cases: study
+            .cases
+            .iter()
+            .map(|c| ProjectedCase {
+                name: c.name.clone(),
+                law: c.law,
+            })
+            .collect(),
         realizations,
         t_max,
         phases,
@@ -369,6 +429,16 @@ mod tests {
         assert!(check_phases(&[0.5]).is_err());
         assert!(check_phases(&[f64::NAN]).is_err());
         assert!(check_phases(&[1.0, 7.0]).is_ok());
+    }
+
+    #[test]
+    fn hours_keep_two_digits() {
+        assert_eq!(hours(845.4), "845");
+        assert_eq!(hours(12.6), "13");
+        assert_eq!(hours(9.87), "9.9");
+        assert_eq!(hours(0.166), "0.17");
+        assert_eq!(hours(0.0123), "0.012");
+        assert_eq!(hours(0.0), "0");
     }
 
     #[test]

@@ -33,9 +33,9 @@
 //! assert!(up > 0.0 && c.runs[0].ratio_to(EngineKind::Fast).is_some());
 //! ```
 
-use super::{Counters, Engine, EngineError, EngineKind, EngineVisitor};
+use super::{BuildError, Counters, Engine, EngineError, EngineKind, EngineVisitor};
 use crate::init::InitialState;
-use crate::restitution::Step;
+use crate::restitution::Law;
 use crate::ring::{Ring, RingError};
 use serde::Serialize;
 use std::sync::OnceLock;
@@ -78,8 +78,9 @@ pub struct Workload {
     pub seed: u64,
     /// Realization index under `seed`.
     pub realization: u64,
-    /// Restitution law (the paper's step law).
-    pub law: Step,
+    /// Restitution law (the paper's step law in [`Workload::paper`]); a law a study can
+    /// name, run by each engine as a study would ([`EngineKind::build_for`]).
+    pub law: Law,
     /// Every engine runs from `t = 0` to `t_max`.
     pub t_max: f64,
 }
@@ -93,7 +94,7 @@ impl Workload {
             initial: InitialState::paper(),
             seed: 1,
             realization: 0,
-            law: Step { r0: 0.1, delta },
+            law: Law::Step { r0: 0.1, delta },
             t_max,
         }
     }
@@ -232,6 +233,10 @@ pub enum ThroughputError {
     /// [`time_engine`].
     #[error("the soft engine does not run the step law; time it with time_engine")]
     NotEventDriven,
+    /// An engine that cannot run the workload's law (an event-driven engine and the soft
+    /// contact law).
+    #[error(transparent)]
+    Build(BuildError),
 }
 
 /// Result of timing one run.
@@ -276,11 +281,12 @@ fn time_one<E: Engine>(
     })
 }
 
-/// Builds engine `kind` on `ring` and times one run to `t_max`.
+/// Builds engine `kind` on `ring` for `law`, as a study would, and times one run to
+/// `t_max`.
 fn run_kind(
     kind: EngineKind,
     ring: Ring,
-    law: Step,
+    law: &Law,
     (t_max, edges): (f64, &[f64]),
     clock: Clock,
 ) -> Result<Timed, ThroughputError> {
@@ -295,7 +301,7 @@ fn run_kind(
             time_one(engine, self.t_max, self.edges, self.clock)
         }
     }
-    kind.build(
+    kind.build_for(
         ring,
         law,
         Time {
@@ -304,7 +310,13 @@ fn run_kind(
             clock,
         },
     )
-    .map_err(|_| ThroughputError::NotEventDriven)?
+    .map_err(|e| {
+        if kind == EngineKind::Soft {
+            ThroughputError::NotEventDriven
+        } else {
+            ThroughputError::Build(e)
+        }
+    })?
 }
 
 /// One engine timed on one run, for engines compared by simulated time rather than
@@ -455,7 +467,7 @@ pub fn compare_phased(
             timed[e].push(run_kind(
                 kind,
                 ring.clone(),
-                workload.law,
+                &workload.law,
                 (workload.t_max, &edges),
                 clock,
             )?);
@@ -604,5 +616,49 @@ mod tests {
         assert_eq!(c.runs[0].events, c.runs[0].counters.collisions);
         assert_eq!(c.runs[1].seconds.len(), 2);
         assert!(c.runs.iter().all(|r| r.state_bytes > 300 * 24));
+    }
+
+    /// A workload of any law a study can name is run as a study runs it: a smooth law
+    /// by every event-driven engine alike, the sticky gas by its own engine whatever
+    /// the kind; the soft contact law refused by the event-driven engines, and the
+    /// soft engine refused on a step law.
+    #[test]
+    fn workloads_of_other_laws() {
+        let mut w = Workload::paper(0.01, 4.0);
+        w.initial.n = 200;
+        w.law = Law::Smooth {
+            r0: 0.5,
+            delta: 0.05,
+            chi: 2.0,
+        };
+        let c = compare(&w, &[EngineKind::Fast, EngineKind::Reference], 1).unwrap();
+        assert_eq!(c.runs[0].counters, c.runs[1].counters);
+        assert!(c.runs[0].counters.inelastic > 0);
+        w.law = Law::Sticky;
+        let c = compare(&w, &[EngineKind::Fast, EngineKind::Heap], 1).unwrap();
+        assert_eq!(c.runs[0].counters, c.runs[1].counters);
+        assert_eq!(c.runs[0].counters.elastic, 0);
+        let soft = crate::engine::soft::SoftLaw::from_chi_delta(
+            1.0,
+            0.02,
+            &crate::engine::soft::SoftSettings::default(),
+        )
+        .unwrap();
+        w.law = Law::Soft(soft);
+        assert!(matches!(
+            compare(&w, &[EngineKind::Fast], 1),
+            Err(ThroughputError::Build(BuildError::Unsupported {
+                engine: "fast",
+                ..
+            }))
+        ));
+        w.law = Law::Step {
+            r0: 0.1,
+            delta: 0.01,
+        };
+        assert!(matches!(
+            compare(&w, &[EngineKind::Soft], 1),
+            Err(ThroughputError::NotEventDriven)
+        ));
     }
 }

@@ -1,0 +1,2 @@
+# command: granular bench --projection --preset nope
+# error: unknown preset 'nope' (presets: quick, paper, study, chi, chi-tabulated)
