@@ -312,7 +312,7 @@ impl System {
             return Err(input("t = NaN: need a time"));
         }
         let engine_error = |e: EngineError| match e {
-            EngineError::Backwards { .. } => input(e.to_string()),
+            EngineError::Backwards { .. } | EngineError::NotATime { .. } => input(e.to_string()),
             other => Error::Failed(Box::new(other)),
         };
         let slice = (t / 64.0).max(1.0);

@@ -5,11 +5,12 @@
 #![allow(clippy::unwrap_used)]
 
 use granular_core::engine::{
-    Collision, Engine, EngineError, fast::FastEngine, heap::HeapEngine, reference::ReferenceEngine,
+    Collision, Engine, EngineError, EngineKind, EngineVisitor, fast::FastEngine,
+    ghost::GhostEngine, heap::HeapEngine, hybrid::HybridEngine, reference::ReferenceEngine,
     runs::RunsEngine,
 };
 use granular_core::init::InitialState;
-use granular_core::restitution::{Constant, Restitution, Smooth, Step};
+use granular_core::restitution::{Constant, Law, Restitution, Smooth, Step};
 use granular_core::ring::Ring;
 use proptest::prelude::*;
 
@@ -303,6 +304,67 @@ fn advancing_to_infinity_without_events_terminates() {
     assert_eq!(f.now(), f64::INFINITY);
     assert_eq!(h.now(), f64::INFINITY);
     assert_eq!(p.now(), f64::INFINITY);
+}
+
+/// The hybrid engine before its hand-off checked forever once its check times passed
+/// `2^1024 = +inf` on a gas with no events left (found by a stress sweep); the ghost
+/// engine beside it.
+#[test]
+fn hybrid_advancing_to_infinity_without_events_terminates() {
+    let r = ring(1.0, &[0.0, 0.5], &[0.3, 0.3]);
+    let law = Step {
+        r0: 0.5,
+        delta: 0.3,
+    };
+    let mut h = HybridEngine::new(r.clone(), law);
+    let mut g = GhostEngine::new(r, law);
+    h.advance(f64::INFINITY).unwrap();
+    g.advance(f64::INFINITY).unwrap();
+    assert_eq!(h.counters().collisions, 0);
+    assert_eq!(g.counters().collisions, 0);
+    assert_eq!(h.now(), f64::INFINITY);
+    assert_eq!(h.handed_at(), None);
+}
+
+/// `advance(NaN)` is refused by every engine and leaves its time as it was: the
+/// reference and the sticky engine read a NaN limit as none and ran forever (found by
+/// a stress sweep), and every engine took NaN as its new time.
+#[test]
+fn nan_until_is_refused_by_every_engine() {
+    struct NanAdvance;
+    impl EngineVisitor for NanAdvance {
+        type Output = (&'static str, f64, Result<(), EngineError>, f64, u64);
+        fn visit<E: Engine + Send + 'static>(self, mut e: E) -> Self::Output {
+            e.advance(0.5).unwrap();
+            let before = e.now();
+            let result = e.advance(f64::NAN);
+            (e.name(), before, result, e.now(), e.counters().collisions)
+        }
+    }
+    // three particles that keep colliding (a ring of elastic collisions)
+    let r = ring(3.0, &[0.5, 1.5, 2.5], &[1.0, -1.0, 0.0]);
+    let step = Law::Step {
+        r0: 1.0,
+        delta: 0.3,
+    };
+    let mut seen = Vec::new();
+    for kind in EngineKind::ALL
+        .iter()
+        .copied()
+        .filter(|&k| k != EngineKind::Soft)
+    {
+        for law in [step, Law::Sticky] {
+            let (name, before, result, after, _) =
+                kind.build_for(r.clone(), &law, NanAdvance).unwrap();
+            assert!(
+                matches!(result, Err(EngineError::NotATime { .. })),
+                "{name}: {result:?}"
+            );
+            assert_eq!(after.to_bits(), before.to_bits(), "{name}");
+            seen.push(name);
+        }
+    }
+    assert!(seen.contains(&"sticky") && seen.contains(&"reference"));
 }
 
 #[test]

@@ -194,8 +194,10 @@ impl<R: Restitution> Engine for HybridEngine<R> {
             match &mut self.inner {
                 Inner::Ghost(g) => return g.advance_with(until, sink),
                 Inner::Fast(f) => {
+                    // past the last finite check time (`2^1024`), no more checks: without
+                    // this, `until = +inf` on a gas with no events left would check forever
                     let t = check_time(self.check);
-                    if until.is_nan() || t > until {
+                    if t > until || t == f64::INFINITY {
                         return f.advance_with(until, sink);
                     }
                     if t > f.now() {

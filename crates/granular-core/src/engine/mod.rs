@@ -145,13 +145,22 @@ pub enum EngineError {
         /// Requested time.
         target: f64,
     },
+    /// An engine was asked to advance to `t = NaN`.
+    #[error("cannot advance from t = {now} to t = NaN: need a time")]
+    NotATime {
+        /// Current time.
+        now: f64,
+    },
 }
 
 impl EngineError {
-    /// The engines' first step: `Err(Backwards)` if `until` is before `now` (a NaN
-    /// `until` passes and executes nothing).
+    /// The engines' first step: `Err(Backwards)` if `until` is before `now`,
+    /// `Err(NotATime)` if it is NaN (which some engines' loops would read as "no limit",
+    /// and every engine would take as its new time).
     pub(crate) fn check_forward(now: f64, until: f64) -> Result<(), EngineError> {
-        if until < now {
+        if until.is_nan() {
+            Err(EngineError::NotATime { now })
+        } else if until < now {
             Err(EngineError::Backwards { now, target: until })
         } else {
             Ok(())
