@@ -43,14 +43,23 @@ impl StudySource {
         }
     }
 
+    /// What messages call the study: the file's path, `preset NAME`, or the text's
+    /// origin.
+    #[must_use]
+    pub fn origin(&self) -> String {
+        match self {
+            StudySource::File(path) => path.display().to_string(),
+            StudySource::Preset(name) => format!("preset {name}"),
+            StudySource::Text { origin, .. } => origin.clone(),
+        }
+    }
+
     /// Loads, checks and resolves the study; an error names the file (or preset) and
     /// the key.
     pub fn load(&self) -> Result<Study, Error> {
-        let (config, origin) = match self {
-            StudySource::File(path) => (
-                driver::load_config(path).map_err(|e| input(e.0))?,
-                path.display().to_string(),
-            ),
+        let origin = self.origin();
+        let config = match self {
+            StudySource::File(path) => driver::load_config(path).map_err(|e| input(e.0))?,
             StudySource::Preset(name) => {
                 let text = presets::get(name).ok_or_else(|| {
                     input(format!(
@@ -58,16 +67,11 @@ impl StudySource {
                         presets::names()
                     ))
                 })?;
-                let origin = format!("preset {name}");
-                (
-                    Config::from_toml(text, &origin).map_err(|e| input(e.0))?,
-                    origin,
-                )
+                Config::from_toml(text, &origin).map_err(|e| input(e.0))?
             }
-            StudySource::Text { toml, origin } => (
-                Config::from_toml(toml, origin).map_err(|e| input(e.0))?,
-                origin.clone(),
-            ),
+            StudySource::Text { toml, .. } => {
+                Config::from_toml(toml, &origin).map_err(|e| input(e.0))?
+            }
         };
         Study::new(&config, program()).map_err(|e| input(format!("{origin}: {}", e.0)))
     }

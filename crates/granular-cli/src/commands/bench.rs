@@ -441,15 +441,12 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             println!("{s}");
         }
     };
+    // the projection of the study, to `t_max` (default: the study's last time)
+    let project = |study: &(Study, String), t_max: Option<f64>| {
+        super::projection::measure(study, &projected, (t_max, &phases), a.repeats, clock, &say)
+    };
     if let (true, Some(study)) = (a.projection, &study) {
-        let p = super::projection::measure(
-            study,
-            &projected,
-            (a.t_max, &phases),
-            a.repeats,
-            clock,
-            &say,
-        )?;
+        let p = project(study, a.t_max)?;
         if a.json {
             let report = Report {
                 program: program(),
@@ -492,17 +489,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         o.seconds_with_observation,
         100.0 * o.overhead
     ));
-    let projection = match &study {
-        None => None,
-        Some(study) => Some(super::projection::measure(
-            study,
-            &projected,
-            (None, &phases),
-            a.repeats,
-            clock,
-            &say,
-        )?),
-    };
+    let projection = study.as_ref().map(|s| project(s, None)).transpose()?;
     if a.json {
         let report = Report {
             program: program(),

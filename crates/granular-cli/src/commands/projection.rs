@@ -118,11 +118,7 @@ fn time_ratio(base: &[f64], other: &[f64]) -> f64 {
 /// is timed by simulated time, not by collisions.
 pub fn study(source: Option<StudySource>) -> anyhow::Result<(Study, String)> {
     let source = source.unwrap_or_else(|| StudySource::Preset(DEFAULT_STUDY.into()));
-    let origin = match &source {
-        StudySource::File(path) => path.display().to_string(),
-        StudySource::Preset(name) => format!("preset {name}"),
-        StudySource::Text { origin, .. } => origin.clone(),
-    };
+    let origin = source.origin();
     let study = source.load()?;
     if let Some(c) = study.cases.iter().find(|c| matches!(c.law, Law::Soft(_))) {
         return Err(input(format!(
