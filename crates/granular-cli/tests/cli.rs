@@ -508,6 +508,52 @@ fn bench_projection_prices_a_study_file() {
     );
 }
 
+/// A study of the soft law is priced with the soft engine, the only one that runs it
+/// (the default engines are refused; see the bad-input corpus): one run per case, its
+/// contacts counted, the core-hours from its seconds.
+#[test]
+fn bench_projection_prices_a_soft_study() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = r#"version = 1
+name = "softly"
+[system]
+n = 200
+[dynamics]
+law = "soft"
+chi = [0.2, 1.0]
+delta = 0.02
+[ensemble]
+realizations = 30
+seed = 5
+blocks = 3
+[observe]
+times = { kind = "powers_of_two", t_max = 4 }
+"#;
+    std::fs::write(tmp.path().join("soft.toml"), study).unwrap();
+    let o = granular(
+        tmp.path(),
+        &["bench", "--projection", "--config", "soft.toml", "--json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = &v["projection"];
+    assert_eq!(p["realizations"], 30);
+    let cases = p["comparisons"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    for c in cases {
+        let runs = c["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 1);
+        assert_eq!(runs[0]["engine"], "soft");
+        assert_eq!(c["workload"]["law"]["law"], "soft", "{}", c["workload"]);
+        assert!(runs[0]["counters"]["collisions"].as_u64().unwrap() > 0);
+    }
+    let e = &p["engines"][0];
+    assert_eq!(e["engine"], "soft");
+    let all = e["seconds_all_cases"].as_f64().unwrap();
+    let hours = e["core_hours"].as_f64().unwrap();
+    assert!(all > 0.0 && (hours - all * 30.0 / 3600.0).abs() <= 1e-9 * hours.max(1e-9));
+}
+
 /// The projection split into phases: per engine, every phase's collisions add up to
 /// the run's, and the baseline's speed-up over itself is 1; with two repeats, each
 /// speed-up lies between its two repeats' own (the median of two is their mean).

@@ -68,7 +68,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub config: Option<std::path::PathBuf>,
     /// An engine of the projection, repeatable, the first the baseline of its ratios
-    /// (default: fast, heap, ghost, hybrid).
+    /// (default: fast, heap, ghost, hybrid; soft for a study of the soft law, which only
+    /// it runs).
     #[arg(long = "engine", value_name = "ENGINE", value_parser = crate::flags::named::<EngineKind>())]
     pub engines: Vec<EngineKind>,
     /// Where the projection's runs are split into phases, each reported per collision
@@ -329,13 +330,13 @@ fn checked(a: &Args) -> anyhow::Result<Checked> {
     } else {
         Some(super::projection::study(source)?)
     };
+    let projected = match &study {
+        Some(study) => super::projection::engines(study, &a.engines)?,
+        None => Vec::new(),
+    };
     Ok(Checked {
         t_max,
-        projected: if a.engines.is_empty() {
-            super::projection::DEFAULT_ENGINES.to_vec()
-        } else {
-            a.engines.clone()
-        },
+        projected,
         phases: if a.phase_at.is_empty() {
             super::projection::DEFAULT_PHASES.to_vec()
         } else {

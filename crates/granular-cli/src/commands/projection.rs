@@ -10,6 +10,10 @@
 //! Each run is also split into phases (by default at t = 2048 and 8192: the late-time
 //! window `2048..8192` is one of the ghost engine's targets), and every phase's cost
 //! per collision is reported beside the baseline's, per case and summed over them.
+//!
+//! A study of the soft law is priced with the soft engine (the only one that runs it);
+//! its "collisions" are the contacts it counts, and its time goes into time steps, not
+//! collisions.
 
 use crate::failure::input;
 use granular_api::study::StudySource;
@@ -114,20 +118,52 @@ fn time_ratio(base: &[f64], other: &[f64]) -> f64 {
 }
 
 /// The study a projection prices: the one named, else [`DEFAULT_STUDY`]; loaded and
-/// checked (called before anything is measured). The soft law is refused: its engine
-/// is timed by simulated time, not by collisions.
+/// checked (called before anything is measured).
 pub fn study(source: Option<StudySource>) -> anyhow::Result<(Study, String)> {
     let source = source.unwrap_or_else(|| StudySource::Preset(DEFAULT_STUDY.into()));
     let origin = source.origin();
-    let study = source.load()?;
-    if let Some(c) = study.cases.iter().find(|c| matches!(c.law, Law::Soft(_))) {
-        return Err(input(format!(
-            "{origin}: case {} has the soft law, which the projection does not time \
-             (it times event-driven engines by collisions)",
-            c.name
-        )));
+    Ok((source.load()?, origin))
+}
+
+/// The engines a projection of `study` runs: `given`, else [`DEFAULT_ENGINES`] (the
+/// soft engine alone for a study of the soft law). An engine that cannot run a case's
+/// law is refused: the soft engine runs only the soft law, and only it does (called
+/// before anything is measured).
+pub fn engines(
+    (study, origin): &(Study, String),
+    given: &[EngineKind],
+) -> anyhow::Result<Vec<EngineKind>> {
+    let soft = |law: &Law| matches!(law, Law::Soft(_));
+    let engines = if !given.is_empty() {
+        given.to_vec()
+    } else if study.cases.iter().all(|c| soft(&c.law)) {
+        vec![EngineKind::Soft]
+    } else {
+        DEFAULT_ENGINES.to_vec()
+    };
+    for &e in &engines {
+        let Some(case) = study
+            .cases
+            .iter()
+            .find(|c| soft(&c.law) != (e == EngineKind::Soft))
+        else {
+            continue;
+        };
+        return Err(input(if e == EngineKind::Soft {
+            format!(
+                "--engine soft: case {} of {origin} has law {}, and the soft engine runs only the soft law",
+                case.name,
+                case.law.label()
+            )
+        } else {
+            format!(
+                "--engine {}: case {} of {origin} has the soft law, which only the soft engine runs",
+                e.name(),
+                case.name
+            )
+        }));
     }
-    Ok((study, origin))
+    Ok(engines)
 }
 
 /// Refuses phase times that are not finite or below 1 (the first phase, from 0, would
@@ -347,6 +383,9 @@ pub fn measure(
         study.init.n,
         clock.name
     ));
+    if engines.contains(&EngineKind::Soft) {
+        say("(the soft engine's collisions are the contacts it counts; it steps in time)".into());
+    }
     let width = study
         .cases
         .iter()
