@@ -490,12 +490,19 @@ fn bench_projection_prices_a_study_file() {
             "s.toml",
             "--engine",
             "fast",
+            "--engine",
+            "hybrid",
             "--t-max",
             "4",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
+    // the study names no engine: the default, hybrid, is marked as its own
+    assert!(
+        text.contains("projected study priced (s.toml), hybrid (the study's engine): "),
+        "{text}"
+    );
     assert!(
         text.contains(
             "## projection: study priced (s.toml), 2 cases x 1500 realizations, t = 0..4, N = 400"

@@ -125,8 +125,9 @@ pub fn study(source: Option<StudySource>) -> anyhow::Result<(Study, String)> {
     Ok((source.load()?, origin))
 }
 
-/// The engines a projection of `study` runs: `given`, else [`DEFAULT_ENGINES`] (the
-/// soft engine alone for a study of the soft law). An engine that cannot run a case's
+/// The engines a projection of `study` runs: `given`, else [`DEFAULT_ENGINES`] and the
+/// study's own engine if it is another (the soft engine alone for a study of the soft
+/// law). An engine that cannot run a case's
 /// law is refused: the soft engine runs only the soft law, and only it does (called
 /// before anything is measured).
 pub fn engines(
@@ -139,7 +140,11 @@ pub fn engines(
     } else if study.cases.iter().all(|c| soft(&c.law)) {
         vec![EngineKind::Soft]
     } else {
-        DEFAULT_ENGINES.to_vec()
+        let mut all = DEFAULT_ENGINES.to_vec();
+        if !all.contains(&study.engine) && study.engine != EngineKind::Soft {
+            all.push(study.engine);
+        }
+        all
     };
     for &e in &engines {
         let Some(case) = study
@@ -317,18 +322,23 @@ fn engine_costs(
         .collect()
 }
 
-/// The summary lines: each engine's projected study (named `what`), then (with
-/// `phased`) each phase over all cases, against `baseline`.
+/// The summary lines: each engine's projected study (named `what`; `own`, the study's
+/// engine, marked), then (with `phased`) each phase over all cases, against `baseline`.
 fn summary(
     costs: &[EngineCost],
-    (what, baseline): (&str, EngineKind),
+    (what, baseline, own): (&str, EngineKind, EngineKind),
     phased: bool,
     say: &dyn Fn(String),
 ) {
     for c in costs {
         say(format!(
-            "projected {what}, {}: {:.1} CPU s per realization of all cases, {:.2}x {}{}, {} core-hours",
+            "projected {what}, {}{}: {:.1} CPU s per realization of all cases, {:.2}x {}{}, {} core-hours",
             c.engine.name(),
+            if c.engine == own {
+                " (the study's engine)"
+            } else {
+                ""
+            },
             c.seconds_all_cases,
             c.speedup,
             baseline.name(),
@@ -425,7 +435,12 @@ pub fn measure(
         comparisons.push(c);
     }
     let costs = engine_costs(&comparisons, engines, realizations);
-    summary(&costs, (&what, engines[0]), !phases.is_empty(), say);
+    summary(
+        &costs,
+        (&what, engines[0], study.engine),
+        !phases.is_empty(),
+        say,
+    );
     Ok(Projection {
         study: study.name().to_string(),
         source: origin.clone(),
@@ -464,6 +479,25 @@ mod tests {
         assert!(check_phases(&[0.5]).is_err());
         assert!(check_phases(&[f64::NAN]).is_err());
         assert!(check_phases(&[1.0, 7.0]).is_ok());
+    }
+
+    #[test]
+    fn default_engines_follow_the_study() {
+        let load = |name: &str| {
+            let source = StudySource::Preset(name.into());
+            (source.load().unwrap(), source.origin())
+        };
+        let mut paper = load("paper");
+        assert_eq!(engines(&paper, &[]).unwrap(), DEFAULT_ENGINES);
+        // a study's own engine outside the defaults is priced beside them
+        paper.0.engine = EngineKind::Runs;
+        let all = engines(&paper, &[]).unwrap();
+        assert_eq!(all[..DEFAULT_ENGINES.len()], *DEFAULT_ENGINES);
+        assert_eq!(all[DEFAULT_ENGINES.len()..], [EngineKind::Runs]);
+        assert!(engines(&paper, &[EngineKind::Soft]).is_err());
+        let chi = load("chi");
+        assert_eq!(engines(&chi, &[]).unwrap(), [EngineKind::Soft]);
+        assert!(engines(&chi, &[EngineKind::Soft, EngineKind::Fast]).is_err());
     }
 
     #[test]
