@@ -127,7 +127,8 @@ pub fn study(source: Option<StudySource>) -> anyhow::Result<(Study, String)> {
 
 /// The engines a projection of `study` runs: `given`, else [`DEFAULT_ENGINES`] and the
 /// study's own engine if it is another (the soft engine alone for a study of the soft
-/// law). An engine that cannot run a case's
+/// law, the study's engine alone for the sticky gas, which every kind runs with its
+/// aggregation engine). An engine that cannot run a case's
 /// law is refused: the soft engine runs only the soft law, and only it does (called
 /// before anything is measured).
 pub fn engines(
@@ -139,6 +140,9 @@ pub fn engines(
         given.to_vec()
     } else if study.cases.iter().all(|c| soft(&c.law)) {
         vec![EngineKind::Soft]
+    } else if study.cases.iter().all(|c| c.law == Law::Sticky) {
+        // the sticky gas runs its own engine whatever the kind: one run says it all
+        vec![study.engine]
     } else {
         let mut all = DEFAULT_ENGINES.to_vec();
         if !all.contains(&study.engine) && study.engine != EngineKind::Soft {
@@ -396,6 +400,9 @@ pub fn measure(
     if engines.contains(&EngineKind::Soft) {
         say("(the soft engine's collisions are the contacts it counts; it steps in time)".into());
     }
+    if study.cases.iter().any(|c| c.law == Law::Sticky) {
+        say("(the sticky gas runs its aggregation engine whatever the engine named)".into());
+    }
     let width = study
         .cases
         .iter()
@@ -495,6 +502,11 @@ mod tests {
         assert_eq!(all[..DEFAULT_ENGINES.len()], *DEFAULT_ENGINES);
         assert_eq!(all[DEFAULT_ENGINES.len()..], [EngineKind::Runs]);
         assert!(engines(&paper, &[EngineKind::Soft]).is_err());
+        // the sticky gas: one run of the study's engine (every kind runs it alike)
+        for case in &mut paper.0.cases {
+            case.law = Law::Sticky;
+        }
+        assert_eq!(engines(&paper, &[]).unwrap(), [EngineKind::Runs]);
         let chi = load("chi");
         assert_eq!(engines(&chi, &[]).unwrap(), [EngineKind::Soft]);
         assert!(engines(&chi, &[EngineKind::Soft, EngineKind::Fast]).is_err());
