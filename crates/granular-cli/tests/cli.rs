@@ -515,9 +515,10 @@ fn bench_projection_prices_a_study_file() {
     );
 }
 
-/// A study of the soft law is priced with the soft engine, the only one that runs it
-/// (the default engines are refused; see the bad-input corpus): one run per case, its
-/// contacts counted, the core-hours from its seconds.
+/// A study of the soft law is priced with the soft engine, its default there and the
+/// only one that runs it (an event-driven engine named for it is refused; see the
+/// bad-input corpus): one run per case, its contacts counted, the core-hours from its
+/// seconds.
 #[test]
 fn bench_projection_prices_a_soft_study() {
     let tmp = tempfile::tempdir().unwrap();

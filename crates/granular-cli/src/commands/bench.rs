@@ -68,8 +68,9 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub config: Option<std::path::PathBuf>,
     /// An engine of the projection, repeatable, the first the baseline of its ratios
-    /// (default: fast, heap, ghost, hybrid; soft for a study of the soft law, which only
-    /// it runs).
+    /// (default: fast, heap, ghost, hybrid and the study's own engine; soft for a study
+    /// of the soft law, which only it runs; one run for the sticky gas, which every
+    /// engine runs with its aggregation engine).
     #[arg(long = "engine", value_name = "ENGINE", value_parser = crate::flags::named::<EngineKind>())]
     pub engines: Vec<EngineKind>,
     /// Where the projection's runs are split into phases, each reported per collision

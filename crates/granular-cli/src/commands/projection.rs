@@ -128,9 +128,9 @@ pub fn study(source: Option<StudySource>) -> anyhow::Result<(Study, String)> {
 /// The engines a projection of `study` runs: `given`, else [`DEFAULT_ENGINES`] and the
 /// study's own engine if it is another (the soft engine alone for a study of the soft
 /// law, the study's engine alone for the sticky gas, which every kind runs with its
-/// aggregation engine). An engine that cannot run a case's
-/// law is refused: the soft engine runs only the soft law, and only it does (called
-/// before anything is measured).
+/// aggregation engine). An engine that cannot run a case's law is refused: the soft
+/// engine runs only the soft law, and only it does (called before anything is
+/// measured).
 pub fn engines(
     (study, origin): &(Study, String),
     given: &[EngineKind],
@@ -327,10 +327,10 @@ fn engine_costs(
 }
 
 /// The summary lines: each engine's projected study (named `what`; `own`, the study's
-/// engine, marked), then (with `phased`) each phase over all cases, against `baseline`.
+/// engine if it has one, marked), then (with `phased`) each phase over all cases, against `baseline`.
 fn summary(
     costs: &[EngineCost],
-    (what, baseline, own): (&str, EngineKind, EngineKind),
+    (what, baseline, own): (&str, EngineKind, Option<EngineKind>),
     phased: bool,
     say: &dyn Fn(String),
 ) {
@@ -338,7 +338,7 @@ fn summary(
         say(format!(
             "projected {what}, {}{}: {:.1} CPU s per realization of all cases, {:.2}x {}{}, {} core-hours",
             c.engine.name(),
-            if c.engine == own {
+            if Some(c.engine) == own {
                 " (the study's engine)"
             } else {
                 ""
@@ -442,12 +442,9 @@ pub fn measure(
         comparisons.push(c);
     }
     let costs = engine_costs(&comparisons, engines, realizations);
-    summary(
-        &costs,
-        (&what, engines[0], study.engine),
-        !phases.is_empty(),
-        say,
-    );
+    // the sticky gas has no engine of its own to mark: every kind runs it alike
+    let own = (!study.cases.iter().any(|c| c.law == Law::Sticky)).then_some(study.engine);
+    summary(&costs, (&what, engines[0], own), !phases.is_empty(), say);
     Ok(Projection {
         study: study.name().to_string(),
         source: origin.clone(),

@@ -473,7 +473,8 @@ pub fn compare_phased(
             )?);
         }
     }
-    let rate = |t: &Timed| t.counters.collisions as f64 / t.seconds;
+    // a run shorter than the clock's resolution has no rate (NaN, not inf)
+    let rate = |t: &Timed| rate(t.counters.collisions as f64, t.seconds);
     let runs = engines
         .iter()
         .zip(&timed)
