@@ -140,7 +140,7 @@ pub fn engines(
         given.to_vec()
     } else if study.cases.iter().all(|c| soft(&c.law)) {
         vec![EngineKind::Soft]
-    } else if study.cases.iter().all(|c| c.law == Law::Sticky) {
+    } else if sticky_gas(study) {
         // the sticky gas runs its own engine whatever the kind: one run says it all
         vec![study.engine]
     } else {
@@ -173,6 +173,12 @@ pub fn engines(
         }));
     }
     Ok(engines)
+}
+
+/// Whether `study` is of the sticky gas, which [`EngineKind::build_for`] runs with its
+/// aggregation engine whatever the kind.
+fn sticky_gas(study: &Study) -> bool {
+    study.cases.iter().all(|c| c.law == Law::Sticky)
 }
 
 /// Refuses phase times that are not finite or below 1 (the first phase, from 0, would
@@ -327,7 +333,8 @@ fn engine_costs(
 }
 
 /// The summary lines: each engine's projected study (named `what`; `own`, the study's
-/// engine if it has one, marked), then (with `phased`) each phase over all cases, against `baseline`.
+/// engine if it has one, marked), then (with `phased`) each phase over all cases,
+/// against `baseline`.
 fn summary(
     costs: &[EngineCost],
     (what, baseline, own): (&str, EngineKind, Option<EngineKind>),
@@ -400,7 +407,7 @@ pub fn measure(
     if engines.contains(&EngineKind::Soft) {
         say("(the soft engine's collisions are the contacts it counts; it steps in time)".into());
     }
-    if study.cases.iter().any(|c| c.law == Law::Sticky) {
+    if sticky_gas(study) {
         say("(the sticky gas runs its aggregation engine whatever the engine named)".into());
     }
     let width = study
@@ -443,7 +450,7 @@ pub fn measure(
     }
     let costs = engine_costs(&comparisons, engines, realizations);
     // the sticky gas has no engine of its own to mark: every kind runs it alike
-    let own = (!study.cases.iter().any(|c| c.law == Law::Sticky)).then_some(study.engine);
+    let own = (!sticky_gas(study)).then_some(study.engine);
     summary(&costs, (&what, engines[0], own), !phases.is_empty(), say);
     Ok(Projection {
         study: study.name().to_string(),
