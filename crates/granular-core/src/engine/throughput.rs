@@ -310,12 +310,11 @@ fn run_kind(
             clock,
         },
     )
-    .map_err(|e| {
-        if kind == EngineKind::Soft {
+    .map_err(|e| match e {
+        BuildError::Unsupported { .. } if kind == EngineKind::Soft => {
             ThroughputError::NotEventDriven
-        } else {
-            ThroughputError::Build(e)
         }
+        e => ThroughputError::Build(e),
     })?
 }
 
