@@ -26,6 +26,9 @@ impl AnalyzePlan {
     /// has at least two) and writes `analysis.json` and `report.md` into the run
     /// directory. `note` receives one line saying what is analysed, when it starts.
     pub fn exec(&self, note: &dyn Fn(&str)) -> Result<AnalysisOutput, Error> {
+        if !self.dir.exists() {
+            return Err(input(format!("{} does not exist", self.dir.display())));
+        }
         let run = RunData::open(&self.dir)?;
         let replicas = if run.replica_count() >= 2 {
             run.replica_count()
@@ -62,6 +65,17 @@ impl FiguresPlan {
             )));
         }
         Ok(granular_analysis::draw_figures(&self.dir)?)
+    }
+
+    /// What a reader of the figures must know about the run (see
+    /// [`AnalysisOutput::warnings`]): a run that is not complete, cases with too few
+    /// realizations for some panels.
+    pub fn warnings(&self) -> Result<Vec<String>, Error> {
+        let run = RunData::open(&self.dir)?;
+        Ok(granular_analysis::output::run_warnings(
+            &run,
+            &AnalysisConfig::default(),
+        ))
     }
 
     /// Where the figures go.

@@ -92,6 +92,15 @@ impl SpacetimePlan {
                 out.display()
             )));
         }
+        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
+            && !dir.is_dir()
+        {
+            return Err(input(format!(
+                "--out {}: {} is not a directory",
+                out.display(),
+                dir.display()
+            )));
+        }
         let k = req.frames;
         let times = (0..k)
             .map(|i| {

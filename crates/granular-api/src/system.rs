@@ -140,6 +140,12 @@ impl SystemRequest {
 
     /// Checks the values and builds the law; errors name the flag.
     pub fn resolve(&self) -> Result<SystemPlan, Error> {
+        if self.r.is_some() && self.law != LawName::Constant {
+            return Err(input(format!(
+                "--r is the constant law's restitution; --law {} does not take it",
+                self.law.name()
+            )));
+        }
         let law = match self.law {
             LawName::Step => Law::Step {
                 r0: self.r0,

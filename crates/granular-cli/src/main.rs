@@ -5,6 +5,9 @@
 //! its flags into a plan of the library API (`granular_api`), executes it and prints
 //! what it did.
 
+#[macro_use]
+mod out;
+
 mod cli;
 mod commands;
 mod failure;
@@ -13,12 +16,19 @@ mod flags;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    match cli::main() {
+    let code = match cli::main() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let (code, msg) = failure::report(&e);
             eprintln!("{msg}");
             ExitCode::from(code)
         }
+    };
+    match out::finish() {
+        Some(e) if code == ExitCode::SUCCESS => {
+            eprintln!("granular: writing standard output: {e}");
+            ExitCode::FAILURE
+        }
+        _ => code,
     }
 }

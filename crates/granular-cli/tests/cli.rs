@@ -133,7 +133,10 @@ fn run_writes_a_run_directory_whose_config_runs_again() {
     for args in ways {
         let o = granular(tmp.path(), args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-        assert!(stdout(&o).contains("done: 0 realization"), "{args:?}");
+        assert!(
+            stdout(&o).contains("done: the run was already complete"),
+            "{args:?}"
+        );
     }
     let o = granular(tmp.path(), &["status", "a"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -379,10 +382,50 @@ fn analyze_and_figures_read_a_run_directory() {
         "{}",
         stderr(&o)
     );
+    // 6 realizations per case, fewer than the 10 a per-realization point needs: said
+    // once per case, and the run is complete, so nothing about its status
+    let thin = "granular: warning: case delta_0.01: 6 realizations, fewer than the 10";
+    assert!(stderr(&o).contains(thin), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("status"), "{}", stderr(&o));
     let a: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/analysis.json")).unwrap())
             .unwrap();
     assert_eq!(a["replicas"], 2);
+    assert_eq!(
+        a["warnings"].as_array().unwrap().len(),
+        2,
+        "{}",
+        a["warnings"]
+    );
+    // a run that is not complete is named as such
+    let mut m = manifest(&tmp.path().join("r"));
+    m["status"] = "interrupted".into();
+    let path = tmp.path().join("r/manifest.json");
+    std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    let o = granular(tmp.path(), &["analyze", "r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("granular: warning: the run's status is 'interrupted', not complete"),
+        "{}",
+        stderr(&o)
+    );
+    m["status"] = "complete".into();
+    std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    // standard output closed by its reader (`| head`): the analysis is still written,
+    // exit 0, no panic
+    std::fs::remove_file(tmp.path().join("r/analysis.json")).unwrap();
+    let mut child = Command::new(util::GRANULAR)
+        .args(["analyze", "r"])
+        .current_dir(tmp.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{:?}: {}", o.status, stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    assert!(tmp.path().join("r/analysis.json").exists());
     assert!(
         a["rows"]
             .as_array()
@@ -397,6 +440,7 @@ fn analyze_and_figures_read_a_run_directory() {
     );
     let o = granular(tmp.path(), &["figures", "r"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains(thin), "{}", stderr(&o));
     let figs: Vec<_> = std::fs::read_dir(tmp.path().join("r/figures"))
         .unwrap()
         .collect();

@@ -37,7 +37,7 @@ def test_run_equals_the_cli_bit_for_bit(cli, tmp_path, study_file):
     granular.run(toml=study_file.read_text(), out=tmp_path / "text", progress=False)
     assert_same_run(tmp_path / "cli", tmp_path / "text")
     p = cli.run(["run", "--resume", "py"], tmp_path)
-    assert "done: 0 realization" in p.stdout
+    assert "done: the run was already complete" in p.stdout
 
 
 def test_shards_merge_to_one_run_across_front_ends(cli, tmp_path, study_file):
@@ -92,7 +92,8 @@ def test_analyze_writes_what_the_cli_writes(cli, tmp_path, monkeypatch):
     cli.run(["analyze", "r"], tmp_path)
     cli_json = (tmp_path / "r" / "analysis.json").read_text()
     monkeypatch.chdir(tmp_path)
-    df = granular.analyze("r", progress=False)
+    with pytest.warns(UserWarning, match="6 realizations, fewer than the 10"):
+        df = granular.analyze("r", progress=False)
     # the same analysis file, rewritten by Python
     assert (tmp_path / "r" / "analysis.json").read_text() == cli_json
     assert df.index.name == "id" and "x1" in df.index

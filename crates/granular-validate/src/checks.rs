@@ -4,6 +4,7 @@
 use crate::ValidateError;
 use crate::studies::Tier;
 use granular_analysis::data::CaseData;
+use granular_analysis::jackknife::jackknife_se;
 use granular_analysis::run::RunData;
 use granular_analysis::theory;
 use granular_core::engine::Engine;
@@ -122,7 +123,7 @@ impl Report {
             let tolerance = if c.bound {
                 "at most".to_string()
             } else {
-                format!("{:.1}%", 100.0 * c.tolerance)
+                percent(c.tolerance)
             };
             s.push_str(&format!(
                 "| {} | {} | {:.5} ± {:.5} | {:.5} | {:+.2}%{} | {} | {} | {} |\n",
@@ -140,6 +141,18 @@ impl Report {
         }
         s
     }
+}
+
+/// A tolerance in per cent with the digits it needs (`1.0%`, `0.020%`, `0.00010%`).
+fn percent(tolerance: f64) -> String {
+    let p = 100.0 * tolerance;
+    let digits = if p >= 0.1 || p <= 0.0 || !p.is_finite() {
+        1
+    } else {
+        // two significant digits
+        (-p.log10()).ceil() as usize + 1
+    };
+    format!("{p:.digits$}%")
 }
 
 /// A run directory loaded by the analysis loader: the full tables and jackknife
@@ -170,6 +183,34 @@ impl Run {
             .jackknife(|d| d.cases.first().and_then(&f))
             .unwrap_or((f64::NAN, f64::NAN))
     }
+
+    /// `f` on the first case of every jackknife replica (`None` when it fails on one,
+    /// or without replicas).
+    fn replica_values(&self, f: &dyn Fn(&CaseData) -> Option<f64>) -> Option<Vec<f64>> {
+        let n = self.0.replica_count();
+        if n < 2 {
+            return None;
+        }
+        (0..n)
+            .map(|k| self.0.replica(k).ok()?.cases.first().and_then(f))
+            .collect()
+    }
+}
+
+/// `f(a) / f(b)` for two runs of the same realizations in the same blocks (one study
+/// run by two engines), with the jackknife error of the ratio over paired replicas:
+/// the two runs' fluctuations are shared, so they cancel in the ratio rather than add
+/// (`NaN` when the runs' replicas do not pair up).
+fn paired_ratio(a: &Run, b: &Run, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64, f64) {
+    let r = a.jackknife(f).0 / b.jackknife(f).0;
+    let se = match (a.replica_values(f), b.replica_values(f)) {
+        (Some(x), Some(y)) if x.len() == y.len() => {
+            let ratios: Vec<f64> = x.iter().zip(&y).map(|(p, q)| p / q).collect();
+            jackknife_se(&ratios).unwrap_or(f64::NAN)
+        }
+        _ => f64::NAN,
+    };
+    (r, se)
 }
 
 /// `E(t)` of a case.
@@ -423,12 +464,7 @@ pub fn late_hybrid(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Val
         Tier::Full => 0.02,
     };
     let n = hybrid.study().init.n as f64;
-    let ratio = |f: &dyn Fn(&CaseData) -> Option<f64>| -> (f64, f64) {
-        let (a, sa) = hybrid.jackknife(f);
-        let (b, sb) = fast.jackknife(f);
-        let r = a / b;
-        (r, r * ((sa / a).powi(2) + (sb / b).powi(2)).sqrt())
-    };
+    let ratio = |f: &dyn Fn(&CaseData) -> Option<f64>| paired_ratio(&hybrid, &fast, f);
     for t in [first, 2048.0] {
         out.push(Check::new(
             g,
@@ -520,4 +556,18 @@ fn inelastic_checks(
         "Shinde et al. PRE 79, 021303 (2009)",
     ));
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent;
+
+    #[test]
+    fn tolerances_print_with_their_digits() {
+        assert_eq!(percent(0.01), "1.0%");
+        assert_eq!(percent(0.3), "30.0%");
+        assert_eq!(percent(0.0002), "0.020%");
+        assert_eq!(percent(0.000_001), "0.00010%");
+        assert_eq!(percent(0.0), "0.0%");
+    }
 }

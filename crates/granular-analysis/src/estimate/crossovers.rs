@@ -251,7 +251,10 @@ fn t1_delta_exponent(a: &mut Pass<'_>) {
     if points.len() < 3 {
         p.unreliable(
             Flaw::TooFewCurves,
-            "only two deltas: the line has no degrees of freedom to test the power law".into(),
+            format!(
+                "t1 at only two deltas (of {}): the line has no degrees of freedom to test the power law",
+                a.data.step_cases().len()
+            ),
         );
     } else if f.weighted && f.chi2_dof() > fit::chi2_dof_limit(f.dof) {
         p.unreliable(Flaw::PoorFit, format!("chi2/dof = {:.2}", f.chi2_dof()));

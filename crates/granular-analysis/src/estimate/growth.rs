@@ -276,11 +276,15 @@ fn sigma_max_slope(a: &mut Pass<'_>) {
         I::SigmaMaxSlope,
         "power-law fit of sigma_max vs t from t_c until sigma_max falls below delta^2 for good, fit-range rule with the window starting at one of the first two usable times (the paper: the power law holds \"for short times\", where the curves do not depend on delta; later sigma_max levels off); combined over cases",
     );
+    let min_count = a.cfg.min_count;
     for (case, delta) in a.data.step_cases() {
         let hi = |pts: &[LogPoint]| match falls_below(pts, delta * delta) {
             Crossing::At { x, .. } => Ok(x * (1.0 - 1e-9)),
             Crossing::Never(_) => Ok(f64::INFINITY),
-            _ => Err("sigma_max below delta^2 from the start".to_string()),
+            Crossing::Before(_) => Err("sigma_max below delta^2 from the start".to_string()),
+            Crossing::NoData => Err(format!(
+                "no usable sigma_max points (each needs at least {min_count} realizations: min_count)"
+            )),
         };
         system_fit(
             a,

@@ -221,18 +221,32 @@ impl<'a> Pass<'a> {
     /// judges it: the part and its measure.
     pub fn power_fit(&self, r: FitRequest<'_>) -> Result<(Part, Measure), String> {
         let who = Part::new(r.case, r.size, 0.0, 0.0).who();
-        let pts = within(
-            &usable(&r.curve.samples(self.data), self.cfg),
-            r.bounds.0,
-            r.bounds.1,
-        );
+        let samples = r.curve.samples(self.data);
+        let pts = within(&usable(&samples, self.cfg), r.bounds.0, r.bounds.1);
         if pts.len() < self.cfg.window.min_points {
+            let inside = |x: f64| x >= r.bounds.0 && x <= r.bounds.1;
+            let thin = samples
+                .iter()
+                .filter(|s| inside(s.x) && s.count < self.cfg.min_count)
+                .count();
+            let thin = if thin > 0 {
+                format!(
+                    "; {thin} point(s) there have fewer than {} samples (min_count)",
+                    self.cfg.min_count
+                )
+            } else {
+                String::new()
+            };
+            let hi = if r.bounds.1 < f64::MAX {
+                short(r.bounds.1)
+            } else {
+                "the end".to_string()
+            };
             return Err(format!(
-                "{who}: {} usable points in {} in [{}, {}] (need {})",
+                "{who}: {} usable points in {} in [{}, {hi}] (need {}{thin})",
                 pts.len(),
                 r.variable,
                 short(r.bounds.0),
-                short(r.bounds.1.min(f64::MAX)),
                 self.cfg.window.min_points
             ));
         }

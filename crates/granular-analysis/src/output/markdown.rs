@@ -101,6 +101,9 @@ fn header(md: &mut Md, out: &AnalysisOutput) {
         "Run directory `{}`, analysed by granular-analysis {}. Reduced units throughout: lengths in the initial mean spacing, velocities in the width of the initial Gaussian, times in spacing / velocity width (the initial mean collision time is sqrt(pi)/2 = 0.886 of these).",
         out.run_dir, out.program_version
     ));
+    for w in &out.warnings {
+        md.para(&format!("**Warning**: {}.", md_escape(w)));
+    }
     md.para("## Cases");
     md.table(&["case", "law", "realizations", "times", "t range", "tables"]);
     for c in &out.cases {

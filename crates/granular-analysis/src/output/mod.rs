@@ -119,6 +119,9 @@ pub struct AnalysisOutput {
     pub figures: Vec<String>,
     /// Remarks.
     pub notes: Vec<String>,
+    /// What a reader must know about the run before trusting its estimates: a run
+    /// that is not complete, cases with too few realizations for some estimates.
+    pub warnings: Vec<String>,
 }
 
 impl AnalysisOutput {
@@ -219,13 +222,15 @@ pub fn assemble(
         "fit-based: weighted least squares on the tables' stderr (Birge-scaled), collapse errors from the curvature of the collapse measure; no jackknife replicas were given, so correlations between times, sizes and cases are ignored".to_string()
     };
     let claims = claims_rows(&rows);
+    let cases = summarize(data, manifest);
+    let warnings = warnings(&cases, manifest, est.config.min_count);
     AnalysisOutput {
         format: FORMAT.to_string(),
         program_version: env!("CARGO_PKG_VERSION").to_string(),
         run_dir: run_dir.display().to_string(),
         uncertainty_method,
         replicas: unc.replicas,
-        cases: summarize(data, manifest),
+        cases,
         config: est.config.clone(),
         claims,
         rows,
@@ -237,7 +242,51 @@ pub fn assemble(
             "Paper values are a comparison column only; no estimate, fit range, collapse region or figure uses them.".into(),
             "The exact sticky-gas curves in the figures (f(z) and lim E t^(2/3) = 0.2214) are computed in crate::theory (Frachebourg; Frachebourg, Martin & Piasecki), not fitted.".into(),
         ],
+        warnings,
     }
+}
+
+/// The warnings [`assemble`] gives a loaded run (for `granular figures`, which draws
+/// without assembling).
+#[must_use]
+pub fn run_warnings(run: &crate::run::RunData, cfg: &AnalysisConfig) -> Vec<String> {
+    let manifest = run.manifest.as_ref();
+    warnings(&summarize(&run.data, manifest), manifest, cfg.min_count)
+}
+
+/// The run's warnings (see [`AnalysisOutput::warnings`]): its status when the manifest
+/// states one other than complete, and every case whose realizations are fewer than
+/// `min_count`, the samples a point of a per-realization quantity needs.
+#[must_use]
+pub fn warnings(
+    cases: &[CaseSummary],
+    manifest: Option<&ManifestInfo>,
+    min_count: f64,
+) -> Vec<String> {
+    let mut w = Vec::new();
+    let status = manifest.and_then(|m| m.raw.get("status")?.as_str());
+    if let Some(status) = status.filter(|s| *s != "complete") {
+        let done: Vec<String> = cases
+            .iter()
+            .map(|c| {
+                let r = c.realizations.map_or("?".into(), |r| format!("{r}"));
+                format!("{} {r}", c.name)
+            })
+            .collect();
+        w.push(format!(
+            "the run's status is '{status}', not complete: these estimates are from the realizations done so far ({})",
+            done.join(", ")
+        ));
+    }
+    for c in cases {
+        if let Some(r) = c.realizations.filter(|r| *r < min_count) {
+            w.push(format!(
+                "case {}: {r} realizations, fewer than the {min_count} that a point of a per-realization quantity needs (E, M_max, sigma_max, collisions): their estimates and figures have no data for it",
+                c.name
+            ));
+        }
+    }
+    w
 }
 
 /// Writes `contents` to `path` atomically (temporary file in the same directory,

@@ -19,9 +19,12 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
 /// second step).
 pub fn execute(plan: &AnalyzePlan) -> anyhow::Result<AnalysisOutput> {
     let out = plan.exec(&|line| eprintln!("{line}"))?;
+    for w in &out.warnings {
+        eprintln!("granular: warning: {w}");
+    }
     print_rows(&out);
     let [json, report] = plan.outputs();
-    println!("wrote {} and {}", json.display(), report.display());
+    outln!("wrote {} and {}", json.display(), report.display());
     Ok(out)
 }
 
@@ -30,9 +33,14 @@ fn fmt(v: Option<f64>) -> String {
 }
 
 fn print_rows(out: &AnalysisOutput) {
-    println!(
+    outln!(
         "{:<26} {:>10} {:>10} {:>10}  {:<17} {:<22} range / reason",
-        "quantity", "estimate", "error", "paper", "status", "vs paper"
+        "quantity",
+        "estimate",
+        "error",
+        "paper",
+        "status",
+        "vs paper"
     );
     for r in &out.rows {
         let what = match (&r.reason, r.status) {
@@ -48,7 +56,7 @@ fn print_rows(out: &AnalysisOutput) {
                 Verdict::NotTestable { .. } => "not testable".to_string(),
             },
         );
-        println!(
+        outln!(
             "{:<26} {:>10} {:>10} {:>10}  {:<17} {:<22} {}",
             r.symbol,
             fmt(r.value),

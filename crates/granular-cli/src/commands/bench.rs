@@ -440,7 +440,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     let clock = clock(a.wall);
     let say = |s: String| {
         if !a.json {
-            println!("{s}");
+            outln!("{s}");
         }
     };
     // the projection of the study, to `t_max` (default: the study's last time)
@@ -459,7 +459,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
                 observation: None,
                 projection: Some(p),
             };
-            println!("{}", serde_json::to_string(&report)?);
+            outln!("{}", serde_json::to_string(&report)?);
         }
         return Ok(());
     }
@@ -502,7 +502,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             observation: Some(o),
             projection,
         };
-        println!("{}", serde_json::to_string(&report)?);
+        outln!("{}", serde_json::to_string(&report)?);
     }
     Ok(())
 }

@@ -16,7 +16,10 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
 /// Draws the figures and says where they are (also `reproduce`'s last step).
 pub fn execute(plan: &FiguresPlan) -> anyhow::Result<()> {
     let files = plan.exec()?;
-    println!(
+    for w in plan.warnings()? {
+        eprintln!("granular: warning: {w}");
+    }
+    outln!(
         "wrote {} figure files to {}",
         files.len(),
         plan.folder().display()

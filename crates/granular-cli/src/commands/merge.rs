@@ -20,15 +20,15 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     };
     let s = plan.exec()?;
     let n = plan.dirs.len();
-    println!(
+    outln!(
         "merged {n} run director{} into {}",
         if n == 1 { "y" } else { "ies" },
         s.dir.display()
     );
     for (case, done) in &s.cases {
-        println!("  {case}: {done} realization(s)");
+        outln!("  {case}: {done} realization(s)");
     }
-    println!(
+    outln!(
         "next: granular analyze {d}; granular figures {d}",
         d = s.dir.display()
     );

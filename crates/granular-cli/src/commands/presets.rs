@@ -18,16 +18,21 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
                     presets::names()
                 ))
             })?;
-            print!("{text}");
+            out!("{text}");
         }
         None => {
+            let width = presets::PRESETS
+                .iter()
+                .map(|(n, _)| n.len())
+                .max()
+                .unwrap_or(0);
             for (name, text) in presets::PRESETS {
                 let desc = text
                     .lines()
                     .find_map(|l| l.strip_prefix("description = "))
                     .map(|d| d.trim_matches('"'))
                     .unwrap_or("");
-                println!("{name:8} {desc}");
+                outln!("{name:width$}  {desc}");
             }
         }
     }

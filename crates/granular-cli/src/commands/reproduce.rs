@@ -26,6 +26,6 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     run::execute(&plan.run)?;
     analyze::execute(&plan.analyze)?;
     figures::execute(&plan.figures)?;
-    println!("report: {}", plan.analyze.outputs()[1].display());
+    outln!("report: {}", plan.analyze.outputs()[1].display());
     Ok(())
 }

@@ -14,7 +14,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub struct Args {
     #[command(flatten)]
     pub study: StudyArgs,
-    /// Output run directory (must not exist); default: runs/{name}-{UTC time}.
+    /// Output run directory (must not exist, except with --resume); default:
+    /// runs/{name}-{UTC time}.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     #[command(flatten)]
@@ -104,8 +105,13 @@ fn print_summary(s: &Summary) {
     } else {
         0.0
     };
-    if s.status == Status::Complete {
-        println!(
+    if s.status == Status::Complete && t.realizations == 0 {
+        outln!(
+            "done: the run was already complete, nothing to do; run directory {}",
+            s.dir.display()
+        );
+    } else if s.status == Status::Complete {
+        outln!(
             "done: {} realization(s) in {:.1} s ({:.3e} collisions/s); run directory {}",
             t.realizations,
             t.wall_seconds,
@@ -113,7 +119,7 @@ fn print_summary(s: &Summary) {
             s.dir.display()
         );
     } else {
-        println!(
+        outln!(
             "stopped: {} realization(s) in {:.1} s; run directory {}",
             t.realizations,
             t.wall_seconds,
@@ -121,7 +127,7 @@ fn print_summary(s: &Summary) {
         );
     }
     for (case, done) in &s.cases {
-        println!(
+        outln!(
             "  {case}: {done} realization(s), tables in {}/tables/{case}",
             s.dir.display()
         );
@@ -136,15 +142,15 @@ fn print_next_steps(s: &Summary) {
         .ok()
         .and_then(|(_, m)| m.realizations.shard);
     match shard {
-        Some(sh) => println!(
+        Some(sh) => outln!(
             "next: when all {} shards are done, granular merge SHARD_DIRS... --out DIR, then granular analyze DIR and granular figures DIR",
             sh.count
         ),
         None => {
-            println!(
+            outln!(
                 "next: granular analyze {d}    # exponents with jackknife errors -> analysis.json, report.md"
             );
-            println!("      granular figures {d}    # the paper's figures -> figures/*.png, *.svg");
+            outln!("      granular figures {d}    # the paper's figures -> figures/*.png, *.svg");
         }
     }
 }

@@ -161,10 +161,10 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         collisions_at: trace.collisions_at,
     };
     if a.json {
-        println!("{}", serde_json::to_string(&report)?);
+        outln!("{}", serde_json::to_string(&report)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "# {} engine, {}, N = {}, seed {} realization {}",
         report.engine,
         law.label(),
@@ -172,17 +172,23 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         a.seed,
         a.realization
     );
-    println!(
+    outln!(
         "{:>10} {:>14} {:>12} {:>14}",
-        "t", "E", "E t^(2/3)", "collisions"
+        "t",
+        "E",
+        "E t^(2/3)",
+        "collisions"
     );
     for i in 0..report.times.len() {
-        println!(
+        outln!(
             "{:>10} {:>14.6e} {:>12.5} {:>14}",
-            report.times[i], report.energy[i], report.energy_t23[i], report.collisions_at[i]
+            report.times[i],
+            report.energy[i],
+            report.energy_t23[i],
+            report.collisions_at[i]
         );
     }
-    println!(
+    outln!(
         "collisions {} (elastic {}, inelastic {}) in {:.2} s: {:.3e} collisions/s",
         report.collisions,
         report.elastic,
@@ -191,14 +197,14 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         report.collisions_per_second
     );
     if let Some(ps) = report.particle_steps_per_second {
-        println!(
+        outln!(
             "time steps {} ({:.3e} particle-steps/s, {:.3} time units per second)",
             report.events,
             ps,
             a.t_max / report.wall_seconds
         );
     } else if report.events != report.collisions {
-        println!(
+        outln!(
             "events executed {} ({:.1} collisions per event)",
             report.events,
             report.collisions as f64 / report.events.max(1) as f64

@@ -347,23 +347,23 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
 
     let d = dir.display();
     let per_task = study.realizations() / a.tasks;
-    println!(
+    outln!(
         "wrote Slurm scripts for study '{}' ({} case(s) x {} realizations) in {d}:",
         study.name(),
         study.cases.len(),
         study.realizations()
     );
-    println!(
+    outln!(
         "  array.sbatch  job array 0-{}: task i runs shard i/{} (about {per_task} realizations per case) into shards/i",
         a.tasks - 1,
         a.tasks
     );
-    println!("  merge.sbatch  merges the shards into merged/ once every task has succeeded");
-    println!("  submit.sh     submits both; config.toml is the study, logs/ gets the job output");
-    println!("submit:  {d}/submit.sh");
-    println!("or:      sbatch --parsable {d}/array.sbatch     # prints the array job id, JOB");
-    println!("         sbatch --dependency=afterok:JOB --kill-on-invalid-dep=yes {d}/merge.sbatch");
-    println!("monitor: squeue --me; granular status {d}");
+    outln!("  merge.sbatch  merges the shards into merged/ once every task has succeeded");
+    outln!("  submit.sh     submits both; config.toml is the study, logs/ gets the job output");
+    outln!("submit:  {d}/submit.sh");
+    outln!("or:      sbatch --parsable {d}/array.sbatch     # prints the array job id, JOB");
+    outln!("         sbatch --dependency=afterok:JOB --kill-on-invalid-dep=yes {d}/merge.sbatch");
+    outln!("monitor: squeue --me; granular status {d}");
     Ok(())
 }
 

@@ -90,6 +90,6 @@ impl Args {
 pub fn exec(a: Args) -> anyhow::Result<()> {
     let plan = a.plan()?;
     let file = plan.exec(None)?;
-    println!("wrote {}", file.display());
+    outln!("wrote {}", file.display());
     Ok(())
 }

@@ -78,7 +78,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             } else {
                 "not yet".to_string()
             };
-            println!(
+            outln!(
                 "{}: {tasks} task(s): {} complete, {} in progress or stopped, {} not started; merged: {merged}",
                 dir.display(),
                 counts[0],
@@ -86,11 +86,11 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
                 counts[2]
             );
             for l in lines {
-                println!("{l}");
+                outln!("{l}");
             }
         } else {
             let (_, _, line) = run_line(dir)?;
-            println!("{}: {line}", dir.display());
+            outln!("{}: {line}", dir.display());
         }
     }
     Ok(())

@@ -38,11 +38,11 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         eprintln!("granular: validation study '{name}'");
     })?;
     if a.json {
-        println!("{}", serde_json::to_string(&report)?);
+        outln!("{}", serde_json::to_string(&report)?);
     } else {
-        print!("{}", report.to_markdown());
+        out!("{}", report.to_markdown());
         let failed = report.checks.iter().filter(|c| !c.passed).count();
-        println!(
+        outln!(
             "{} checks, {} failed; written to {}",
             report.checks.len(),
             failed,

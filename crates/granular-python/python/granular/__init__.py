@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
@@ -474,10 +475,15 @@ def analyze(
     ``uncertainty``, ``status`` (``ok``, ``unreliable``, ``insufficient_data``), the
     paper's value, the fit ranges and the reason when not ``ok`` (a DataFrame, or a
     numpy record array without pandas). The whole ``analysis.json`` is in
-    ``df.attrs["analysis"]`` (pandas).
+    ``df.attrs["analysis"]`` (pandas). What the command line prints as warnings (a run
+    that is not complete, cases with fewer realizations than a per-realization point
+    needs) is raised as a ``UserWarning`` each, and is in ``analysis.json``'s
+    ``warnings``.
     """
     pandas = _use_pandas(frames)
     out = json.loads(_native.analyze(os.fspath(run_dir), progress))
+    for w in out.get("warnings", []):
+        warnings.warn(f"granular: {w}", UserWarning, stacklevel=2)
     rows = out["rows"]
     if pandas:
         import pandas as pd

@@ -1,0 +1,2 @@
+# command: granular analyze nowhere
+# error: nowhere does not exist

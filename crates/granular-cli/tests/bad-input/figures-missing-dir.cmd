@@ -1,0 +1,2 @@
+# command: granular figures nowhere
+# error: nowhere is not a run directory (no readable manifest.json)
