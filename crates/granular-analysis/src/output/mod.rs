@@ -281,7 +281,7 @@ pub fn warnings(
     for c in cases {
         if let Some(r) = c.realizations.filter(|r| *r < min_count) {
             w.push(format!(
-                "case {}: {r} realizations, fewer than the {min_count} that a point of a per-realization quantity needs (E, M_max, sigma_max, collisions): their estimates and figures have no data for it",
+                "case {}: {r} realizations, fewer than the {min_count} (min_count) behind every point of a per-realization quantity (E, M_max, sigma_max, collisions): those estimates and panels have no data",
                 c.name
             ));
         }

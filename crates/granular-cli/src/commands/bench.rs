@@ -81,7 +81,8 @@ pub struct Args {
     /// Interleaved repeats of each measurement (medians are reported).
     #[arg(long, default_value_t = 1)]
     pub repeats: usize,
-    /// A short version (seconds instead of minutes).
+    /// A short version: t = 0..256 and no projection (two or three minutes on a slow core,
+    /// against an hour or more for the full bench).
     #[arg(long)]
     pub quick: bool,
     /// Time by the wall clock instead of the measuring thread's CPU time.
