@@ -202,7 +202,8 @@ impl Run {
 /// the two runs' fluctuations are shared, so they cancel in the ratio rather than add
 /// (`NaN` when the runs' replicas do not pair up).
 fn paired_ratio(a: &Run, b: &Run, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64, f64) {
-    let r = a.jackknife(f).0 / b.jackknife(f).0;
+    let full = |run: &Run| run.0.data.cases.first().and_then(f).unwrap_or(f64::NAN);
+    let r = full(a) / full(b);
     let se = match (a.replica_values(f), b.replica_values(f)) {
         (Some(x), Some(y)) if x.len() == y.len() => {
             let ratios: Vec<f64> = x.iter().zip(&y).map(|(p, q)| p / q).collect();
