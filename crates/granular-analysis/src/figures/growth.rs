@@ -82,7 +82,10 @@ impl Builder<'_> {
             );
         }
         if !p.has_data() {
-            p.missing("no largest_sigma.csv data".into());
+            p.missing(format!(
+                "no largest_sigma.csv points with {} or more realizations (min_count)",
+                self.cfg.min_count
+            ));
         }
         p.legend = Legend::LowerLeft;
         figure(&FIGURES[1], vec![p])
@@ -165,7 +168,8 @@ impl Builder<'_> {
                 );
             }
         }
-        for (case, delta) in self.cases {
+        let cases = if p.has_data() { self.cases } else { &[] };
+        for (case, delta) in cases {
             if let Ok(tc) = coherence_time(case, self.cfg.m_ref(), self.cfg) {
                 p.notes.push(format!(
                     "t_c = {} (delta = {delta}): fits start there",
@@ -175,7 +179,10 @@ impl Builder<'_> {
             }
         }
         if !p.has_data() {
-            p.missing("no energy.csv data".into());
+            p.missing(format!(
+                "no energy.csv points with {} or more realizations (min_count)",
+                self.cfg.min_count
+            ));
         }
         p.legend = Legend::LowerRight;
         figure(&FIGURES[2], vec![p])
