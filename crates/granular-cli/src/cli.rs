@@ -3,7 +3,7 @@
 use crate::commands;
 use crate::failure::input;
 use crate::flags::FlagError;
-use clap::{Parser, Subcommand};
+use clap::{Arg, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Event-driven simulation of the 1D freely cooling granular gas and its coarse-grained
 /// cluster dynamics (Shinde, Das & Rajesh).
@@ -64,8 +64,28 @@ fn refusal(e: &clap::Error) -> anyhow::Error {
     input(format!("{message} (see granular --help)"))
 }
 
+/// The command line's grammar: [`Cli`], with every flag that takes a value accepting one
+/// that starts with a minus sign, so that `--n -5` reaches the flag's own check ("invalid
+/// value '-5' for '--n <N>'", "delta must be positive") instead of being taken for an
+/// unknown flag.
+fn grammar() -> clap::Command {
+    fn negative_ok(a: Arg) -> Arg {
+        if a.get_action().takes_values() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    }
+    Cli::command().mut_subcommands(|s| s.mut_args(negative_ok))
+}
+
+fn parse() -> Result<Cli, clap::Error> {
+    let matches = grammar().try_get_matches()?;
+    Cli::from_arg_matches(&matches)
+}
+
 pub fn main() -> anyhow::Result<()> {
-    let cli = match Cli::try_parse() {
+    let cli = match parse() {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;

@@ -52,7 +52,7 @@ fn clock(wall: bool) -> Clock {
 pub struct Args {
     /// Run the engines to this time (default 2048; 256 with --quick; with --projection
     /// the study's last time, 32769 for the paper preset).
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T")]
     pub t_max: Option<f64>,
     /// Only the projection: seconds per realization of each case of a study (the paper
     /// preset's four deltas unless --preset or --config names another) and the study's
@@ -76,7 +76,7 @@ pub struct Args {
     /// Where the projection's runs are split into phases, each reported per collision
     /// beside the baseline's; repeatable (default: 2048 and 8192, the late-time window
     /// 2048..8192); times >= 1, an edge within 1 of the one before or of the end dropped.
-    #[arg(long = "phase-at", value_name = "T", allow_negative_numbers = true)]
+    #[arg(long = "phase-at", value_name = "T")]
     pub phase_at: Vec<f64>,
     /// Interleaved repeats of each measurement (medians are reported).
     #[arg(long, default_value_t = 1)]

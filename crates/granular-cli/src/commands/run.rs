@@ -29,12 +29,7 @@ pub struct Args {
     #[arg(long, value_name = "DIR", num_args = 0..=1)]
     pub resume: Option<Option<PathBuf>>,
     /// Seconds between checkpoints of finished realizations.
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = CHECKPOINT_SECONDS,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "S", default_value_t = CHECKPOINT_SECONDS)]
     pub checkpoint_seconds: f64,
 }
 

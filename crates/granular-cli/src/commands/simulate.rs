@@ -21,22 +21,22 @@ pub struct Args {
     #[arg(long, value_parser = named::<LawName>())]
     pub law: Option<LawName>,
     /// Restitution above delta (step, smooth).
-    #[arg(long, default_value_t = DEFAULT.r0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT.r0)]
     pub r0: f64,
     /// Velocity scale below which collisions are elastic (step, smooth).
-    #[arg(long, default_value_t = DEFAULT.delta, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT.delta)]
     pub delta: f64,
     /// Coefficient of restitution (constant law).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub r: Option<f64>,
     /// Exponent of the smooth law; for soft and tabulated, 1 - r ≈ (v/delta)^chi.
-    #[arg(long, default_value_t = DEFAULT.chi, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT.chi)]
     pub chi: f64,
     /// Number density N/L.
-    #[arg(long, default_value_t = DEFAULT.density, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT.density)]
     pub density: f64,
     /// Final time.
-    #[arg(long, default_value_t = SimulateRequest::DEFAULT.t_max, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SimulateRequest::DEFAULT.t_max)]
     pub t_max: f64,
     /// Master seed.
     #[arg(long, default_value_t = DEFAULT.seed)]
@@ -60,16 +60,16 @@ const SOFT: SoftSettings = SoftSettings::DEFAULT;
 #[derive(Debug, clap::Args)]
 pub struct SoftArgs {
     /// Soft contacts: elastic exponent a of F = k xi^a + gamma xi^b xi_dot (3/2: Hertz).
-    #[arg(long = "soft-a", value_name = "A", default_value_t = SOFT.a, allow_negative_numbers = true)]
+    #[arg(long = "soft-a", value_name = "A", default_value_t = SOFT.a)]
     pub a: f64,
     /// Soft contacts: duration of an elastic head-on contact at unit approach speed.
-    #[arg(long, value_name = "T", default_value_t = SOFT.contact_time, allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", default_value_t = SOFT.contact_time)]
     pub contact_time: f64,
     /// Soft contacts: particle diameter (the largest overlap allowed).
-    #[arg(long, value_name = "D", default_value_t = SOFT.diameter, allow_negative_numbers = true)]
+    #[arg(long, value_name = "D", default_value_t = SOFT.diameter)]
     pub diameter: f64,
     /// Soft contacts: time steps per contact (accuracy).
-    #[arg(long, value_name = "N", default_value_t = SOFT.steps_per_contact, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", default_value_t = SOFT.steps_per_contact)]
     pub steps_per_contact: f64,
 }
 

@@ -19,25 +19,25 @@ pub struct Args {
     #[arg(long, default_value = SYSTEM.law.name(), value_parser = named::<LawName>())]
     pub law: LawName,
     /// Restitution above delta (step, smooth).
-    #[arg(long, default_value_t = SYSTEM.r0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SYSTEM.r0)]
     pub r0: f64,
     /// Velocity scale below which collisions are elastic (step, smooth).
-    #[arg(long, default_value_t = SYSTEM.delta, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SYSTEM.delta)]
     pub delta: f64,
     /// Coefficient of restitution (constant law).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub r: Option<f64>,
     /// Exponent of the smooth law.
-    #[arg(long, default_value_t = SYSTEM.chi, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SYSTEM.chi)]
     pub chi: f64,
     /// Number density N/L.
-    #[arg(long, default_value_t = SYSTEM.density, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SYSTEM.density)]
     pub density: f64,
     /// First time shown (> 0 on the log axis; 0 allowed with --linear).
-    #[arg(long, default_value_t = DEFAULT.t_min, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT.t_min)]
     pub t_min: f64,
     /// Last time shown.
-    #[arg(long, default_value_t = DEFAULT.t_max, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = DEFAULT.t_max)]
     pub t_max: f64,
     /// Frames (rows of the picture).
     #[arg(long, default_value_t = DEFAULT.frames)]
