@@ -64,7 +64,8 @@ impl ValidatePlan {
     /// Runs every study of the tier under `out`, writes `validation.md` and
     /// `validation.json` there and returns the report (whether or not every check
     /// passed: see [`ValidatePlan::verdict`]). `on_study` hears each study's name as it
-    /// starts.
+    /// starts. Once `cancel` is set, the study under way saves what it finished and
+    /// stops, and the validation ends with [`Error::Cancelled`], writing no report.
     pub fn exec(
         &self,
         cancel: &AtomicBool,
@@ -83,7 +84,10 @@ impl ValidatePlan {
             progress,
             |name| on_study(name),
         )
-        .map_err(|e| Error::Failed(Box::new(e)))?;
+        .map_err(|e| match e {
+            granular_validate::ValidateError::Interrupted { .. } => Error::Cancelled,
+            e => Error::Failed(Box::new(e)),
+        })?;
         let md = format!(
             "# Validation ({} tier)\n\nRun by granular {} ({}) in {:.0} s.\n\n{}",
             self.tier_name(),

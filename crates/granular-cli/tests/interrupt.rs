@@ -1,7 +1,8 @@
 //! Interruption and resume, with the real binary: SIGTERM and SIGINT stop a run after
 //! a final checkpoint (exit code 3, status `interrupted`); SIGKILL at seeded random
 //! moments, then resume, again and again until complete. In every case the tables end
-//! bitwise identical to an uninterrupted run.
+//! bitwise identical to an uninterrupted run. SIGINT stops a validation too (exit code
+//! 3, no report).
 
 #![allow(clippy::unwrap_used)]
 
@@ -214,4 +215,48 @@ fn sigkill_at_random_moments_then_resume_gives_the_same_tables() {
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
     eprintln!("{kills} SIGKILLs in {attempts} attempts; reference run {full:?}");
+}
+
+#[test]
+fn sigint_stops_validate_with_exit_3_and_no_report() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let tmp = tmp.path();
+    let out = tmp.join("v");
+    let mut child = spawn(tmp, &["validate", "--fast", "--out", out.to_str().unwrap()]);
+    // the handler is in place once the first study's run directory exists
+    let start = Instant::now();
+    while !std::fs::read_dir(&out)
+        .is_ok_and(|mut d| d.any(|e| e.is_ok_and(|e| e.path().join("manifest.json").exists())))
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "validation did not start"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let k = Command::new("kill")
+        .args(["-s", "INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    let status = wait_for(&mut child, Duration::from_secs(120)).expect("stops after SIGINT");
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(3), "{err}");
+    let last = err.lines().last().unwrap_or("");
+    assert!(
+        last.starts_with("granular: validation interrupted: no report written"),
+        "{last}"
+    );
+    assert!(!out.join("validation.md").exists());
+    assert!(!out.join("validation.json").exists());
+    // the study under way saved what it finished and says it was interrupted
+    let statuses: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().join("manifest.json").exists())
+        .map(|e| manifest(&e.path())["status"].as_str().unwrap().to_string())
+        .collect();
+    assert!(statuses.iter().any(|s| s == "interrupted"), "{statuses:?}");
 }

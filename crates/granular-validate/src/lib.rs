@@ -34,6 +34,7 @@ pub use studies::{Tier, ValidationStudy, studies};
 
 use granular_ensemble::driver::{self, DriverError, Launch};
 use granular_ensemble::run::Progress;
+use granular_ensemble::rundir::Status;
 use granular_ensemble::study::{ProgramInfo, Study};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -56,6 +57,13 @@ pub enum ValidateError {
     /// A soft-contact check could not be carried out.
     #[error("soft-contact validation: {0}")]
     Soft(String),
+    /// A study stopped on request (`cancel`) before it was complete: no checks were
+    /// evaluated.
+    #[error("validation study {study} interrupted: no report written")]
+    Interrupted {
+        /// Study name.
+        study: String,
+    },
 }
 
 /// Runs every study of `tier` under `out` (one run directory each) and evaluates the
@@ -92,10 +100,17 @@ pub fn run(
             checkpoint: Duration::from_secs(30),
             cancel,
         };
-        driver::run_new(&study, &dir, &launch, progress).map_err(|error| ValidateError::Run {
-            study: vs.name.into(),
-            error,
+        let summary = driver::run_new(&study, &dir, &launch, progress).map_err(|error| {
+            ValidateError::Run {
+                study: vs.name.into(),
+                error,
+            }
         })?;
+        if summary.status != Status::Complete {
+            return Err(ValidateError::Interrupted {
+                study: vs.name.into(),
+            });
+        }
         runs.push((vs, dir));
     }
     for (vs, dir) in &runs {

@@ -58,8 +58,8 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A stop flag set by SIGINT / SIGTERM.
-fn stop_flag() -> Arc<AtomicBool> {
+/// A stop flag set by SIGINT / SIGTERM (a second one exits at once, code 130).
+pub(crate) fn stop_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
     // a second handler cannot be installed (e.g. `reproduce` after `run`): keep the first

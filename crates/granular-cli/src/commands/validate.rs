@@ -1,10 +1,10 @@
 //! `granular validate`: the validation suite against exact results, as a table.
 
 use crate::flags::ThreadsArgs;
+use granular_api::Error;
 use granular_api::progress::Bar;
 use granular_api::validate::{ValidatePlan, ValidateRequest};
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -32,11 +32,20 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         plan.tier_name(),
         plan.out.display()
     );
-    let cancel = AtomicBool::new(false);
+    let cancel = super::run::stop_flag();
     let bar = Bar::new(String::new());
-    let report = plan.exec(&cancel, &bar, &mut |name| {
+    let report = match plan.exec(&cancel, &bar, &mut |name| {
         eprintln!("granular: validation study '{name}'");
-    })?;
+    }) {
+        Ok(report) => report,
+        Err(Error::Cancelled) => {
+            return Err(anyhow::anyhow!(Error::Cancelled).context(format!(
+                "validation interrupted: no report written; the runs so far are in {}",
+                plan.out.display()
+            )));
+        }
+        Err(e) => return Err(e.into()),
+    };
     if a.json {
         outln!("{}", serde_json::to_string(&report)?);
     } else {
