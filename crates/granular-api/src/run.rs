@@ -248,8 +248,17 @@ impl RunPlan {
             }
         };
         let range = shard.map_or(0..study.realizations(), |s| s.range(study.realizations()));
+        // the last observation time, and the transitions' t + dt partner beyond it
+        let schedule = &study.schedule;
+        let last_base = (0..schedule.len()).rev().find(|&i| schedule.is_base(i));
+        let horizon = match last_base {
+            Some(i) if schedule.partner(i).is_some() => {
+                format!("t <= {} + dt", schedule.times()[i])
+            }
+            _ => format!("t <= {}", schedule.t_max()),
+        };
         format!(
-            "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, t <= {}), {} thread(s); {what} {}",
+            "granular: study '{}': {} case(s) [{}] x {} realizations (N = {}, {horizon}), {} thread(s); {what} {}",
             study.name(),
             study.cases.len(),
             study
@@ -260,7 +269,6 @@ impl RunPlan {
                 .join(", "),
             range.end - range.start,
             study.init.n,
-            study.schedule.t_max(),
             self.threads,
             out.display()
         )
