@@ -18,7 +18,8 @@ pub enum Error {
     /// finished; it can be resumed.
     #[error("{}", interrupted(.0))]
     Interrupted(Box<Summary>),
-    /// A computation without saved state (one realization) stopped on request.
+    /// A computation that cannot be continued (one realization, a validation) stopped on
+    /// request.
     #[error("cancelled")]
     Cancelled,
     /// The computation failed.

@@ -64,10 +64,9 @@ fn refusal(e: &clap::Error) -> anyhow::Error {
     input(format!("{message} (see granular --help)"))
 }
 
-/// The command line's grammar: [`Cli`], with every flag that takes a value accepting one
-/// that starts with a minus sign, so that `--n -5` reaches the flag's own check ("invalid
-/// value '-5' for '--n <N>'", "delta must be positive") instead of being taken for an
-/// unknown flag.
+/// The command line's grammar: [`Cli`], with every flag that takes a value accepting a
+/// negative number, so that `--n -5` reaches the flag's own check ("invalid value '-5'
+/// for '--n <N>'", "delta >= 0") instead of being taken for an unknown flag.
 fn grammar() -> clap::Command {
     fn negative_ok(a: Arg) -> Arg {
         if a.get_action().takes_values() {

@@ -1,6 +1,7 @@
 //! Errors as the command line reports them: one line on stderr, and an exit code:
 //! 1 for a computation that failed, 2 for bad input (nothing was written), 3 for a run
-//! that stopped early on a signal and saved its state (continue it with `--resume`).
+//! that stopped early on a signal and saved its state (continue it with `--resume`), or
+//! another computation stopped on request (a validation: run it again).
 
 use granular_api::Error;
 
@@ -13,7 +14,9 @@ pub fn input(msg: impl Into<String>) -> anyhow::Error {
 pub fn report(e: &anyhow::Error) -> (u8, String) {
     let msg = format!("{e:#}").replace('\n', " ");
     match e.chain().find_map(|c| c.downcast_ref::<Error>()) {
-        Some(Error::Interrupted(_) | Error::Cancelled) => (3, format!("granular: {msg}")),
+        Some(Error::Interrupted(_)) => (3, format!("granular: {msg}")),
+        // what was cancelled, said by the command's context, is the whole message
+        Some(Error::Cancelled) => (3, format!("granular: {e}")),
         Some(Error::Input(_)) => (2, format!("error: {msg}")),
         _ => (1, format!("error: {msg}")),
     }

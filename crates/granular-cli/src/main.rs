@@ -25,10 +25,15 @@ fn main() -> ExitCode {
         }
     };
     match out::finish() {
-        Some(e) if code == ExitCode::SUCCESS => {
+        Some(e) => {
             eprintln!("granular: writing standard output: {e}");
-            ExitCode::FAILURE
+            // a command that failed keeps its own code
+            if code == ExitCode::SUCCESS {
+                ExitCode::FAILURE
+            } else {
+                code
+            }
         }
-        _ => code,
+        None => code,
     }
 }

@@ -2,7 +2,8 @@
 //! prints what `head` reads, and the command still finishes its work (files written,
 //! a run saved) with its own exit code, instead of panicking at the first line after
 //! the reader has gone. Any other failure to write is reported once, at the end, and
-//! fails the command (exit 1).
+//! fails a command that would have succeeded (exit 1). Standard error is not covered:
+//! `granular analyze DIR 2>&1 | head` can still fail at a warning after `head` exits.
 
 use std::io::{ErrorKind, Write};
 use std::sync::Mutex;

@@ -240,13 +240,18 @@ fn sigint_stops_validate_with_exit_3_and_no_report() {
         .status()
         .unwrap();
     assert!(k.success());
-    let status = wait_for(&mut child, Duration::from_secs(120)).expect("stops after SIGINT");
+    let Some(status) = wait_for(&mut child, Duration::from_secs(120)) else {
+        let _ = child.kill();
+        panic!("validate did not stop after SIGINT");
+    };
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     assert_eq!(status.code(), Some(3), "{err}");
     let last = err.lines().last().unwrap_or("");
     assert!(
-        last.starts_with("granular: validation interrupted: no report written"),
+        last.starts_with("granular: validation interrupted in '")
+            && last.contains("': no report written; its runs so far are in ")
+            && last.ends_with("; run it again with a new --out"),
         "{last}"
     );
     assert!(!out.join("validation.md").exists());

@@ -37,7 +37,7 @@ use granular_ensemble::run::Progress;
 use granular_ensemble::rundir::Status;
 use granular_ensemble::study::{ProgramInfo, Study};
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// A validation that could not be carried out (as opposed to one that failed).
@@ -67,7 +67,9 @@ pub enum ValidateError {
 }
 
 /// Runs every study of `tier` under `out` (one run directory each) and evaluates the
-/// checks. `progress` sees each study's realizations.
+/// checks. `progress` sees each study's realizations. Once `cancel` is set, the study
+/// under way saves what it finished and stops, and no check is evaluated:
+/// [`ValidateError::Interrupted`].
 pub fn run(
     tier: Tier,
     out: &Path,
@@ -113,11 +115,23 @@ pub fn run(
         }
         runs.push((vs, dir));
     }
+    let stopped = |study: &str| {
+        if cancel.load(Ordering::SeqCst) {
+            Err(ValidateError::Interrupted {
+                study: study.into(),
+            })
+        } else {
+            Ok(())
+        }
+    };
+    stopped("the checks")?;
     for (vs, dir) in &runs {
         checks.extend((vs.evaluate)(dir, out, tier)?);
     }
-    on_study("soft contacts, two-body and integrator");
+    let soft = "soft contacts, two-body and integrator";
+    on_study(soft);
     checks.extend(soft::direct(tier)?);
+    stopped(soft)?;
     Ok(Report {
         tier,
         checks,

@@ -176,9 +176,13 @@ fn draw_panel<DB: DrawingBackend>(
         .map_err(err)?;
         let width = if small { 55 } else { 90 };
         // "no data" once, then the panel's notes: why, and what else it would have said
-        let lines: Vec<String> = std::iter::once("no data:".to_string())
-            .chain(p.notes.iter().flat_map(|n| wrap(n, width)))
-            .collect();
+        let lines: Vec<String> = if p.notes.is_empty() {
+            Vec::new()
+        } else {
+            std::iter::once("no data:".to_string())
+                .chain(p.notes.iter().flat_map(|n| wrap(n, width)))
+                .collect()
+        };
         for (i, n) in lines.iter().enumerate() {
             area.draw(&Text::new(
                 n.clone(),

@@ -10,15 +10,18 @@ pub struct Args {
 }
 
 pub fn exec(a: Args) -> anyhow::Result<()> {
-    execute(&FiguresPlan { dir: a.dir })
-}
-
-/// Draws the figures and says where they are (also `reproduce`'s last step).
-pub fn execute(plan: &FiguresPlan) -> anyhow::Result<()> {
-    let files = plan.exec()?;
+    let plan = FiguresPlan { dir: a.dir };
+    execute(&plan)?;
     for w in plan.warnings()? {
         eprintln!("granular: warning: {w}");
     }
+    Ok(())
+}
+
+/// Draws the figures and says where they are (also `reproduce`'s last step, after the
+/// analysis has given the run's warnings).
+pub fn execute(plan: &FiguresPlan) -> anyhow::Result<()> {
+    let files = plan.exec()?;
     outln!(
         "wrote {} figure files to {}",
         files.len(),

@@ -34,13 +34,15 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     );
     let cancel = super::run::stop_flag();
     let bar = Bar::new(String::new());
+    let mut current = String::new();
     let report = match plan.exec(&cancel, &bar, &mut |name| {
         eprintln!("granular: validation study '{name}'");
+        current = name.to_string();
     }) {
         Ok(report) => report,
         Err(Error::Cancelled) => {
             return Err(anyhow::anyhow!(Error::Cancelled).context(format!(
-                "validation interrupted: no report written; the runs so far are in {}",
+                "validation interrupted in '{current}': no report written; its runs so far are in {}; run it again with a new --out",
                 plan.out.display()
             )));
         }
