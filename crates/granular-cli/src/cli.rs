@@ -65,8 +65,8 @@ fn refusal(e: &clap::Error) -> anyhow::Error {
 }
 
 /// The command line's grammar: [`Cli`], with every flag that takes a value accepting a
-/// negative number, so that `--n -5` reaches the flag's own check ("invalid value '-5'
-/// for '--n <N>'", "delta >= 0") instead of being taken for an unknown flag.
+/// negative number, so that `--n -5` reaches the flag's own check (`invalid value '-5'
+/// for '--n <N>'`, `delta >= 0`) instead of being taken for an unknown flag.
 fn grammar() -> clap::Command {
     fn negative_ok(a: Arg) -> Arg {
         if a.get_action().takes_values() {

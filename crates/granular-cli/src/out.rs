@@ -50,7 +50,7 @@ pub fn finish() -> Option<String> {
     FAILURE.lock().ok().and_then(|f| f.clone())
 }
 
-/// `println!` through [`write`].
+/// `println!` through [`write()`].
 macro_rules! outln {
     () => {
         $crate::out::write(format_args!(""), true)
@@ -60,7 +60,7 @@ macro_rules! outln {
     };
 }
 
-/// `print!` through [`write`].
+/// `print!` through [`write()`].
 macro_rules! out {
     ($($arg:tt)*) => {
         $crate::out::write(format_args!($($arg)*), false)
