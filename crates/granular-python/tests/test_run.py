@@ -82,7 +82,8 @@ def test_load_without_pandas_gives_record_arrays(cli, tmp_path, study_file, monk
     assert isinstance(e, np.recarray)
     assert e.dtype.names == ("t", "mean", "stderr", "count")
     assert e.t[0] == 1.0
-    est = granular.analyze(tmp_path / "r", progress=False)
+    with pytest.warns(UserWarning, match="8 realizations, fewer than the 10"):
+        est = granular.analyze(tmp_path / "r", progress=False)
     assert isinstance(est, np.recarray) and "x1" in est.id
 
 
