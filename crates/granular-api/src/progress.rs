@@ -5,7 +5,7 @@
 
 use granular_ensemble::run::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -44,7 +44,13 @@ impl Bar {
     /// its error).
     #[must_use]
     pub fn new(banner: String) -> Self {
-        Self::with_sink(banner, Box::new(|line| eprintln!("{line}")))
+        // a closed stderr (`2>&1 | head`) is ignored, not a panic
+        Self::with_sink(
+            banner,
+            Box::new(|line| {
+                let _ = writeln!(std::io::stderr().lock(), "{line}");
+            }),
+        )
     }
 
     /// [`Bar::new`] with the banner and the log lines sent to `sink`. The bar itself,

@@ -20,13 +20,13 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let (code, msg) = failure::report(&e);
-            eprintln!("{msg}");
+            errln!("{msg}");
             ExitCode::from(code)
         }
     };
     match out::finish() {
         Some(e) => {
-            eprintln!("granular: writing standard output: {e}");
+            errln!("granular: writing standard output: {e}");
             // a command that failed keeps its own code
             if code == ExitCode::SUCCESS {
                 ExitCode::FAILURE

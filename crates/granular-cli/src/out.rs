@@ -2,8 +2,9 @@
 //! prints what `head` reads, and the command still finishes its work (files written,
 //! a run saved) with its own exit code, instead of panicking at the first line after
 //! the reader has gone. Any other failure to write is reported once, at the end, and
-//! fails a command that would have succeeded (exit 1). Standard error is not covered:
-//! `granular analyze DIR 2>&1 | head` can still fail at a warning after `head` exits.
+//! fails a command that would have succeeded (exit 1). Standard error goes through
+//! `errln!`, which ignores a closed or failing stderr (`granular analyze DIR 2>&1 |
+//! head`): there is nowhere left to say anything.
 
 use std::io::{ErrorKind, Write};
 use std::sync::Mutex;
@@ -50,6 +51,12 @@ pub fn finish() -> Option<String> {
     FAILURE.lock().ok().and_then(|f| f.clone())
 }
 
+/// Writes `args` and a newline to standard error, as `eprintln!` does, ignoring a
+/// failure to write.
+pub fn write_err(args: std::fmt::Arguments<'_>) {
+    let _ = writeln!(std::io::stderr().lock(), "{args}");
+}
+
 /// `println!` through [`write()`].
 macro_rules! outln {
     () => {
@@ -64,5 +71,12 @@ macro_rules! outln {
 macro_rules! out {
     ($($arg:tt)*) => {
         $crate::out::write(format_args!($($arg)*), false)
+    };
+}
+
+/// `eprintln!` through [`write_err()`].
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        $crate::out::write_err(format_args!($($arg)*))
     };
 }

@@ -426,6 +426,20 @@ fn analyze_and_figures_read_a_run_directory() {
     assert!(o.status.success(), "{:?}: {}", o.status, stderr(&o));
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     assert!(tmp.path().join("r/analysis.json").exists());
+    // and standard error closed too (`2>&1 | head`): its lines are dropped, exit 0
+    std::fs::remove_file(tmp.path().join("r/analysis.json")).unwrap();
+    let mut child = Command::new(util::GRANULAR)
+        .args(["analyze", "r"])
+        .current_dir(tmp.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    assert!(tmp.path().join("r/analysis.json").exists());
     assert!(
         a["rows"]
             .as_array()

@@ -18,9 +18,9 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
 /// Analyses, prints the exponents and says where the outputs are (also `reproduce`'s
 /// second step).
 pub fn execute(plan: &AnalyzePlan) -> anyhow::Result<AnalysisOutput> {
-    let out = plan.exec(&|line| eprintln!("{line}"))?;
+    let out = plan.exec(&|line| errln!("{line}"))?;
     for w in &out.warnings {
-        eprintln!("granular: warning: {w}");
+        errln!("granular: warning: {w}");
     }
     print_rows(&out);
     let [json, report] = plan.outputs();

@@ -13,7 +13,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     let plan = FiguresPlan { dir: a.dir };
     execute(&plan)?;
     for w in plan.warnings()? {
-        eprintln!("granular: warning: {w}");
+        errln!("granular: warning: {w}");
     }
     Ok(())
 }

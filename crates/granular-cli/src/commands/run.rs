@@ -65,10 +65,10 @@ pub(crate) fn stop_flag() -> Arc<AtomicBool> {
     // a second handler cannot be installed (e.g. `reproduce` after `run`): keep the first
     let _ = ctrlc::set_handler(move || {
         if f.swap(true, Ordering::SeqCst) {
-            eprintln!("granular: second interrupt, exiting without saving");
+            errln!("granular: second interrupt, exiting without saving");
             std::process::exit(130);
         }
-        eprintln!("granular: interrupt: finishing the current checkpoint, then stopping");
+        errln!("granular: interrupt: finishing the current checkpoint, then stopping");
     });
     flag
 }

@@ -27,7 +27,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
         out: a.out,
         threads: a.threads.threads,
     })?;
-    eprintln!(
+    errln!(
         "granular: validation ({} tier) into {}",
         plan.tier_name(),
         plan.out.display()
@@ -36,7 +36,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     let bar = Bar::new(String::new());
     let mut current = String::new();
     let report = match plan.exec(&cancel, &bar, &mut |name| {
-        eprintln!("granular: validation study '{name}'");
+        errln!("granular: validation study '{name}'");
         current = name.to_string();
     }) {
         Ok(report) => report,
