@@ -365,8 +365,9 @@ fn bare_resume_flag_was_refused_by_clap() {
     assert_eq!(manifest(&t.join("r"))["status"], "complete");
 }
 
-#[test]
-fn analyze_and_figures_read_a_run_directory() {
+/// A run directory `r` of two cases with 6 realizations each, in a new temporary
+/// directory.
+fn thin_run() -> tempfile::TempDir {
     let tmp = tempfile::tempdir().unwrap();
     let text = SMALL
         .replace("delta = 0.01", "delta = [0.01, 0.02]")
@@ -375,6 +376,14 @@ fn analyze_and_figures_read_a_run_directory() {
     std::fs::write(tmp.path().join("s.toml"), text).unwrap();
     let o = granular(tmp.path(), &["run", "s.toml", "--out", "r"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    tmp
+}
+
+const THIN: &str = "granular: warning: case delta_0.01: 6 realizations, fewer than the 10";
+
+#[test]
+fn analyze_and_figures_read_a_run_directory() {
+    let tmp = thin_run();
     let o = granular(tmp.path(), &["analyze", "r"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
@@ -384,8 +393,7 @@ fn analyze_and_figures_read_a_run_directory() {
     );
     // 6 realizations per case, fewer than the 10 a per-realization point needs: said
     // once per case, and the run is complete, so nothing about its status
-    let thin = "granular: warning: case delta_0.01: 6 realizations, fewer than the 10";
-    assert!(stderr(&o).contains(thin), "{}", stderr(&o));
+    assert!(stderr(&o).contains(THIN), "{}", stderr(&o));
     assert!(!stderr(&o).contains("status"), "{}", stderr(&o));
     let a: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/analysis.json")).unwrap())
@@ -397,6 +405,39 @@ fn analyze_and_figures_read_a_run_directory() {
         "{}",
         a["warnings"]
     );
+    assert!(
+        a["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["id"] == "x1")
+    );
+    assert!(
+        std::fs::read_to_string(tmp.path().join("r/report.md"))
+            .unwrap()
+            .contains("x1")
+    );
+    let o = granular(tmp.path(), &["figures", "r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains(THIN), "{}", stderr(&o));
+    let figs: Vec<_> = std::fs::read_dir(tmp.path().join("r/figures"))
+        .unwrap()
+        .collect();
+    assert!(figs.len() >= 20, "{} figure files", figs.len());
+    // not a run directory: exit 2, one line
+    std::fs::create_dir(tmp.path().join("empty")).unwrap();
+    for cmd in ["analyze", "figures"] {
+        let o = granular(tmp.path(), &[cmd, "empty"]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
+        assert_eq!(stderr(&o).lines().count(), 1);
+    }
+}
+
+/// `analyze` says when a run is not complete, and finishes its work when its reader
+/// closes standard output, or standard output and standard error.
+#[test]
+fn analyze_warns_of_an_unfinished_run_and_outlives_its_reader() {
+    let tmp = thin_run();
     // a run that is not complete is named as such
     let mut m = manifest(&tmp.path().join("r"));
     m["status"] = "interrupted".into();
@@ -412,59 +453,25 @@ fn analyze_and_figures_read_a_run_directory() {
     m["status"] = "complete".into();
     std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
     // standard output closed by its reader (`| head`): the analysis is still written,
-    // exit 0, no panic
-    std::fs::remove_file(tmp.path().join("r/analysis.json")).unwrap();
-    let mut child = Command::new(util::GRANULAR)
-        .args(["analyze", "r"])
-        .current_dir(tmp.path())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    let o = child.wait_with_output().unwrap();
-    assert!(o.status.success(), "{:?}: {}", o.status, stderr(&o));
-    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
-    assert!(tmp.path().join("r/analysis.json").exists());
-    // and standard error closed too (`2>&1 | head`): its lines are dropped, exit 0
-    std::fs::remove_file(tmp.path().join("r/analysis.json")).unwrap();
-    let mut child = Command::new(util::GRANULAR)
-        .args(["analyze", "r"])
-        .current_dir(tmp.path())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    drop(child.stderr.take());
-    let status = child.wait().unwrap();
-    assert!(status.success(), "{status:?}");
-    assert!(tmp.path().join("r/analysis.json").exists());
-    assert!(
-        a["rows"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|r| r["id"] == "x1")
-    );
-    assert!(
-        std::fs::read_to_string(tmp.path().join("r/report.md"))
-            .unwrap()
-            .contains("x1")
-    );
-    let o = granular(tmp.path(), &["figures", "r"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains(thin), "{}", stderr(&o));
-    let figs: Vec<_> = std::fs::read_dir(tmp.path().join("r/figures"))
-        .unwrap()
-        .collect();
-    assert!(figs.len() >= 20, "{} figure files", figs.len());
-    // not a run directory: exit 2, one line
-    std::fs::create_dir(tmp.path().join("empty")).unwrap();
-    for cmd in ["analyze", "figures"] {
-        let o = granular(tmp.path(), &[cmd, "empty"]);
-        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
-        assert_eq!(stderr(&o).lines().count(), 1);
+    // exit 0, no panic; and standard error closed too (`2>&1 | head`): its lines are
+    // dropped, exit 0
+    for close_stderr in [false, true] {
+        std::fs::remove_file(tmp.path().join("r/analysis.json")).unwrap();
+        let mut child = Command::new(util::GRANULAR)
+            .args(["analyze", "r"])
+            .current_dir(tmp.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        if close_stderr {
+            drop(child.stderr.take());
+        }
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{:?}: {}", o.status, stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+        assert!(tmp.path().join("r/analysis.json").exists());
     }
 }
 
