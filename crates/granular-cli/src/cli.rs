@@ -3,7 +3,9 @@
 use crate::commands;
 use crate::failure::input;
 use crate::flags::FlagError;
+use clap::error::{ContextKind, ContextValue};
 use clap::{Arg, CommandFactory, FromArgMatches, Parser, Subcommand};
+use std::num::{IntErrorKind, ParseIntError};
 
 /// Event-driven simulation of the 1D freely cooling granular gas and its coarse-grained
 /// cluster dynamics (Shinde, Das & Rajesh).
@@ -45,8 +47,20 @@ pub enum Command {
 /// A refused command line as one line: a value parser's own message as it is, clap's
 /// message up to its usage block otherwise.
 fn refusal(e: &clap::Error) -> anyhow::Error {
-    if let Some(f) = std::error::Error::source(e).and_then(|s| s.downcast_ref::<FlagError>()) {
+    let source = std::error::Error::source(e);
+    if let Some(f) = source.and_then(|s| s.downcast_ref::<FlagError>()) {
         return input(f.0.clone());
+    }
+    // every integer flag is a count or an index: say so rather than "invalid digit"
+    if let (Some(p), Some(ContextValue::String(arg)), Some(ContextValue::String(value))) = (
+        source.and_then(|s| s.downcast_ref::<ParseIntError>()),
+        e.get(ContextKind::InvalidArg),
+        e.get(ContextKind::InvalidValue),
+    ) && *p.kind() == IntErrorKind::InvalidDigit
+    {
+        return input(format!(
+            "invalid value '{value}' for '{arg}': expected a whole number >= 0 (see granular --help)"
+        ));
     }
     let text = e.to_string();
     let message = text

@@ -1,2 +1,2 @@
 # command: granular run good.toml --threads many --out out
-# error: invalid value 'many' for '--threads <N>': invalid digit found in string (see granular --help)
+# error: invalid value 'many' for '--threads <N>': expected a whole number >= 0 (see granular --help)
