@@ -629,7 +629,9 @@ times = { kind = "powers_of_two", t_max = 4 }
 
 /// The projection split into phases: per engine, every phase's collisions add up to
 /// the run's, and the baseline's speed-up over itself is 1; with two repeats, each
-/// speed-up lies between its two repeats' own (the median of two is their mean).
+/// speed-up lies between its two repeats' own (the median of two is their mean). A
+/// phase the clock did not resolve says so and has no rates (never a null): the test
+/// checks the structure either way, whatever the machine's speed.
 #[test]
 fn bench_projection_reports_phases() {
     let tmp = tempfile::tempdir().unwrap();
@@ -656,20 +658,23 @@ fn bench_projection_reports_phases() {
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(!text.contains("null") && !text.contains("NaN"), "{text}");
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let p = &v["projection"];
+    // a resolved cost has a finite speed-up within its repeats'; an unresolved one none
     let within = |x: &serde_json::Value| {
+        let repeats = x["speedup_by_repeat"].as_array().unwrap();
+        if !x["resolved"].as_bool().unwrap() {
+            assert!(x.get("speedup").is_none() && repeats.is_empty(), "{x}");
+            return;
+        }
         let s = x["speedup"].as_f64().unwrap();
-        let r: Vec<f64> = x["speedup_by_repeat"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|r| r.as_f64().unwrap())
-            .collect();
+        let r: Vec<f64> = repeats.iter().map(|r| r.as_f64().unwrap()).collect();
         assert_eq!(r.len(), 2);
         let (lo, hi) = (r[0].min(r[1]), r[0].max(r[1]));
         assert!(
-            s >= lo * (1.0 - 1e-12) && s <= hi * (1.0 + 1e-12),
+            s.is_finite() && s > 0.0 && s >= lo * (1.0 - 1e-12) && s <= hi * (1.0 + 1e-12),
             "{s} {r:?}"
         );
     };
@@ -696,13 +701,11 @@ fn bench_projection_reports_phases() {
             .map(|c| c["runs"][e]["counters"]["collisions"].as_u64().unwrap())
             .sum();
         assert_eq!(in_phases, total);
-        for x in phases {
+        for x in phases.iter().filter(|x| x["resolved"].as_bool().unwrap()) {
             let s = x["speedup"].as_f64().unwrap();
             assert!(x["ns_per_collision"].as_f64().unwrap() > 0.0);
             if e == 0 {
                 assert!((s - 1.0).abs() < 1e-12, "{s}");
-            } else {
-                assert!(s > 0.0 && s.is_finite(), "{s}");
             }
         }
     }

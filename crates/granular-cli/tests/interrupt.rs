@@ -15,8 +15,12 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use util::{GRANULAR, Rng, assert_same_tables, granular, manifest, stderr};
 
-/// The tests here time their signals against the machine's speed: one at a time.
+/// The tests here run studies that use both cores: one at a time.
 static SERIAL: Mutex<()> = Mutex::new(());
+
+/// How long a step may take before the test calls it a hang: generous, so that a
+/// machine loaded by other jobs never fails a test by being slow.
+const HANG: Duration = Duration::from_secs(600);
 
 const CASES: [&str; 2] = ["delta_0.01", "delta_0.05"];
 const REALIZATIONS: u64 = 40;
@@ -94,7 +98,7 @@ fn sigterm_and_sigint_save_the_state_and_exit_3_then_resume() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::tempdir().unwrap();
     let tmp = tmp.path();
-    let full = reference(tmp);
+    reference(tmp);
     for signal in ["TERM", "INT"] {
         let dir = tmp.join(format!("sig{signal}"));
         let mut child = spawn(
@@ -110,22 +114,20 @@ fn sigterm_and_sigint_save_the_state_and_exit_3_then_resume() {
                 "0.1",
             ],
         );
-        // the handler is in place once the run directory exists; then let it work
+        // the handler is in place once the run directory exists; signal once a
+        // checkpoint has saved some realizations: by progress, not by time, so the
+        // signal lands mid-run however fast the machine is
         let start = Instant::now();
-        while !dir.join("manifest.json").exists() {
-            assert!(
-                start.elapsed() < Duration::from_secs(60),
-                "run did not start"
-            );
-            std::thread::sleep(Duration::from_millis(5));
+        while !dir.join("manifest.json").exists() || done(&dir).unwrap().iter().sum::<u64>() == 0 {
+            assert!(start.elapsed() < HANG, "run did not start");
+            std::thread::sleep(Duration::from_millis(2));
         }
-        std::thread::sleep(full / 4);
         let k = Command::new("kill")
             .args(["-s", signal, &child.id().to_string()])
             .status()
             .unwrap();
         assert!(k.success());
-        let status = wait_for(&mut child, Duration::from_secs(60)).expect("stops after a signal");
+        let status = wait_for(&mut child, HANG).expect("stops after a signal");
         let mut err = String::new();
         std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
         assert_eq!(status.code(), Some(3), "SIG{signal}: {err}");
@@ -165,9 +167,14 @@ fn sigkill_at_random_moments_then_resume_gives_the_same_tables() {
     let mut rng = Rng::new(20_260_101);
     let (mut kills, mut attempts) = (0, 0);
     let mut before: Vec<u64> = vec![0, 0];
+    // the kill moments are drawn within `scale`, the reference run's duration at first;
+    // a run that completes before enough kills have landed (the machine got faster than
+    // during the reference run) is checked, and the experiment starts over with half
+    // the scale: the test adapts to the machine's speed instead of depending on it
+    let mut scale = full;
     loop {
         attempts += 1;
-        assert!(attempts <= 40, "no completion after {attempts} attempts");
+        assert!(attempts <= 80, "no completion after {attempts} attempts");
         // alternate the two ways of continuing: start-or-continue with the config,
         // and a plain --resume of the directory once it exists
         let args: Vec<&str> = if attempts % 2 == 0 && dir.exists() {
@@ -182,7 +189,7 @@ fn sigkill_at_random_moments_then_resume_gives_the_same_tables() {
             // a moment within the time the remaining work would take, so that kills
             // land early (before the directory exists), mid-run and mid-checkpoint
             let left = 1.0 - before.iter().sum::<u64>() as f64 / (2 * REALIZATIONS) as f64;
-            let at = Duration::from_millis(5) + full.mul_f64(0.7 * left * rng.next_f64());
+            let at = Duration::from_millis(5) + scale.mul_f64(0.7 * left * rng.next_f64());
             if wait_for(&mut child, at).is_none() {
                 child.kill().unwrap(); // SIGKILL
                 child.wait().unwrap();
@@ -196,11 +203,17 @@ fn sigkill_at_random_moments_then_resume_gives_the_same_tables() {
                 continue;
             }
         }
-        let status = wait_for(&mut child, Duration::from_secs(120)).expect("finishes");
+        let status = wait_for(&mut child, HANG).expect("finishes");
         let mut err = String::new();
         std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
         assert!(status.success(), "attempt {attempts}: {err}");
-        break;
+        if kills >= 6 {
+            break;
+        }
+        assert_same_tables(&tmp.join("whole"), &dir);
+        std::fs::remove_dir_all(&dir).unwrap();
+        before = vec![0, 0];
+        scale /= 2;
     }
     assert!(kills >= 6, "only {kills} kills landed before completion");
     assert_eq!(manifest(&dir)["status"], "complete");
@@ -229,10 +242,7 @@ fn sigint_stops_validate_with_exit_3_and_no_report() {
     while !std::fs::read_dir(&out)
         .is_ok_and(|mut d| d.any(|e| e.is_ok_and(|e| e.path().join("manifest.json").exists())))
     {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "validation did not start"
-        );
+        assert!(start.elapsed() < HANG, "validation did not start");
         std::thread::sleep(Duration::from_millis(5));
     }
     let k = Command::new("kill")
@@ -240,7 +250,7 @@ fn sigint_stops_validate_with_exit_3_and_no_report() {
         .status()
         .unwrap();
     assert!(k.success());
-    let Some(status) = wait_for(&mut child, Duration::from_secs(120)) else {
+    let Some(status) = wait_for(&mut child, HANG) else {
         let _ = child.kill();
         panic!("validate did not stop after SIGINT");
     };

@@ -152,7 +152,7 @@ fn study_on_slurm_with_a_requeued_task_equals_a_direct_run() {
         "--time",
         "00:10:00",
         "--checkpoint-seconds",
-        "0.5",
+        "0.1",
         "--binary",
         GRANULAR,
     ];
@@ -188,8 +188,8 @@ fn study_on_slurm_with_a_requeued_task_equals_a_direct_run() {
             break;
         }
         assert!(
-            started.elapsed() < Duration::from_secs(180),
-            "task 0 saved nothing in 180 s\n{}",
+            started.elapsed() < Duration::from_secs(600),
+            "task 0 saved nothing in 600 s\n{}",
             diagnostics(&study)
         );
         std::thread::sleep(Duration::from_millis(50));
@@ -208,8 +208,8 @@ fn study_on_slurm_with_a_requeued_task_equals_a_direct_run() {
             other => panic!("merge job {merge} is {other:?}\n{}", diagnostics(&study)),
         }
         assert!(
-            started.elapsed() < Duration::from_secs(300),
-            "the study did not finish in 300 s\n{}",
+            started.elapsed() < Duration::from_secs(1200),
+            "the study did not finish in 1200 s\n{}",
             diagnostics(&study)
         );
         std::thread::sleep(Duration::from_millis(250));

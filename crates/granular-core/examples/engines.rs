@@ -35,6 +35,7 @@ fn clock(wall: bool) -> Clock {
         Clock {
             name: "thread-cpu",
             seconds: thread_cpu_seconds,
+            resolution: 4e-3,
         }
     } else {
         Clock::wall()
@@ -128,7 +129,7 @@ fn json(results: &[Comparison]) -> String {
                     let ratios: Vec<String> = r
                         .ratios
                         .iter()
-                        .map(|q| format!("\"{}\":{:.4}", q.to.name(), q.ratio))
+                        .map(|q| format!("\"{}\":{:.4}", q.to.name(), q.ratio.unwrap_or(f64::NAN)))
                         .collect();
                     format!(
                         "{{\"engine\":\"{}\",\"collisions\":{},\"elastic\":{},\"inelastic\":{},\
@@ -139,8 +140,8 @@ fn json(results: &[Comparison]) -> String {
                         r.counters.elastic,
                         r.counters.inelastic,
                         r.events,
-                        r.collisions_per_second,
-                        r.ratio,
+                        r.collisions_per_second.unwrap_or(f64::NAN),
+                        r.ratio.unwrap_or(f64::NAN),
                         ratios.join(","),
                         r.state_bytes,
                         secs.join(",")
@@ -229,8 +230,8 @@ fn main() -> ExitCode {
                 r.counters.collisions,
                 100.0 * r.counters.elastic as f64 / r.counters.collisions.max(1) as f64,
                 r.events as f64 / r.counters.collisions.max(1) as f64,
-                r.collisions_per_second / 1e6,
-                r.ratio,
+                r.collisions_per_second.unwrap_or(f64::NAN) / 1e6,
+                r.ratio.unwrap_or(f64::NAN),
                 vs_fast,
                 r.state_bytes
             );

@@ -17,43 +17,54 @@ from conftest import tiny_study
 from test_run import files
 
 
-def longest_pause_of_this_thread_while(work) -> tuple:
-    """Runs `work` on another thread and returns (longest gap between two steps of
-    this thread's loop while it ran, how long it ran, steps)."""
-    t = threading.Thread(target=work)
-    start = time.perf_counter()
+def steps_of_this_thread_during(work) -> int:
+    """Runs `work` on another thread and counts the steps of this thread's loop (each
+    one needs the GIL) between the moments that thread enters and leaves `work`.
+
+    With the GIL held for the whole call this thread cannot take a single step inside
+    it; released, it takes one per millisecond or so. Counted by events, not timed, so
+    a slow or loaded machine changes the count, not the verdict."""
+    inside = threading.Event()
+    left = threading.Event()
+
+    def call():
+        inside.set()
+        try:
+            work()
+        finally:
+            left.set()
+
+    t = threading.Thread(target=call)
     t.start()
-    last, longest, steps = start, 0.0, 0
-    while t.is_alive():
-        now = time.perf_counter()
-        longest = max(longest, now - last)
-        last = now
+    inside.wait()
+    steps = 0
+    while not left.is_set():
         steps += 1
         time.sleep(0.001)
     t.join()
-    return longest, time.perf_counter() - start, steps
+    return steps
+
+
+# a call that held the GIL would allow at most a step or two of this thread (before it
+# reaches the Rust code, and in Python's switch interval); each call here takes hundreds
+# of steps with the GIL released
+ENOUGH_STEPS = 20
 
 
 def test_run_releases_the_gil(tmp_path):
     toml = tiny_study(n=3000, realizations=6, t_max=256)
-    longest, took, steps = longest_pause_of_this_thread_while(
+    steps = steps_of_this_thread_during(
         lambda: granular.run(toml=toml, out=tmp_path / "r", threads=1, progress=False)
     )
-    assert took > 0.5, f"the run took {took:.2f} s: too short to tell"
-    # with the GIL held, this thread would wait for the whole run
-    assert longest < 0.25 * took, f"paused {longest:.2f} s of a {took:.2f} s run"
-    assert steps > 50
+    assert steps >= ENOUGH_STEPS, f"{steps} steps of another thread during a run"
 
 
 def test_simulate_and_advance_release_the_gil():
-    longest, took, _ = longest_pause_of_this_thread_while(
-        lambda: granular.simulate(n=20000, t_max=1024)
-    )
-    assert took > 0.3, f"the simulation took {took:.2f} s: too short to tell"
-    assert longest < 0.25 * took
+    steps = steps_of_this_thread_during(lambda: granular.simulate(n=20000, t_max=1024))
+    assert steps >= ENOUGH_STEPS, f"{steps} steps during simulate"
     s = granular.System(n=20000)
-    longest, took, _ = longest_pause_of_this_thread_while(lambda: s.advance(1024))
-    assert longest < 0.25 * took and s.time == 1024
+    steps = steps_of_this_thread_during(lambda: s.advance(1024))
+    assert steps >= ENOUGH_STEPS and s.time == 1024, f"{steps} steps during advance"
 
 
 # The child restores the default Ctrl-C handler first: started from a shell without job
@@ -95,11 +106,11 @@ def test_ctrl_c_saves_and_the_run_resumes_to_the_cli_tables(cli, tmp_path):
     )
     # wait for a checkpoint that holds a finished realization (on a loaded machine the
     # first checkpoints may hold none), then Ctrl-C
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 600
     while checkpointed(out) == 0 and time.monotonic() < deadline:
         time.sleep(0.02)
     child.send_signal(signal.SIGINT)
-    _, err = child.communicate(timeout=60)
+    _, err = child.communicate(timeout=600)
     assert child.returncode == 3, err
     assert "granular: interrupt: finishing the current checkpoint, then stopping" in err
     assert f"continue with: granular run --resume {out}" in err
@@ -121,8 +132,8 @@ def test_a_system_advancing_in_one_thread_can_be_read_from_another():
     reader = threading.Thread(target=lambda: seen.extend(s.time for _ in range(20)), daemon=True)
     mover.start()
     reader.start()
-    mover.join(timeout=120)
-    reader.join(timeout=120)
+    mover.join(timeout=600)
+    reader.join(timeout=600)
     assert not mover.is_alive() and not reader.is_alive(), "deadlock"
     assert len(seen) == 20 and all(t in (0.0, 512.0) for t in seen)
     assert s.time == 512.0

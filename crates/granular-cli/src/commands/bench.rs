@@ -8,6 +8,7 @@
 //! unless `--preset` or `--config` names another ([`super::projection`]);
 //! `--projection` runs that section alone.
 
+use super::projection::fixed;
 use crate::failure::input;
 use granular_api::program;
 use granular_api::study::StudySource;
@@ -28,23 +29,37 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-/// CPU time of the calling thread (`/proc/thread-self/schedstat`, nanoseconds on the
-/// CPU); NaN where the system does not offer it.
-fn thread_cpu_seconds() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
-        .map_or(f64::NAN, |ns| ns * 1e-9)
+/// CPU time of the calling thread (`CLOCK_THREAD_CPUTIME_ID`, nanoseconds; not
+/// `/proc/thread-self/schedstat`, which advances only at scheduler ticks of a few
+/// milliseconds) and the clock's resolution.
+#[cfg(unix)]
+fn thread_cpu() -> Option<Clock> {
+    use rustix::time::{ClockId, Timespec, clock_getres, clock_gettime};
+    fn seconds_of(t: Timespec) -> f64 {
+        t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
+    }
+    fn seconds() -> f64 {
+        seconds_of(clock_gettime(ClockId::ThreadCPUTime))
+    }
+    let resolution = seconds_of(clock_getres(ClockId::ThreadCPUTime));
+    (resolution > 0.0 && resolution < 1e-3).then_some(Clock {
+        name: "thread-cpu",
+        seconds,
+        resolution,
+    })
 }
 
+#[cfg(not(unix))]
+fn thread_cpu() -> Option<Clock> {
+    None
+}
+
+/// The measuring thread's CPU time, or the wall clock (with `wall`, or where the
+/// system has no fine thread clock).
 fn clock(wall: bool) -> Clock {
-    if !wall && thread_cpu_seconds().is_finite() {
-        Clock {
-            name: "thread-cpu",
-            seconds: thread_cpu_seconds,
-        }
-    } else {
-        Clock::wall()
+    match thread_cpu() {
+        Some(c) if !wall => c,
+        _ => Clock::wall(),
     }
 }
 
@@ -110,7 +125,9 @@ struct Observation {
     observation_times: usize,
     seconds_engine_only: f64,
     seconds_with_observation: f64,
-    overhead: f64,
+    /// The relative cost of observing, where the clock resolved both runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    overhead: Option<f64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -285,7 +302,7 @@ fn observation(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Obser
         observation_times: times.len(),
         seconds_engine_only: a,
         seconds_with_observation: b,
-        overhead: b / a - 1.0,
+        overhead: (clock.resolves(a) && clock.resolves(b)).then(|| b / a - 1.0),
     })
 }
 
@@ -378,17 +395,18 @@ fn engine_table(
             clock,
         )?;
         let (h, f, g) = (&c.runs[0], &c.runs[1], &c.runs[2]);
-        let x = |r: &granular_core::engine::throughput::EngineRun, to| {
-            r.ratio_to(to).unwrap_or(f64::NAN)
+        let x = |r: &granular_core::engine::throughput::EngineRun, to| fixed(r.ratio_to(to), 2);
+        let m = |r: &granular_core::engine::throughput::EngineRun| {
+            fixed(r.collisions_per_second.map(|x| x / 1e6), 2)
         };
         say(format!(
-            "{:>8} {:>12} {:>10.2} {:>10.2} {:>7.2}x {:>10.2} {:>7.2}x {:>7.2}x {:>12} {:>12}",
+            "{:>8} {:>12} {:>10} {:>10} {:>7}x {:>10} {:>7}x {:>7}x {:>12} {:>12}",
             delta,
             f.counters.collisions,
-            h.collisions_per_second / 1e6,
-            f.collisions_per_second / 1e6,
+            m(h),
+            m(f),
             x(f, EngineKind::Heap),
-            g.collisions_per_second / 1e6,
+            m(g),
             x(g, EngineKind::Heap),
             x(g, EngineKind::Fast),
             g.events,
@@ -396,7 +414,9 @@ fn engine_table(
         ));
         engines.push(c);
     }
-    say("(x heap: speed as a multiple of the straightforward heap engine's; x fast: of the fast engine's)".into());
+    say("(x heap: speed as a multiple of the straightforward heap engine's; x fast: of the fast engine's; \
+         <res: a run shorter than 100 ticks of the clock, no rate)"
+        .into());
     Ok(engines)
 }
 
@@ -419,13 +439,19 @@ fn soft_table(
     let soft = soft_rows(soft_t, repeats, clock)?;
     for t in &soft {
         let steps = if t.engine == "soft" {
-            format!("{:.3e}", t.n as f64 * t.events_per_second)
+            t.events_per_second
+                .map_or_else(|| "<res".to_string(), |e| format!("{:.3e}", t.n as f64 * e))
         } else {
             "-".into()
         };
         say(format!(
-            "{:<36} {:>8} {:>12} {:>12} {:>16} {:>14.4}",
-            t.law, t.engine, t.collisions, t.events, steps, t.time_per_second
+            "{:<36} {:>8} {:>12} {:>12} {:>16} {:>14}",
+            t.law,
+            t.engine,
+            t.collisions,
+            t.events,
+            steps,
+            fixed(t.time_per_second, 4)
         ));
     }
     Ok(soft)
@@ -486,11 +512,12 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     ));
     let o = observation(obs_t, a.repeats, clock)?;
     say(format!(
-        "engine only {:.3} s, with observation at {} times {:.3} s: overhead {:+.2}%",
+        "engine only {:.3} s, with observation at {} times {:.3} s: overhead {}%",
         o.seconds_engine_only,
         o.observation_times,
         o.seconds_with_observation,
-        100.0 * o.overhead
+        o.overhead
+            .map_or_else(|| "<res".to_string(), |x| format!("{:+.2}", 100.0 * x))
     ));
     let projection = study.as_ref().map(|s| project(s, None)).transpose()?;
     if a.json {

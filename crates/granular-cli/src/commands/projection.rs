@@ -50,12 +50,18 @@ pub struct PhaseCost {
     pub collisions: u64,
     /// Median CPU seconds of the phase, summed over the cases.
     pub seconds: f64,
+    /// Whether the clock resolved this phase of every case and repeat, of this engine
+    /// and of the first one; without it the rates below are left out (a phase shorter
+    /// than the clock's resolution has none).
+    pub resolved: bool,
     /// Nanoseconds per collision over the phase, all cases.
-    pub ns_per_collision: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ns_per_collision: Option<f64>,
     /// The first engine's nanoseconds per collision over this one's.
-    pub speedup: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speedup: Option<f64>,
     /// The same within each repeat (the phase's times of that repeat summed over the
-    /// cases), in repeat order: the spread of the median above.
+    /// cases), in repeat order: the spread of the median above (empty when unresolved).
     pub speedup_by_repeat: Vec<f64>,
 }
 
@@ -68,10 +74,14 @@ pub struct EngineCost {
     pub seconds: Vec<f64>,
     /// Their sum: one realization of every case.
     pub seconds_all_cases: f64,
+    /// Whether the clock resolved every run of this engine and of the first one;
+    /// without it the speed-ups are left out.
+    pub resolved: bool,
     /// The first engine's total over this one's (the speed-up of a whole realization).
-    pub speedup: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speedup: Option<f64>,
     /// The same within each repeat (that repeat's times summed over the cases), in
-    /// repeat order: the spread of the speed-up above.
+    /// repeat order: the spread of the speed-up above (empty when unresolved).
     pub speedup_by_repeat: Vec<f64>,
     /// Engine state after the last time, per case (bytes).
     pub state_bytes: Vec<usize>,
@@ -111,10 +121,20 @@ pub struct Projection {
     pub engines: Vec<EngineCost>,
 }
 
-/// The median over repeats of `base`'s time over `other`'s, taken within each repeat.
-fn time_ratio(base: &[f64], other: &[f64]) -> f64 {
-    let within: Vec<f64> = base.iter().zip(other).map(|(b, o)| b / o).collect();
-    median(&within)
+/// The median over repeats of `base`'s time over `other`'s, taken within each repeat,
+/// if the clock resolved both.
+fn time_ratio(base: &EngineRun, other: &EngineRun) -> Option<f64> {
+    (base.resolved && other.resolved).then(|| {
+        let within: Vec<f64> = (base.seconds.iter().zip(&other.seconds))
+            .map(|(b, o)| b / o)
+            .collect();
+        median(&within)
+    })
+}
+
+/// `x` with `digits` decimals, or `<res` where the clock did not resolve it.
+pub fn fixed(x: Option<f64>, digits: usize) -> String {
+    x.map_or_else(|| "<res".to_string(), |v| format!("{v:.digits$}"))
 }
 
 /// The study a projection prices: the one named, else [`DEFAULT_STUDY`]; loaded and
@@ -215,11 +235,11 @@ fn phase_line(phases: &[Phase], base: &[Phase], width: usize) -> String {
         .zip(base)
         .map(|(p, b)| {
             format!(
-                "{}..{} {:.1} ns/collision {:.2}x",
+                "{}..{} {} ns/collision {}x",
                 p.from,
                 p.to,
-                p.ns_per_collision(),
-                p.speedup_over(b)
+                fixed(p.ns_per_collision(), 1),
+                fixed(p.speedup_over(b), 2)
             )
         })
         .collect();
@@ -271,6 +291,9 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
             (c + p.collisions, s + median(&p.seconds))
         })
     };
+    let resolved = |k: usize| {
+        (comparisons.iter()).all(|c| c.runs[e].phases[k].resolved && c.runs[0].phases[k].resolved)
+    };
     let Some(first) = comparisons.first() else {
         return Vec::new();
     };
@@ -281,19 +304,24 @@ fn phase_costs(comparisons: &[Comparison], e: usize) -> Vec<PhaseCost> {
         .map(|(k, p)| {
             let (collisions, seconds) = sum(e, k);
             let (bc, bs) = sum(0, k);
+            let resolved = resolved(k);
             let ns = 1e9 * seconds / collisions as f64;
-            let speedup_by_repeat =
+            let speedup_by_repeat = if resolved {
                 speedups_by_repeat(comparisons, e, |run, r| run.phases[k].seconds[r])
                     .iter()
                     .map(|x| x * collisions as f64 / bc as f64)
-                    .collect();
+                    .collect()
+            } else {
+                Vec::new()
+            };
             PhaseCost {
                 from: p.from,
                 to: p.to,
                 collisions,
                 seconds,
-                ns_per_collision: ns,
-                speedup: (1e9 * bs / bc as f64) / ns,
+                resolved,
+                ns_per_collision: resolved.then_some(ns),
+                speedup: resolved.then(|| (1e9 * bs / bc as f64) / ns),
                 speedup_by_repeat,
             }
         })
@@ -318,12 +346,18 @@ fn engine_costs(
                 .map(|c| median(&c.runs[e].seconds))
                 .collect();
             let all = total(e);
+            let resolved = (comparisons.iter()).all(|c| c.runs[e].resolved && c.runs[0].resolved);
             EngineCost {
                 engine,
                 seconds,
                 seconds_all_cases: all,
-                speedup: base / all,
-                speedup_by_repeat: speedups_by_repeat(comparisons, e, |run, r| run.seconds[r]),
+                resolved,
+                speedup: resolved.then(|| base / all),
+                speedup_by_repeat: if resolved {
+                    speedups_by_repeat(comparisons, e, |run, r| run.seconds[r])
+                } else {
+                    Vec::new()
+                },
                 state_bytes: comparisons.iter().map(|c| c.runs[e].state_bytes).collect(),
                 core_hours: all * realizations as f64 / 3600.0,
                 phases: phase_costs(comparisons, e),
@@ -343,7 +377,7 @@ fn summary(
 ) {
     for c in costs {
         say(format!(
-            "projected {what}, {}{}: {:.1} CPU s per realization of all cases, {:.2}x {}{}, {} core-hours",
+            "projected {what}, {}{}: {:.1} CPU s per realization of all cases, {}x {}{}, {} core-hours",
             c.engine.name(),
             if Some(c.engine) == own {
                 " (the study's engine)"
@@ -351,7 +385,7 @@ fn summary(
                 ""
             },
             c.seconds_all_cases,
-            c.speedup,
+            fixed(c.speedup, 2),
             baseline.name(),
             spread(&c.speedup_by_repeat),
             hours(c.core_hours)
@@ -363,12 +397,12 @@ fn summary(
     for c in costs {
         for p in &c.phases {
             say(format!(
-                "phase {}..{}, all cases, {}: {:.1} ns per collision, {:.2}x {} per collision{}",
+                "phase {}..{}, all cases, {}: {} ns per collision, {}x {} per collision{}",
                 p.from,
                 p.to,
                 c.engine.name(),
-                p.ns_per_collision,
-                p.speedup,
+                fixed(p.ns_per_collision, 1),
+                fixed(p.speedup, 2),
                 baseline.name(),
                 spread(&p.speedup_by_repeat)
             ));
@@ -433,13 +467,13 @@ pub fn measure(
         let c = compare_phased(&workload, engines, repeats, clock, &phases)?;
         for r in &c.runs {
             say(format!(
-                "{:>width$} {:>10} {:>14} {:>10.2} {:>10.2} {:>9.2}x {:>12}",
+                "{:>width$} {:>10} {:>14} {:>10.2} {:>10} {:>9}x {:>12}",
                 case.name,
                 r.engine.name(),
                 r.counters.collisions,
                 median(&r.seconds),
-                r.collisions_per_second / 1e6,
-                time_ratio(&c.runs[0].seconds, &r.seconds),
+                fixed(r.collisions_per_second.map(|x| x / 1e6), 2),
+                fixed(time_ratio(&c.runs[0], r), 2),
                 r.state_bytes
             ));
             if r.phases.len() > 1 {

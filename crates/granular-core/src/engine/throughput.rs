@@ -16,6 +16,10 @@
 //! seconds and collisions, so that one run gives the cost of early and late times side
 //! by side (the engines' advantages differ between them).
 //!
+//! A measured duration shorter than [`RESOLVED_TICKS`] ticks of the clock's resolution
+//! is *unresolved*: every rate and ratio that rests on it is `None` (left out of the
+//! JSON), never a NaN or an infinity, and the phase or run says `resolved: false`.
+//!
 //! This module only times and returns numbers; printing is left to the caller (the
 //! `engines` example, the `granular bench` command).
 //!
@@ -29,7 +33,7 @@
 //! assert_eq!(c.runs[0].counters, c.runs[1].counters);
 //! // the fast engine's speed as a multiple of the heap engine's, and the other way round
 //! let up = c.runs[1].ratio_to(EngineKind::Heap).unwrap();
-//! assert_eq!(up, c.runs[1].ratio);
+//! assert_eq!(Some(up), c.runs[1].ratio);
 //! assert!(up > 0.0 && c.runs[0].ratio_to(EngineKind::Fast).is_some());
 //! ```
 
@@ -41,17 +45,25 @@ use serde::Serialize;
 use std::sync::OnceLock;
 use std::time::Instant;
 
-/// Where times come from: a name for the report and a function returning seconds
-/// since some fixed origin. [`Clock::wall`] is the default; on a shared machine a
-/// caller may pass the CPU time of the measuring thread instead (the `engines` example
-/// reads it from `/proc/thread-self/schedstat`), which does not count the time other
-/// jobs hold the core. The library itself does no I/O.
+/// Durations shorter than this many ticks of a clock's [`Clock::resolution`] are
+/// unresolved: no rate or ratio is computed from them (a duration of 100 ticks is known
+/// to 1 %).
+pub const RESOLVED_TICKS: f64 = 100.0;
+
+/// Where times come from: a name for the report, a function returning seconds since
+/// some fixed origin, and the clock's resolution. [`Clock::wall`] is the default; on a
+/// shared machine a caller may pass the CPU time of the measuring thread instead
+/// (`granular bench` reads `CLOCK_THREAD_CPUTIME_ID`), which does not count the time
+/// other jobs hold the core. The library itself does no I/O.
 #[derive(Debug, Clone, Copy)]
 pub struct Clock {
     /// Shown next to the numbers, e.g. `wall` or `thread-cpu`.
     pub name: &'static str,
     /// Seconds since an arbitrary fixed origin.
     pub seconds: fn() -> f64,
+    /// The smallest step of [`Clock::seconds`], in seconds (a clock that advances in
+    /// scheduler ticks has a resolution of milliseconds).
+    pub resolution: f64,
 }
 
 impl Clock {
@@ -65,7 +77,16 @@ impl Clock {
         Clock {
             name: "wall",
             seconds,
+            // `Instant` counts nanoseconds on the platforms the project runs on
+            resolution: 1e-9,
         }
+    }
+
+    /// Whether a duration of `seconds` is resolved by this clock (at least
+    /// [`RESOLVED_TICKS`] ticks).
+    #[must_use]
+    pub fn resolves(&self, seconds: f64) -> bool {
+        seconds.is_finite() && seconds >= RESOLVED_TICKS * self.resolution
     }
 }
 
@@ -118,14 +139,19 @@ pub struct EngineRun {
     pub events: u64,
     /// Wall-clock seconds of each repeat, in order.
     pub seconds: Vec<f64>,
+    /// Whether every repeat's duration is resolved by the clock ([`Clock::resolves`]);
+    /// without it the rates and ratios below are `None`.
+    pub resolved: bool,
     /// Median over repeats of `counters.collisions / seconds`: physical collisions per
     /// second (for an engine that skips events, the real dynamics' collisions that it
     /// accounts for).
-    pub collisions_per_second: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collisions_per_second: Option<f64>,
     /// Median over repeats of this engine's collisions per second divided by the
     /// baseline's (the first engine of the comparison) in the same repeat; 1 for the
     /// baseline itself.
-    pub ratio: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ratio: Option<f64>,
     /// The same median ratio to every engine of the comparison, in its order (this
     /// engine's speed as a multiple of each one's).
     pub ratios: Vec<Ratio>,
@@ -148,31 +174,42 @@ pub struct Phase {
     pub collisions: u64,
     /// Seconds of the phase in each repeat, in order.
     pub seconds: Vec<f64>,
+    /// Whether every repeat's duration is resolved by the clock ([`Clock::resolves`])
+    /// and the phase has collisions; without it its rates are `None`.
+    pub resolved: bool,
 }
 
 impl Phase {
-    /// Median over repeats of the nanoseconds per collision.
+    /// Median over repeats of the nanoseconds per collision; `None` for an unresolved
+    /// phase.
     #[must_use]
-    pub fn ns_per_collision(&self) -> f64 {
+    pub fn ns_per_collision(&self) -> Option<f64> {
+        if !self.resolved {
+            return None;
+        }
         let ns: Vec<f64> = self
             .seconds
             .iter()
-            .map(|&s| rate(s * 1e9, self.collisions as f64))
+            .map(|&s| s * 1e9 / self.collisions as f64)
             .collect();
-        median(&ns)
+        Some(median(&ns))
     }
 
     /// This phase's speed per collision as a multiple of `base`'s (the same phase of
-    /// another engine): the median over repeats of the ratio within each repeat.
+    /// another engine): the median over repeats of the ratio within each repeat; `None`
+    /// unless both phases are resolved.
     #[must_use]
-    pub fn speedup_over(&self, base: &Phase) -> f64 {
+    pub fn speedup_over(&self, base: &Phase) -> Option<f64> {
+        if !(self.resolved && base.resolved) {
+            return None;
+        }
         let within: Vec<f64> = self
             .seconds
             .iter()
             .zip(&base.seconds)
-            .map(|(&s, &b)| rate(b, base.collisions as f64) / rate(s, self.collisions as f64))
+            .map(|(&s, &b)| (b / base.collisions as f64) / (s / self.collisions as f64))
             .collect();
-        median(&within)
+        Some(median(&within))
     }
 }
 
@@ -182,8 +219,9 @@ impl Phase {
 pub struct Ratio {
     /// The engine divided by.
     pub to: EngineKind,
-    /// The median ratio.
-    pub ratio: f64,
+    /// The median ratio; `None` unless both engines' runs are resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ratio: Option<f64>,
 }
 
 impl EngineRun {
@@ -191,7 +229,10 @@ impl EngineRun {
     /// comparison.
     #[must_use]
     pub fn ratio_to(&self, to: EngineKind) -> Option<f64> {
-        self.ratios.iter().find(|r| r.to == to).map(|r| r.ratio)
+        self.ratios
+            .iter()
+            .find(|r| r.to == to)
+            .and_then(|r| r.ratio)
     }
 }
 
@@ -204,6 +245,8 @@ pub struct Comparison {
     pub repeats: usize,
     /// Name of the [`Clock`] that timed the runs.
     pub clock: &'static str,
+    /// Its resolution in seconds ([`Clock::resolution`]).
+    pub clock_resolution: f64,
     /// One entry per requested engine, in the requested order; the first is the
     /// baseline of the ratios.
     pub runs: Vec<EngineRun>,
@@ -337,21 +380,27 @@ pub struct Timing {
     /// Events processed: collisions for the event-driven engines, time steps for the
     /// soft engine.
     pub events: u64,
+    /// Whether every repeat's duration is resolved by the clock ([`Clock::resolves`]);
+    /// without it the rates below are `None`.
+    pub resolved: bool,
     /// Median of `t_max / seconds`: simulated time per second.
-    pub time_per_second: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_per_second: Option<f64>,
     /// Median of `events / seconds` (for the soft engine, times `n`: particle-steps per
     /// second).
-    pub events_per_second: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub events_per_second: Option<f64>,
     /// Bytes of engine state after the run.
     pub state_bytes: usize,
 }
 
-fn rate(amount: f64, seconds: f64) -> f64 {
-    if seconds > 0.0 {
-        amount / seconds
-    } else {
-        f64::NAN
-    }
+/// The median over `seconds` of `amount / seconds`, if the clock resolves every one of
+/// them (a run shorter than the clock's resolution has no rate).
+fn median_rate(amount: f64, seconds: &[f64], clock: &Clock) -> Option<f64> {
+    seconds.iter().all(|&s| clock.resolves(s)).then(|| {
+        let rates: Vec<f64> = seconds.iter().map(|&s| amount / s).collect();
+        median(&rates)
+    })
 }
 
 /// Times `make()` advanced to `t_max`, `repeats` times (each repeat builds a fresh
@@ -382,14 +431,9 @@ pub fn time_engine<E: Engine>(
         law,
         n,
         t_max,
-        // a run shorter than the clock's resolution has no rate (NaN, not inf)
-        time_per_second: median(&seconds.iter().map(|&s| rate(t_max, s)).collect::<Vec<_>>()),
-        events_per_second: median(
-            &seconds
-                .iter()
-                .map(|&s| rate(t.events as f64, s))
-                .collect::<Vec<_>>(),
-        ),
+        resolved: seconds.iter().all(|&s| clock.resolves(s)),
+        time_per_second: median_rate(t_max, &seconds, &clock),
+        events_per_second: median_rate(t.events as f64, &seconds, &clock),
         seconds,
         collisions: t.counters.collisions,
         events: t.events,
@@ -472,51 +516,74 @@ pub fn compare_phased(
             )?);
         }
     }
-    // a run shorter than the clock's resolution has no rate (NaN, not inf)
-    let rate = |t: &Timed| rate(t.counters.collisions as f64, t.seconds);
     let runs = engines
         .iter()
         .zip(&timed)
         .map(|(&kind, runs)| {
-            let rates: Vec<f64> = runs.iter().map(rate).collect();
-            let ratios: Vec<Ratio> = engines
-                .iter()
-                .zip(&timed)
-                .map(|(&to, base)| {
-                    let within: Vec<f64> = runs
-                        .iter()
-                        .zip(base)
-                        .map(|(t, b)| rate(t) / rate(b))
-                        .collect();
-                    Ratio {
-                        to,
-                        ratio: median(&within),
-                    }
-                })
-                .collect();
-            EngineRun {
-                engine: kind,
-                counters: runs[0].counters,
-                events: runs[0].events,
-                seconds: runs.iter().map(|t| t.seconds).collect(),
-                collisions_per_second: median(&rates),
-                ratio: ratios[0].ratio,
-                ratios,
-                state_bytes: runs[0].state_bytes,
-                phases: phases_of(runs, &edges, workload.t_max),
-            }
+            engine_run(
+                kind,
+                runs,
+                (engines, &timed),
+                &clock,
+                &edges,
+                workload.t_max,
+            )
         })
         .collect();
     Ok(Comparison {
         workload: *workload,
         repeats,
         clock: clock.name,
+        clock_resolution: clock.resolution,
         runs,
     })
 }
 
+/// One engine's [`EngineRun`] from its timed repeats `runs`, with its ratios to every
+/// engine of the comparison (`all`: the engines and their repeats).
+fn engine_run(
+    kind: EngineKind,
+    runs: &[Timed],
+    (engines, all): (&[EngineKind], &[Vec<Timed>]),
+    clock: &Clock,
+    edges: &[f64],
+    t_max: f64,
+) -> EngineRun {
+    let resolved = |runs: &[Timed]| runs.iter().all(|t| clock.resolves(t.seconds));
+    // a run shorter than the clock's resolution has no rate: None, not NaN or inf
+    let rate = |t: &Timed| t.counters.collisions as f64 / t.seconds;
+    let ratios: Vec<Ratio> = engines
+        .iter()
+        .zip(all)
+        .map(|(&to, base)| Ratio {
+            to,
+            ratio: (resolved(runs) && resolved(base)).then(|| {
+                let within: Vec<f64> = runs
+                    .iter()
+                    .zip(base)
+                    .map(|(t, b)| rate(t) / rate(b))
+                    .collect();
+                median(&within)
+            }),
+        })
+        .collect();
+    let seconds: Vec<f64> = runs.iter().map(|t| t.seconds).collect();
+    EngineRun {
+        engine: kind,
+        counters: runs[0].counters,
+        events: runs[0].events,
+        resolved: resolved(runs),
+        collisions_per_second: median_rate(runs[0].counters.collisions as f64, &seconds, clock),
+        seconds,
+        ratio: ratios[0].ratio,
+        ratios,
+        state_bytes: runs[0].state_bytes,
+        phases: phases_of(runs, edges, t_max, clock),
+    }
+}
+
 /// The phases of an engine's repeats (`edges` inside `0..t_max`).
-fn phases_of(runs: &[Timed], edges: &[f64], t_max: f64) -> Vec<Phase> {
+fn phases_of(runs: &[Timed], edges: &[f64], t_max: f64, clock: &Clock) -> Vec<Phase> {
     let bounds: Vec<f64> = std::iter::once(0.0)
         .chain(edges.iter().copied())
         .chain(std::iter::once(t_max))
@@ -524,11 +591,16 @@ fn phases_of(runs: &[Timed], edges: &[f64], t_max: f64) -> Vec<Phase> {
     bounds
         .windows(2)
         .enumerate()
-        .map(|(k, w)| Phase {
-            from: w[0],
-            to: w[1],
-            collisions: runs[0].phases[k].0,
-            seconds: runs.iter().map(|t| t.phases[k].1).collect(),
+        .map(|(k, w)| {
+            let collisions = runs[0].phases[k].0;
+            let seconds: Vec<f64> = runs.iter().map(|t| t.phases[k].1).collect();
+            Phase {
+                from: w[0],
+                to: w[1],
+                collisions,
+                resolved: collisions > 0 && seconds.iter().all(|&s| clock.resolves(s)),
+                seconds,
+            }
         })
         .collect()
 }
@@ -580,8 +652,15 @@ mod tests {
         for (f, g) in c.runs[0].phases.iter().zip(&c.runs[1].phases) {
             let (a, b) = (f.collisions as f64, g.collisions as f64);
             assert!((a - b).abs() <= 0.01 * a, "{a} {b}");
-            assert_eq!(f.speedup_over(f), 1.0);
-            assert!(g.speedup_over(f) > 0.0 && g.ns_per_collision() > 0.0);
+            // a ratio exists exactly when both phases are resolved by the clock
+            assert_eq!(f.speedup_over(f).is_some(), f.resolved);
+            assert_eq!(g.speedup_over(f).is_some(), f.resolved && g.resolved);
+            if let Some(x) = f.speedup_over(f) {
+                assert_eq!(x, 1.0);
+            }
+            if let (Some(x), Some(ns)) = (g.speedup_over(f), g.ns_per_collision()) {
+                assert!(x > 0.0 && x.is_finite() && ns > 0.0 && ns.is_finite());
+            }
         }
         let whole = compare_with(&w, &engines, 1, Clock::wall()).unwrap();
         assert_eq!(whole.runs[0].phases.len(), 1);
@@ -607,15 +686,109 @@ mod tests {
             2,
         )
         .unwrap();
-        assert_eq!(c.runs[0].ratio, 1.0);
-        assert_eq!(c.runs[2].ratio_to(EngineKind::Heap), Some(1.0));
-        assert_eq!(c.runs[1].ratio_to(EngineKind::Fast), Some(c.runs[1].ratio));
+        if c.runs.iter().all(|r| r.resolved) {
+            assert_eq!(c.runs[0].ratio, Some(1.0));
+            assert_eq!(c.runs[2].ratio_to(EngineKind::Heap), Some(1.0));
+            assert_eq!(c.runs[1].ratio_to(EngineKind::Fast), c.runs[1].ratio);
+        }
         assert_eq!(c.runs[1].ratio_to(EngineKind::Runs), None);
         assert_eq!(c.runs[0].counters, c.runs[1].counters);
         assert_eq!(c.runs[0].counters, c.runs[2].counters);
         assert_eq!(c.runs[0].events, c.runs[0].counters.collisions);
         assert_eq!(c.runs[1].seconds.len(), 2);
         assert!(c.runs.iter().all(|r| r.state_bytes > 300 * 24));
+    }
+
+    thread_local! {
+        static TICKS: std::cell::Cell<f64> = const { std::cell::Cell::new(0.0) };
+    }
+
+    /// A clock of this thread that advances one second each time it is read.
+    fn ticking() -> Clock {
+        fn seconds() -> f64 {
+            TICKS.with(|t| {
+                t.set(t.get() + 1.0);
+                t.get()
+            })
+        }
+        Clock {
+            name: "ticking",
+            seconds,
+            resolution: 1e-3,
+        }
+    }
+
+    /// A clock that never advances: every duration is below its resolution.
+    fn stopped() -> Clock {
+        Clock {
+            name: "stopped",
+            seconds: || 0.0,
+            resolution: 1e-9,
+        }
+    }
+
+    /// With a clock that resolves every duration, each phase takes exactly one second
+    /// and every rate and ratio follows from the collision counts alone; with one that
+    /// resolves none, every rate and ratio is absent (not NaN), in the JSON too.
+    #[test]
+    fn rates_exist_exactly_when_the_clock_resolves_them() {
+        let mut w = Workload::paper(0.01, 4.0);
+        w.initial.n = 200;
+        let engines = [EngineKind::Fast, EngineKind::Ghost];
+        let c = compare_phased(&w, &engines, 2, ticking(), &[2.0]).unwrap();
+        assert_eq!(c.clock_resolution, 1e-3);
+        for r in &c.runs {
+            assert!(r.resolved && r.phases.iter().all(|p| p.resolved));
+            assert_eq!(r.seconds, vec![2.0, 2.0]);
+            assert_eq!(
+                r.collisions_per_second,
+                Some(r.counters.collisions as f64 / 2.0)
+            );
+            for p in &r.phases {
+                assert_eq!(p.ns_per_collision(), Some(1e9 / p.collisions as f64));
+            }
+        }
+        let (f, g) = (&c.runs[0], &c.runs[1]);
+        let x = g.counters.collisions as f64 / f.counters.collisions as f64;
+        assert_eq!(g.ratio, Some(x));
+        assert_eq!(f.ratio, Some(1.0));
+        let p = (&f.phases[1], &g.phases[1]);
+        let per = (p.1.collisions as f64) / (p.0.collisions as f64);
+        assert_eq!(p.1.speedup_over(p.0), Some(per));
+
+        let c = compare_phased(&w, &engines, 2, stopped(), &[2.0]).unwrap();
+        for r in &c.runs {
+            assert!(!r.resolved && r.collisions_per_second.is_none() && r.ratio.is_none());
+            assert!(r.ratios.iter().all(|x| x.ratio.is_none()));
+            assert!(
+                r.phases
+                    .iter()
+                    .all(|p| !p.resolved && p.ns_per_collision().is_none())
+            );
+            assert_eq!(r.phases[0].speedup_over(&r.phases[0]), None);
+        }
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(
+            !json.contains("null") && !json.contains("collisions_per_second"),
+            "{json}"
+        );
+        let t = time_engine(
+            || {
+                crate::engine::fast::FastEngine::new(
+                    w.ring().unwrap(),
+                    crate::restitution::Step {
+                        r0: 0.1,
+                        delta: 0.01,
+                    },
+                )
+            },
+            "step".into(),
+            2.0,
+            2,
+            stopped(),
+        )
+        .unwrap();
+        assert!(!t.resolved && t.time_per_second.is_none() && t.events_per_second.is_none());
     }
 
     /// A workload of any law a study can name is run as a study runs it: a smooth law
