@@ -37,6 +37,14 @@
 //! dt = 1.0             # transition interval (0: no transitions)
 //! boxes = 20000        # default N
 //! bins_per_octave = 4  # logarithmic size bins
+//! rates = { sampling = "intervals", max_intervals = 16 }  # every interval dt between
+//!                      # base times, at most 16 per row (0: all); or "points": (t, t + dt)
+//!
+//! [observe.variants]   # optional: coarse-graining choices measured beside the nominal
+//! separator = [2]      # clusters separated by two empty boxes (own cluster tables too)
+//! dt = [0.5, 2.0, 4.0] # other transition intervals
+//! successor = ["centre_of_mass"]  # the successor holding the cluster's centre of mass
+//! point_rates = true   # the rates at the observation times only
 //!
 //! [correlations]       # optional: correlation functions, structure factors and the
 //!                      # distributions behind the Porod law (docs/correlations.md)
@@ -51,7 +59,7 @@
 
 use granular_core::engine::EngineKind;
 use granular_core::restitution::Law;
-use granular_observe::schedule::{Schedule, ScheduleError, Times};
+use granular_observe::schedule::{Schedule, ScheduleError};
 use serde::{Deserialize, Serialize};
 
 /// The configuration format version this program reads.
@@ -242,22 +250,7 @@ pub struct EnsembleConfig {
     pub blocks: Option<u64>,
 }
 
-/// `[observe]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ObserveConfig {
-    /// Base observation times.
-    pub times: Times,
-    /// Transition interval.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dt: Option<f64>,
-    /// Number of boxes (default `N`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub boxes: Option<u64>,
-    /// Logarithmic bins per octave of cluster size.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bins_per_octave: Option<u32>,
-}
+pub use crate::observe::{ObserveConfig, RatesConfig, VariantsConfig};
 
 /// A configuration that cannot be used: always names the key (or the file position).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -429,7 +422,8 @@ impl Config {
                 "observe.bins_per_octave = {bins} is out of range: 1 <= bins_per_octave <= 64"
             ));
         }
-        Schedule::new(&o.times, dt).map_err(schedule_error)?;
+        let schedule = Schedule::new(&o.times, dt).map_err(schedule_error)?;
+        o.resolve_rates(&schedule)?;
         if let Some(k) = c.correlations.as_mut() {
             k.resolve(boxes)?;
         }
@@ -502,6 +496,11 @@ impl Config {
     /// The observation schedule of a resolved configuration.
     pub fn schedule(&self) -> Result<Schedule, ConfigError> {
         Schedule::new(&self.observe.times, self.observe.dt.unwrap_or(1.0)).map_err(schedule_error)
+    }
+
+    /// The stops and transition intervals of a resolved configuration.
+    pub fn rate_plan(&self) -> Result<granular_observe::rates::RatePlan, ConfigError> {
+        self.observe.rate_plan(&self.schedule()?)
     }
 }
 

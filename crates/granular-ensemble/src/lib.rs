@@ -7,6 +7,7 @@
 
 pub mod config;
 pub mod driver;
+pub mod observe;
 pub mod realization;
 pub mod run;
 pub mod rundir;

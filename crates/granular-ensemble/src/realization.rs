@@ -36,20 +36,21 @@ pub enum RealizationError {
     Cancelled,
 }
 
-/// Drives `engine` along the study's schedule, observing at each time. Between
-/// observation times it advances in slices of `t/64` (at least 1) so a cancellation
-/// takes effect quickly. Slicing does not change the physics, but the runs engine
-/// settles its runs wherever it stops, so its rounding depends on the slices:
-/// `granular_api::system::System::advance` (`granular simulate`, the Python package)
-/// slices by the same rule.
+/// Drives `engine` along the study's stops (its observation times and the ends of
+/// its transition intervals, `Study::plan`), observing at each. Between stops it
+/// advances in slices of `t/64` (at least 1) so a cancellation takes effect quickly.
+/// Neither slicing nor the stops change the trajectory (the engines settle nothing
+/// where they stop); `granular_api::system::System::advance` (`granular simulate`, the
+/// Python package) slices by the same rule.
 pub fn observe<E: Engine>(
     mut engine: E,
     study: &Study,
     cancel: &AtomicBool,
 ) -> Result<(Tally, Counters), RealizationError> {
-    let mut observer =
-        Observer::new(&study.schedule, study.boxes).with_correlations(study.correlations.as_ref());
-    for (i, &t) in study.schedule.times().iter().enumerate() {
+    let mut observer = Observer::new(&study.schedule, &study.plan, study.boxes)
+        .with_correlations(study.correlations.as_ref());
+    for (k, stop) in study.plan.stops().iter().enumerate() {
+        let t = stop.time;
         let slice = (t / 64.0).max(1.0);
         loop {
             let to = (engine.now() + slice).min(t);
@@ -61,7 +62,7 @@ pub fn observe<E: Engine>(
                 break;
             }
         }
-        observer.observe(i, &engine.snapshot(), &engine.counters());
+        observer.observe(k, &engine.snapshot(), &|| engine.counters());
     }
     Ok((observer.finish(), engine.counters()))
 }

@@ -5,7 +5,7 @@ use crate::config::{Case, Config};
 use crate::run::RunTotals;
 use crate::study::{ProgramInfo, Study};
 use granular_observe::state::{CaseState, StateError};
-use granular_observe::tables::case_tables;
+use granular_observe::tables::{case_tables, variant_tables};
 use serde::{Deserialize, Serialize};
 use std::fs;
 use std::io::Write;
@@ -555,6 +555,13 @@ impl RunDir {
             fs::create_dir_all(&dir).map_err(io(&dir))?;
             for (id, table) in case_tables(&ctx, &state.blocks) {
                 write_atomic(&dir.join(id.file_name()), table.to_csv().as_bytes())?;
+            }
+            for (name, tables) in variant_tables(&ctx, &state.blocks) {
+                let dir = dir.join("variants").join(name);
+                fs::create_dir_all(&dir).map_err(io(&dir))?;
+                for (id, table) in tables {
+                    write_atomic(&dir.join(id.file_name()), table.to_csv().as_bytes())?;
+                }
             }
         }
         Ok(())

@@ -6,6 +6,7 @@ use granular_core::engine::EngineKind;
 use granular_core::init::InitialState;
 use granular_observe::correlations::CorrelationSpec;
 use granular_observe::correlations::tables::CorrelationContext;
+use granular_observe::rates::RatePlan;
 use granular_observe::schedule::Schedule;
 use granular_observe::tables::{Context, SizeBins};
 use serde::{Deserialize, Serialize};
@@ -103,6 +104,9 @@ pub struct Study {
     pub cases: Vec<Case>,
     /// Observation times.
     pub schedule: Schedule,
+    /// Where a realization stops: the observation times and the transition intervals
+    /// of the nominal rates and every coarse-graining variant.
+    pub plan: RatePlan,
     /// Initial conditions.
     pub init: InitialState,
     /// Number of boxes.
@@ -118,7 +122,6 @@ pub struct Study {
     /// Hash of the resolved configuration (engine included), program version and build
     /// id.
     pub fingerprint: String,
-    has_partner: Vec<bool>,
 }
 
 /// FNV-1a, 64 bits: a stable hash for fingerprints (not for security).
@@ -134,6 +137,7 @@ impl Study {
         let config = config.resolve()?;
         let cases = config.cases()?;
         let schedule = config.schedule()?;
+        let plan = config.rate_plan()?;
         let s = &config.system;
         let init = InitialState {
             n: s.n as usize,
@@ -153,13 +157,11 @@ impl Study {
                 program.build
             ))
         );
-        let has_partner = (0..schedule.len())
-            .map(|i| schedule.partner(i).is_some())
-            .collect();
         Ok(Study {
             config,
             cases,
             schedule,
+            plan,
             init,
             boxes,
             correlations,
@@ -167,7 +169,6 @@ impl Study {
             blocks,
             program,
             fingerprint,
-            has_partner,
         })
     }
 
@@ -194,8 +195,7 @@ impl Study {
     pub fn table_context(&self) -> Context<'_> {
         Context {
             times: self.schedule.times(),
-            has_partner: &self.has_partner,
-            dt: self.schedule.dt(),
+            rates: Context::rate_rows(&self.plan),
             boxes: self.boxes,
             length: self.init.length(),
             bins: SizeBins::new(self.config.observe.bins_per_octave.unwrap_or(4)),

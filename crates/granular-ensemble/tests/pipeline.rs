@@ -183,99 +183,129 @@ fn one_realization_tables_equal_a_direct_computation() {
     let largest_sigma = read_table(&dir, &case.name, TableId::LargestSigma);
     let frag = read_table(&dir, &case.name, TableId::Fragmentation);
     let energy = read_table(&dir, &case.name, TableId::Energy);
-    let mut previous: Option<(f64, Vec<NaiveCluster>)> = None;
-    let mut checked_transitions = 0;
-    for (ti, &t) in study.schedule.times().iter().enumerate() {
+    // every interval [t', t' + 1] between base times 1, 2, 4, ..., 32 starts at a whole
+    // time, so stepping through t = 1 ... 33 sees every observation time and every
+    // interval; a row's starts are t0, t0 + 1, ... up to the next base time (16 at most)
+    let row_of = |t: f64| -> Option<f64> {
+        let t0 = 2f64.powi(t.log2().floor() as i32);
+        (t < 32.0 && t - t0 < 16.0 || t == 32.0).then_some(t0)
+    };
+    let mut frag_by_row: BTreeMap<u64, BTreeMap<usize, (usize, usize)>> = BTreeMap::new();
+    let mut previous: Option<Vec<NaiveCluster>> = None;
+    for t in (1..=33).map(f64::from) {
         engine.advance(t).unwrap();
         let snap = engine.snapshot();
         let clusters = naive_clusters(&snap.x, &snap.u, length, boxes as usize);
-        // per-size means
-        let mut by_m: BTreeMap<usize, (usize, f64, f64)> = BTreeMap::new();
-        for (m, s, uc, _) in &clusters {
-            let e = by_m.entry(*m).or_default();
-            e.0 += 1;
-            e.1 += s;
-            e.2 += uc * uc;
-        }
-        let rows = |table: &Table| -> Vec<Vec<f64>> {
-            table.rows.iter().filter(|r| r[0] == t).cloned().collect()
-        };
-        let (srows, nrows, urows) = (rows(&sigma), rows(&number), rows(&uc2));
-        assert_eq!(srows.len(), by_m.len(), "sizes at t = {t}");
-        for ((m, (count, s, u2)), ((sr, nr), ur)) in
-            by_m.iter().zip(srows.iter().zip(&nrows).zip(&urows))
-        {
-            assert_eq!(sr[1], *m as f64);
-            assert_eq!(sr[4], *count as f64);
-            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
-            assert!(
-                close(sr[2], s / *count as f64),
-                "sigma m = {m}, t = {t}: {} vs {}",
-                sr[2],
-                s / *count as f64
-            );
-            assert!(close(ur[2], u2 / *count as f64), "uc2 m = {m}, t = {t}");
-            assert!(
-                close(nr[2], *count as f64 / boxes as f64),
-                "N(m) m = {m}, t = {t}"
+        if study.schedule.times().contains(&t) {
+            check_observation(
+                t,
+                &snap,
+                &clusters,
+                boxes,
+                [&sigma, &number, &uc2, &largest, &largest_sigma, &energy],
             );
         }
-        // the largest cluster: first in ring order among the largest
-        let big = clusters
-            .iter()
-            .fold(&clusters[0], |b, c| if c.0 > b.0 { c } else { b });
-        let lrow = rows(&largest);
-        assert_eq!(lrow[0][1], big.0 as f64, "M_max at t = {t}");
-        assert!((rows(&largest_sigma)[0][1] - big.1).abs() <= 1e-12 * (1.0 + big.1));
-        assert!((rows(&energy)[0][1] - snap.energy()).abs() <= 1e-12);
-        // fragmentation between t0 and t0 + 1, by majority successor
-        if let Some((t0, before)) = &previous
-            && t == t0 + 1.0
-            && study.schedule.is_base(ti - 1)
-        {
-            checked_transitions += 1;
-            let mut owner = vec![0usize; n as usize];
-            for (k, c) in clusters.iter().enumerate() {
-                for &i in &c.3 {
-                    owner[i] = k;
-                }
-            }
-            let mut frag_by_m: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
-            for (m, _, _, labels) in before {
-                let mut count: BTreeMap<usize, usize> = BTreeMap::new();
-                for &i in labels {
-                    *count.entry(owner[i]).or_default() += 1;
-                }
-                // most particles, then larger successor, then first in ring order
-                let best = count
-                    .iter()
-                    .max_by(|a, b| {
-                        (a.1, clusters[*a.0].0, std::cmp::Reverse(a.0)).cmp(&(
-                            b.1,
-                            clusters[*b.0].0,
-                            std::cmp::Reverse(b.0),
-                        ))
-                    })
-                    .map(|(k, _)| *k)
-                    .unwrap();
-                let e = frag_by_m.entry(*m).or_default();
+        if let (Some(before), Some(t0)) = (&previous, row_of(t - 1.0)) {
+            let rows = frag_by_row.entry(t0 as u64).or_default();
+            for (m, fragmented) in fragmentations(before, &clusters, n as usize) {
+                let e = rows.entry(m).or_default();
                 e.0 += 1;
-                e.1 += usize::from(clusters[best].0 < *m);
-            }
-            let frows: Vec<Vec<f64>> = frag.rows.iter().filter(|r| r[0] == *t0).cloned().collect();
-            assert_eq!(frows.len(), frag_by_m.len());
-            for (row, (m, (c, f))) in frows.iter().zip(&frag_by_m) {
-                assert_eq!(row[1], *m as f64);
-                assert_eq!(row[4], *c as f64);
-                assert!(
-                    (row[2] - *f as f64 / *c as f64).abs() < 1e-15,
-                    "W_f m = {m}, t = {t0}"
-                );
+                e.1 += usize::from(fragmented);
             }
         }
-        previous = Some((t, clusters));
+        previous = Some(clusters);
     }
-    assert_eq!(checked_transitions, 6); // base times 1, 2, 4, 8, 16, 32
+    assert_eq!(frag_by_row.len(), 6); // base times 1, 2, 4, 8, 16, 32
+    for (&t0, by_m) in &frag_by_row {
+        let t0 = t0 as f64;
+        let frows: Vec<Vec<f64>> = frag.rows.iter().filter(|r| r[0] == t0).cloned().collect();
+        assert_eq!(frows.len(), by_m.len(), "W_f rows at t = {t0}");
+        let intervals = if t0 == 32.0 { 1.0 } else { t0.min(16.0) };
+        for (row, (m, (c, f))) in frows.iter().zip(by_m) {
+            assert_eq!((row[1], row[2]), (t0, t0 + intervals), "span of t = {t0}");
+            assert_eq!(row[3], *m as f64);
+            assert_eq!(row[6], *c as f64);
+            assert!(
+                (row[4] - *f as f64 / *c as f64).abs() < 1e-15,
+                "W_f m = {m}, t = {t0}"
+            );
+        }
+    }
+}
+
+/// The per-size tables, the largest cluster and the energy at observation time `t`
+/// against the clusters counted directly.
+fn check_observation(
+    t: f64,
+    snap: &granular_core::ring::Snapshot,
+    clusters: &[NaiveCluster],
+    boxes: u64,
+    [sigma, number, uc2, largest, largest_sigma, energy]: [&Table; 6],
+) {
+    let mut by_m: BTreeMap<usize, (usize, f64, f64)> = BTreeMap::new();
+    for (m, s, uc, _) in clusters {
+        let e = by_m.entry(*m).or_default();
+        e.0 += 1;
+        e.1 += s;
+        e.2 += uc * uc;
+    }
+    let rows = |table: &Table| -> Vec<Vec<f64>> {
+        table.rows.iter().filter(|r| r[0] == t).cloned().collect()
+    };
+    let (srows, nrows, urows) = (rows(sigma), rows(number), rows(uc2));
+    assert_eq!(srows.len(), by_m.len(), "sizes at t = {t}");
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+    for ((m, (count, s, u2)), ((sr, nr), ur)) in
+        by_m.iter().zip(srows.iter().zip(&nrows).zip(&urows))
+    {
+        assert_eq!(sr[1], *m as f64);
+        assert_eq!(sr[4], *count as f64);
+        assert!(close(sr[2], s / *count as f64), "sigma m = {m}, t = {t}");
+        assert!(close(ur[2], u2 / *count as f64), "uc2 m = {m}, t = {t}");
+        assert!(
+            close(nr[2], *count as f64 / boxes as f64),
+            "N(m) m = {m}, t = {t}"
+        );
+    }
+    // the largest cluster: first in ring order among the largest
+    let big = clusters
+        .iter()
+        .fold(&clusters[0], |b, c| if c.0 > b.0 { c } else { b });
+    assert_eq!(rows(largest)[0][1], big.0 as f64, "M_max at t = {t}");
+    assert!((rows(largest_sigma)[0][1] - big.1).abs() <= 1e-12 * (1.0 + big.1));
+    assert!((rows(energy)[0][1] - snap.energy()).abs() <= 1e-12);
+}
+
+/// For each cluster of `before`, its size and whether its successor in `after` (most
+/// particles, then the larger, then the first in ring order) is smaller.
+fn fragmentations(before: &[NaiveCluster], after: &[NaiveCluster], n: usize) -> Vec<(usize, bool)> {
+    let mut owner = vec![0usize; n];
+    for (k, c) in after.iter().enumerate() {
+        for &i in &c.3 {
+            owner[i] = k;
+        }
+    }
+    before
+        .iter()
+        .map(|(m, _, _, labels)| {
+            let mut count: BTreeMap<usize, usize> = BTreeMap::new();
+            for &i in labels {
+                *count.entry(owner[i]).or_default() += 1;
+            }
+            let best = count
+                .iter()
+                .max_by(|a, b| {
+                    (a.1, after[*a.0].0, std::cmp::Reverse(a.0)).cmp(&(
+                        b.1,
+                        after[*b.0].0,
+                        std::cmp::Reverse(b.0),
+                    ))
+                })
+                .map(|(k, _)| *k)
+                .unwrap();
+            (*m, after[best].0 < *m)
+        })
+        .collect()
 }
 
 #[test]

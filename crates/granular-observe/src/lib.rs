@@ -1,6 +1,8 @@
 //! Coarse-grained observables of the granular gas (SPEC §2–3).
 //!
-//! The pipeline, in module order: a [`schedule`] says when to look; the [`observer`]
+//! The pipeline, in module order: a [`schedule`] says when to look and a
+//! [`rates::RatePlan`] where the engine stops for the transition rates (every interval
+//! `dt` between observation times, and the coarse-graining variants); the [`observer`]
 //! turns each snapshot into a [`clusters::Frame`] (boxes, clusters, per-cluster
 //! statistics, successors) and adds it to a [`tally::Tally`] of exact sums
 //! ([`exact::ExactSum`]); a [`state::CaseState`] keeps one tally per jackknife block and
@@ -14,6 +16,8 @@ pub mod clusters;
 pub mod correlations;
 pub mod exact;
 pub mod observer;
+pub mod rate_tables;
+pub mod rates;
 pub mod schedule;
 pub mod state;
 pub mod table;

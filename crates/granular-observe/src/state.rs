@@ -10,7 +10,9 @@ use crate::tally::Tally;
 use serde::{Deserialize, Serialize};
 
 const MAGIC: &[u8; 8] = b"GRANACC\0";
-const FORMAT: u32 = 1;
+/// Version 2 added the coarse-graining variants and the transitions of every interval;
+/// a version 1 file (from an older build) is refused by name.
+const FORMAT: u32 = 2;
 
 /// A set of realization indices as sorted, disjoint half-open ranges.
 ///
@@ -133,7 +135,9 @@ pub enum StateError {
     #[error("not a granular accumulator file (bad magic)")]
     Magic,
     /// Written by an incompatible version.
-    #[error("accumulator format version {0} is not supported (this program reads version 1)")]
+    #[error(
+        "accumulator format version {0} is not supported (this program reads version 2; version 1 is from an older build: its tables/*.csv still read)"
+    )]
     Version(u32),
     /// Shorter than its header says.
     #[error("accumulator file is truncated ({found} of {expected} bytes)")]

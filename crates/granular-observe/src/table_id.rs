@@ -25,8 +25,14 @@ pub enum Layout {
     Mass,
     /// `t, m_lo, m_hi, m_mean, mean, stderr, count`: per time and logarithmic size bin.
     Binned,
-    /// `t, m, m_to, mean, stderr, count`: sparse transition rates.
+    /// `t, t_from, t_to, m, m_to, mean, stderr, count`: sparse transition rates, each
+    /// row of base time `t` averaged over the intervals covering `[t_from, t_to]`.
     Transitions,
+    /// `t, t_from, t_to, m, mean, stderr, count`: a rate per time and exact size,
+    /// averaged over the intervals covering `[t_from, t_to]`.
+    Rates,
+    /// `t, t_from, t_to, m_lo, m_hi, m_mean, mean, stderr, count`: the same per size bin.
+    RatesBinned,
     /// `t, r_lo, r_hi, r, mean, stderr, count`: per lag bin (boxes `r_lo..=r_hi`, mean
     /// lag `r` in units of the mean spacing).
     Lag,
@@ -54,7 +60,13 @@ impl Layout {
             Layout::Size => &["t", "m", "mean", "stderr", "count"],
             Layout::Mass => &["t", "mass", "mean", "stderr", "count"],
             Layout::Binned => &["t", "m_lo", "m_hi", "m_mean", "mean", "stderr", "count"],
-            Layout::Transitions => &["t", "m", "m_to", "mean", "stderr", "count"],
+            Layout::Transitions => &[
+                "t", "t_from", "t_to", "m", "m_to", "mean", "stderr", "count",
+            ],
+            Layout::Rates => &["t", "t_from", "t_to", "m", "mean", "stderr", "count"],
+            Layout::RatesBinned => &[
+                "t", "t_from", "t_to", "m_lo", "m_hi", "m_mean", "mean", "stderr", "count",
+            ],
             Layout::Lag => &["t", "r_lo", "r_hi", "r", "mean", "stderr", "count"],
             Layout::Wave => &["t", "q_lo", "q_hi", "k", "mean", "stderr", "count"],
             Layout::Occupancy => &["t", "n", "rho", "mean", "stderr", "count"],
@@ -142,6 +154,25 @@ pub enum TableId {
 }
 
 impl TableId {
+    /// The tables of a coarse-graining variant (`tables/<case>/variants/<name>/`): the
+    /// rates, and for a separator variant the cluster tables before them.
+    pub const VARIANT: [TableId; 14] = [
+        TableId::ClusterCount,
+        TableId::LargestSize,
+        TableId::LargestSigma,
+        TableId::ClusterNumber,
+        TableId::Sigma,
+        TableId::Uc2,
+        TableId::ClusterNumberBinned,
+        TableId::SigmaBinned,
+        TableId::Uc2Binned,
+        TableId::Transitions,
+        TableId::Fragmentation,
+        TableId::Split,
+        TableId::FragmentationBinned,
+        TableId::SplitBinned,
+    ];
+
     /// Every table, in the order a run writes them.
     pub const ALL: [TableId; 34] = [
         TableId::Energy,
@@ -269,18 +300,14 @@ impl TableId {
             | TableId::LargestSize
             | TableId::LargestSigma
             | TableId::AggregateDensity => Layout::Time,
-            TableId::ClusterNumber
-            | TableId::Sigma
-            | TableId::Uc2
-            | TableId::Fragmentation
-            | TableId::Split => Layout::Size,
+            TableId::ClusterNumber | TableId::Sigma | TableId::Uc2 => Layout::Size,
+            TableId::Fragmentation | TableId::Split => Layout::Rates,
             TableId::AggregateNumber => Layout::Mass,
             TableId::ClusterNumberBinned
             | TableId::SigmaBinned
             | TableId::Uc2Binned
-            | TableId::FragmentationBinned
-            | TableId::SplitBinned
             | TableId::AggregateNumberBinned => Layout::Binned,
+            TableId::FragmentationBinned | TableId::SplitBinned => Layout::RatesBinned,
             TableId::Transitions => Layout::Transitions,
             TableId::CorrelationDensity
             | TableId::CorrelationOccupation

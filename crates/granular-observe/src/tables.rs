@@ -10,10 +10,13 @@
 
 use crate::correlations::tables::{CorrelationContext, correlation_tables};
 use crate::exact::ExactSum;
+use crate::rates::RatePlan;
 use crate::table::Table;
 use crate::table_id::{Layout, TableId};
-use crate::tally::{Tally, TimeTally, TransitionTally};
-use std::collections::BTreeSet;
+use crate::tally::{SizeTally, Tally, TimeTally};
+use std::collections::{BTreeMap, BTreeSet};
+
+pub use crate::rate_tables::RateRows;
 
 /// Logarithmic bins of cluster sizes (or aggregate masses): bin edges at
 /// `round(2^(j/p))`, `p` bins per octave, so small sizes get a bin each.
@@ -61,10 +64,8 @@ impl SizeBins {
 pub struct Context<'a> {
     /// Observation times of the schedule.
     pub times: &'a [f64],
-    /// Which times are base times with a `t + dt` partner.
-    pub has_partner: &'a [bool],
-    /// Transition interval.
-    pub dt: f64,
+    /// The rate sets: the nominal one first, then one per coarse-graining variant.
+    pub rates: Vec<RateRows>,
     /// Number of boxes `B`.
     pub boxes: usize,
     /// Ring length `L`.
@@ -75,14 +76,18 @@ pub struct Context<'a> {
     pub correlations: Option<CorrelationContext>,
 }
 
-fn exact_count(c: u64) -> ExactSum {
+pub(crate) fn exact_count(c: u64) -> ExactSum {
     let mut s = ExactSum::default();
     s.add(c as f64);
     s
 }
 
 /// A ratio estimate over blocks: `(mean, stderr)`.
-fn ratio(blocks: &[&Tally], scale: f64, f: impl Fn(&Tally) -> (ExactSum, ExactSum)) -> (f64, f64) {
+pub(crate) fn ratio(
+    blocks: &[&Tally],
+    scale: f64,
+    f: impl Fn(&Tally) -> (ExactSum, ExactSum),
+) -> (f64, f64) {
     let parts: Vec<(ExactSum, ExactSum)> = blocks.iter().map(|b| f(b)).collect();
     let mut a = ExactSum::default();
     let mut b = ExactSum::default();
@@ -113,11 +118,11 @@ fn ratio(blocks: &[&Tally], scale: f64, f: impl Fn(&Tally) -> (ExactSum, ExactSu
 }
 
 #[inline]
-fn tt(b: &Tally, i: usize) -> &TimeTally {
+pub(crate) fn tt(b: &Tally, i: usize) -> &TimeTally {
     &b.times[i]
 }
 
-fn realizations(t: &TimeTally) -> ExactSum {
+pub(crate) fn realizations(t: &TimeTally) -> ExactSum {
     exact_count(t.realizations)
 }
 
@@ -126,6 +131,117 @@ fn realizations(t: &TimeTally) -> ExactSum {
 #[must_use]
 pub fn case_tables(ctx: &Context<'_>, blocks: &[Tally]) -> Vec<(TableId, Table)> {
     tables_of(ctx, blocks.iter())
+}
+
+/// The tables of each coarse-graining variant of one case (its name: the directory
+/// `tables/<case>/variants/<name>/`), in the study's order.
+#[must_use]
+pub fn variant_tables(ctx: &Context<'_>, blocks: &[Tally]) -> Vec<(String, Vec<(TableId, Table)>)> {
+    variants_of(ctx, blocks.iter())
+}
+
+/// [`variant_tables`] with block `left_out` removed (a jackknife replica).
+#[must_use]
+pub fn replica_variant_tables(
+    ctx: &Context<'_>,
+    blocks: &[Tally],
+    left_out: usize,
+) -> Vec<(String, Vec<(TableId, Table)>)> {
+    let kept = blocks
+        .iter()
+        .enumerate()
+        .filter(|(g, _)| *g != left_out)
+        .map(|(_, b)| b);
+    variants_of(ctx, kept)
+}
+
+fn variants_of<'a>(
+    ctx: &Context<'_>,
+    blocks: impl Iterator<Item = &'a Tally>,
+) -> Vec<(String, Vec<(TableId, Table)>)> {
+    let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
+    ctx.rates
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(r, rows)| {
+            let k = r - 1;
+            let mut out = Vec::new();
+            if rows.clusters {
+                let clusters = clusters_of(k);
+                out.extend(cluster_scalars(ctx, &live, &|x| {
+                    clusters(x).map(|c| (c.clusters, c.largest_size, c.largest_sigma))
+                }));
+                out.extend(size_tables(ctx, &live, &|x| {
+                    clusters(x).map(|c| &c.by_size)
+                }));
+            }
+            out.extend(crate::rate_tables::rate_tables(ctx, rows, &live, &|x| {
+                x.variants.get(k).map(|v| &v.transitions)
+            }));
+            (rows.name.clone().unwrap_or_default(), out)
+        })
+        .collect()
+}
+
+/// Variant `k`'s clusters at a time.
+fn clusters_of(
+    k: usize,
+) -> impl for<'x> Fn(&'x TimeTally) -> Option<&'x crate::tally::ClusterTally> {
+    move |x| x.variants.get(k).map(|v| &v.clusters)
+}
+
+/// A table of one value per observation time: `scale` times the per-realization mean of
+/// `f` (times without realizations left out).
+fn scalar_table(
+    ctx: &Context<'_>,
+    live: &[&Tally],
+    scale: f64,
+    f: &dyn Fn(&TimeTally) -> ExactSum,
+) -> Table {
+    let mut t = Table::new(Layout::Time.columns());
+    for i in 0..ctx.times.len() {
+        let r: u64 = live.iter().map(|b| tt(b, i).realizations).sum();
+        if r == 0 {
+            continue;
+        }
+        let (m, s) = ratio(live, scale, |b| (f(tt(b, i)), realizations(tt(b, i))));
+        t.push(vec![ctx.times[i], m, s, r as f64]);
+    }
+    t
+}
+
+/// At one time: Σ clusters, Σ largest size, Σ largest sigma.
+type ClusterSums = (u64, u64, ExactSum);
+
+/// The cluster count per box and the largest cluster's size and sigma, from `f`:
+/// (clusters, Σ largest size, Σ largest sigma) at a time.
+fn cluster_scalars(
+    ctx: &Context<'_>,
+    live: &[&Tally],
+    f: &dyn Fn(&TimeTally) -> Option<ClusterSums>,
+) -> Vec<(TableId, Table)> {
+    let part = |x: &TimeTally, k: usize| -> ExactSum {
+        f(x).map_or_else(ExactSum::default, |(c, size, sigma)| match k {
+            0 => exact_count(c),
+            1 => exact_count(size),
+            _ => sigma,
+        })
+    };
+    vec![
+        (
+            TableId::ClusterCount,
+            scalar_table(ctx, live, 1.0 / ctx.boxes as f64, &|x| part(x, 0)),
+        ),
+        (
+            TableId::LargestSize,
+            scalar_table(ctx, live, 1.0, &|x| part(x, 1)),
+        ),
+        (
+            TableId::LargestSigma,
+            scalar_table(ctx, live, 1.0, &|x| part(x, 2)),
+        ),
+    ]
 }
 
 /// The tables with block `left_out` removed: a delete-one-block jackknife replica, for
@@ -151,73 +267,80 @@ fn tables_of<'a>(
     blocks: impl Iterator<Item = &'a Tally>,
 ) -> Vec<(TableId, Table)> {
     let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
-    let nt = ctx.times.len();
-    let total =
-        |i: usize, f: &dyn Fn(&TimeTally) -> u64| -> u64 { live.iter().map(|b| f(tt(b, i))).sum() };
-    let mut out = Vec::new();
+    let mut out = vec![(
+        TableId::Energy,
+        scalar_table(ctx, &live, 1.0, &|x| x.energy),
+    )];
+    for (k, id) in [
+        TableId::CollisionsTotal,
+        TableId::CollisionsElastic,
+        TableId::CollisionsInelastic,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        out.push((
+            id,
+            scalar_table(ctx, &live, 1.0, &|x| exact_count(x.collisions[k])),
+        ));
+    }
+    out.extend(cluster_scalars(ctx, &live, &|x| {
+        Some((x.clusters, x.largest_size, x.largest_sigma))
+    }));
+    out.extend(size_tables(ctx, &live, &|x| Some(&x.by_size)));
+    if let Some(rows) = ctx.rates.first() {
+        out.extend(crate::rate_tables::rate_tables(ctx, rows, &live, &|x| {
+            Some(&x.transitions)
+        }));
+    }
+    let sticky = live
+        .iter()
+        .any(|b| b.times.iter().any(|x| x.aggregates > 0));
+    if sticky {
+        out.extend(aggregate_tables(ctx, &live));
+    }
+    if let Some(cc) = &ctx.correlations {
+        out.extend(correlation_tables(cc, ctx.times, &live));
+    }
+    out
+}
 
-    // per-realization scalars
-    let scalar =
-        |id: TableId, scale: f64, f: &dyn Fn(&TimeTally) -> ExactSum| -> (TableId, Table) {
-            let mut t = Table::new(Layout::Time.columns());
-            for i in 0..nt {
-                let r = total(i, &|x| x.realizations);
-                if r == 0 {
-                    continue;
-                }
-                let (m, s) = ratio(&live, scale, |b| (f(tt(b, i)), realizations(tt(b, i))));
-                t.push(vec![ctx.times[i], m, s, r as f64]);
-            }
-            (id, t)
-        };
-    out.push(scalar(TableId::Energy, 1.0, &|x| x.energy));
-    out.push(scalar(TableId::CollisionsTotal, 1.0, &|x| {
-        exact_count(x.collisions[0])
-    }));
-    out.push(scalar(TableId::CollisionsElastic, 1.0, &|x| {
-        exact_count(x.collisions[1])
-    }));
-    out.push(scalar(TableId::CollisionsInelastic, 1.0, &|x| {
-        exact_count(x.collisions[2])
-    }));
-    out.push(scalar(
-        TableId::ClusterCount,
-        1.0 / ctx.boxes as f64,
-        &|x| exact_count(x.clusters),
-    ));
-    out.push(scalar(TableId::LargestSize, 1.0, &|x| {
-        exact_count(x.largest_size)
-    }));
-    out.push(scalar(TableId::LargestSigma, 1.0, &|x| x.largest_sigma));
+/// Sums over blocks of `f` at time `i`.
+fn total(live: &[&Tally], i: usize, f: &dyn Fn(&TimeTally) -> u64) -> u64 {
+    live.iter().map(|b| f(tt(b, i))).sum()
+}
 
-    // per-size tables
-    let sizes = |i: usize| -> BTreeSet<u32> {
-        live.iter()
-            .flat_map(|b| tt(b, i).by_size.keys().copied())
-            .collect()
-    };
+/// `N(m, t)` per box, `<sigma>` and `<u_c^2>` per exact size and per size bin, from the
+/// clusters by size that `sizes` picks at a time.
+fn size_tables(
+    ctx: &Context<'_>,
+    live: &[&Tally],
+    sizes: &dyn Fn(&TimeTally) -> Option<&BTreeMap<u32, SizeTally>>,
+) -> Vec<(TableId, Table)> {
+    let by = |x: &TimeTally, m: u32| sizes(x).and_then(|s| s.get(&m)).copied();
     let mut number = Table::new(Layout::Size.columns());
-    let mut sigma = number.clone();
-    let mut uc2 = number.clone();
-    let binned_cols = Layout::Binned.columns();
-    let mut number_b = Table::new(binned_cols);
-    let mut sigma_b = number_b.clone();
-    let mut uc2_b = number_b.clone();
-    for i in 0..nt {
-        let ms = sizes(i);
+    let (mut sigma, mut uc2) = (number.clone(), number.clone());
+    let mut number_b = Table::new(Layout::Binned.columns());
+    let (mut sigma_b, mut uc2_b) = (number_b.clone(), number_b.clone());
+    let per_box = 1.0 / ctx.boxes as f64;
+    for i in 0..ctx.times.len() {
         let t = ctx.times[i];
+        let ms: BTreeSet<u32> = live
+            .iter()
+            .flat_map(|b| sizes(tt(b, i)).into_iter().flat_map(|s| s.keys().copied()))
+            .collect();
         for &m in &ms {
-            let count = total(i, &|x| x.by_size.get(&m).map_or(0, |s| s.clusters));
-            let per_box = 1.0 / ctx.boxes as f64;
-            let (mean, se) = ratio(&live, per_box, |b| {
+            let count = total(live, i, &|x| by(x, m).map_or(0, |s| s.clusters));
+            let (mean, se) = ratio(live, per_box, |b| {
+                let x = tt(b, i);
                 (
-                    exact_count(tt(b, i).by_size.get(&m).map_or(0, |s| s.clusters)),
-                    realizations(tt(b, i)),
+                    exact_count(by(x, m).map_or(0, |s| s.clusters)),
+                    realizations(x),
                 )
             });
             number.push(vec![t, f64::from(m), mean, se, count as f64]);
             for (table, pick) in [(&mut sigma, 0), (&mut uc2, 1)] {
-                let (mean, se) = ratio(&live, 1.0, |b| match tt(b, i).by_size.get(&m) {
+                let (mean, se) = ratio(live, 1.0, |b| match by(tt(b, i), m) {
                     Some(s) => (
                         if pick == 0 { s.sigma } else { s.uc2 },
                         exact_count(s.clusters),
@@ -231,32 +354,29 @@ fn tables_of<'a>(
             continue;
         };
         for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let in_bin = |x: &TimeTally| {
-                x.by_size
-                    .range(lo..=hi)
-                    .map(|(_, s)| s.clusters)
-                    .sum::<u64>()
+            let range = |x: &TimeTally| -> Vec<(u32, SizeTally)> {
+                sizes(x).map_or_else(Vec::new, |s| {
+                    s.range(lo..=hi).map(|(m, v)| (*m, *v)).collect()
+                })
             };
-            let count = total(i, &in_bin);
+            let in_bin = |x: &TimeTally| range(x).iter().map(|(_, s)| s.clusters).sum::<u64>();
+            let count = total(live, i, &in_bin);
             if count == 0 {
                 continue;
             }
-            let weighted: f64 = live
-                .iter()
-                .flat_map(|b| tt(b, i).by_size.range(lo..=hi))
-                .map(|(m, s)| f64::from(*m) * s.clusters as f64)
+            let weighted: f64 = (live.iter().flat_map(|b| range(tt(b, i))))
+                .map(|(m, s)| f64::from(m) * s.clusters as f64)
                 .sum();
-            let m_mean = weighted / count as f64;
             let width = f64::from(hi - lo + 1);
-            let (mean, se) = ratio(&live, 1.0 / (ctx.boxes as f64 * width), |b| {
+            let (mean, se) = ratio(live, 1.0 / (ctx.boxes as f64 * width), |b| {
                 (exact_count(in_bin(tt(b, i))), realizations(tt(b, i)))
             });
-            let head = [t, f64::from(lo), f64::from(hi), m_mean];
+            let head = [t, f64::from(lo), f64::from(hi), weighted / count as f64];
             number_b.push([&head[..], &[mean, se, count as f64]].concat());
             for (table, pick) in [(&mut sigma_b, 0), (&mut uc2_b, 1)] {
-                let (mean, se) = ratio(&live, 1.0, |b| {
+                let (mean, se) = ratio(live, 1.0, |b| {
                     let mut a = ExactSum::default();
-                    for (_, s) in tt(b, i).by_size.range(lo..=hi) {
+                    for (_, s) in range(tt(b, i)) {
                         a.merge(if pick == 0 { &s.sigma } else { &s.uc2 });
                     }
                     (a, exact_count(in_bin(tt(b, i))))
@@ -265,167 +385,94 @@ fn tables_of<'a>(
             }
         }
     }
-    out.push((TableId::ClusterNumber, number));
-    out.push((TableId::Sigma, sigma));
-    out.push((TableId::Uc2, uc2));
-    out.push((TableId::ClusterNumberBinned, number_b));
-    out.push((TableId::SigmaBinned, sigma_b));
-    out.push((TableId::Uc2Binned, uc2_b));
+    vec![
+        (TableId::ClusterNumber, number),
+        (TableId::Sigma, sigma),
+        (TableId::Uc2, uc2),
+        (TableId::ClusterNumberBinned, number_b),
+        (TableId::SigmaBinned, sigma_b),
+        (TableId::Uc2Binned, uc2_b),
+    ]
+}
 
-    // transitions
-    let mut trans = Table::new(Layout::Transitions.columns());
-    let mut frag = Table::new(Layout::Size.columns());
-    let mut split = frag.clone();
-    let mut frag_b = Table::new(binned_cols);
-    let mut split_b = frag_b.clone();
-    let seen = |x: &TransitionTally| x.to.values().sum::<u64>();
-    let fragmented = |m: u32, x: &TransitionTally| x.to.range(..m).map(|(_, c)| *c).sum::<u64>();
-    for i in 0..nt {
-        if !ctx.has_partner[i] {
-            continue;
-        }
+/// The sticky gas's aggregates: density, `N(M, t)` by mass and per mass bin.
+fn aggregate_tables(ctx: &Context<'_>, live: &[&Tally]) -> Vec<(TableId, Table)> {
+    let per_length = 1.0 / ctx.length;
+    let density = scalar_table(ctx, live, per_length, &|x| exact_count(x.aggregates));
+    let mut agg = Table::new(Layout::Mass.columns());
+    let mut agg_b = Table::new(Layout::Binned.columns());
+    for i in 0..ctx.times.len() {
         let t = ctx.times[i];
-        let ms: BTreeSet<u32> = live
+        let masses: BTreeSet<u32> = live
             .iter()
-            .flat_map(|b| tt(b, i).transitions.keys().copied())
+            .flat_map(|b| tt(b, i).aggregate_masses.keys().copied())
             .collect();
-        let get = |b: &Tally, m: u32| tt(b, i).transitions.get(&m).cloned().unwrap_or_default();
-        for &m in &ms {
-            let count = total(i, &|x| x.transitions.get(&m).map_or(0, seen));
-            let targets: BTreeSet<u32> =
-                live.iter().flat_map(|b| get(b, m).to.into_keys()).collect();
-            for &to in &targets {
-                let (mean, se) = ratio(&live, 1.0 / ctx.dt, |b| {
-                    let x = get(b, m);
-                    (
-                        exact_count(x.to.get(&to).copied().unwrap_or(0)),
-                        exact_count(seen(&x)),
-                    )
-                });
-                trans.push(vec![t, f64::from(m), f64::from(to), mean, se, count as f64]);
-            }
-            let (mean, se) = ratio(&live, 1.0 / ctx.dt, |b| {
-                let x = get(b, m);
-                (exact_count(fragmented(m, &x)), exact_count(seen(&x)))
+        for &m in &masses {
+            let count = total(live, i, &|x| {
+                x.aggregate_masses.get(&m).copied().unwrap_or(0)
             });
-            frag.push(vec![t, f64::from(m), mean, se, count as f64]);
-            let (mean, se) = ratio(&live, 1.0, |b| {
-                let x = get(b, m);
-                (exact_count(x.split), exact_count(seen(&x)))
+            let (mean, se) = ratio(live, per_length, |b| {
+                let x = tt(b, i);
+                (
+                    exact_count(x.aggregate_masses.get(&m).copied().unwrap_or(0)),
+                    realizations(x),
+                )
             });
-            split.push(vec![t, f64::from(m), mean, se, count as f64]);
+            agg.push(vec![t, f64::from(m), mean, se, count as f64]);
         }
-        let Some(&max) = ms.iter().next_back() else {
+        let Some(&max) = masses.iter().next_back() else {
             continue;
         };
         for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let sum_bin = |x: &TimeTally, f: &dyn Fn(u32, &TransitionTally) -> u64| -> u64 {
-                x.transitions.range(lo..=hi).map(|(m, tr)| f(*m, tr)).sum()
+            let in_bin = |x: &TimeTally| {
+                x.aggregate_masses
+                    .range(lo..=hi)
+                    .map(|(_, c)| *c)
+                    .sum::<u64>()
             };
-            let count = total(i, &|x| sum_bin(x, &|_, tr| seen(tr)));
+            let count = total(live, i, &in_bin);
             if count == 0 {
                 continue;
             }
             let weighted: f64 = live
                 .iter()
-                .flat_map(|b| tt(b, i).transitions.range(lo..=hi))
-                .map(|(m, tr)| f64::from(*m) * seen(tr) as f64)
+                .flat_map(|b| tt(b, i).aggregate_masses.range(lo..=hi))
+                .map(|(m, c)| f64::from(*m) * *c as f64)
                 .sum();
+            let width = f64::from(hi - lo + 1);
+            let (mean, se) = ratio(live, per_length / width, |b| {
+                let x = tt(b, i);
+                (exact_count(in_bin(x)), realizations(x))
+            });
             let head = [t, f64::from(lo), f64::from(hi), weighted / count as f64];
-            let (mean, se) = ratio(&live, 1.0 / ctx.dt, |b| {
-                let x = tt(b, i);
-                (
-                    exact_count(sum_bin(x, &fragmented)),
-                    exact_count(sum_bin(x, &|_, tr| seen(tr))),
-                )
-            });
-            frag_b.push([&head[..], &[mean, se, count as f64]].concat());
-            let (mean, se) = ratio(&live, 1.0, |b| {
-                let x = tt(b, i);
-                (
-                    exact_count(sum_bin(x, &|_, tr| tr.split)),
-                    exact_count(sum_bin(x, &|_, tr| seen(tr))),
-                )
-            });
-            split_b.push([&head[..], &[mean, se, count as f64]].concat());
+            agg_b.push([&head[..], &[mean, se, count as f64]].concat());
         }
     }
-    out.push((TableId::Transitions, trans));
-    out.push((TableId::Fragmentation, frag));
-    out.push((TableId::Split, split));
-    out.push((TableId::FragmentationBinned, frag_b));
-    out.push((TableId::SplitBinned, split_b));
+    vec![
+        (TableId::AggregateDensity, density),
+        (TableId::AggregateNumber, agg),
+        (TableId::AggregateNumberBinned, agg_b),
+    ]
+}
 
-    // sticky gas aggregates
-    let sticky = live
-        .iter()
-        .any(|b| b.times.iter().any(|x| x.aggregates > 0));
-    if sticky {
-        let per_length = 1.0 / ctx.length;
-        out.push(scalar(TableId::AggregateDensity, per_length, &|x| {
-            exact_count(x.aggregates)
-        }));
-        let mut agg = Table::new(Layout::Mass.columns());
-        let mut agg_b = Table::new(binned_cols);
-        for i in 0..nt {
-            let t = ctx.times[i];
-            let masses: BTreeSet<u32> = live
-                .iter()
-                .flat_map(|b| tt(b, i).aggregate_masses.keys().copied())
-                .collect();
-            for &m in &masses {
-                let count = total(i, &|x| x.aggregate_masses.get(&m).copied().unwrap_or(0));
-                let (mean, se) = ratio(&live, per_length, |b| {
-                    let x = tt(b, i);
-                    (
-                        exact_count(x.aggregate_masses.get(&m).copied().unwrap_or(0)),
-                        realizations(x),
-                    )
-                });
-                agg.push(vec![t, f64::from(m), mean, se, count as f64]);
-            }
-            let Some(&max) = masses.iter().next_back() else {
-                continue;
-            };
-            for (lo, hi) in ctx.bins.bins_up_to(max) {
-                let in_bin = |x: &TimeTally| {
-                    x.aggregate_masses
-                        .range(lo..=hi)
-                        .map(|(_, c)| *c)
-                        .sum::<u64>()
-                };
-                let count = total(i, &in_bin);
-                if count == 0 {
-                    continue;
+impl Context<'_> {
+    /// The rate sets of `plan` (its nominal set and variants) as table rows.
+    #[must_use]
+    pub fn rate_rows(plan: &RatePlan) -> Vec<RateRows> {
+        plan.sets()
+            .iter()
+            .enumerate()
+            .map(|(k, set)| {
+                let variant = k.checked_sub(1).map(|v| plan.variants()[v]);
+                RateRows {
+                    name: variant.map(|v| v.name()),
+                    dt: set.spec().dt,
+                    spans: (0..set.rows()).map(|i| set.span(i)).collect(),
+                    clusters: variant.is_some_and(|v| v.clusters().is_some()),
                 }
-                let weighted: f64 = live
-                    .iter()
-                    .flat_map(|b| tt(b, i).aggregate_masses.range(lo..=hi))
-                    .map(|(m, c)| f64::from(*m) * *c as f64)
-                    .sum();
-                let width = f64::from(hi - lo + 1);
-                let (mean, se) = ratio(&live, per_length / width, |b| {
-                    let x = tt(b, i);
-                    (exact_count(in_bin(x)), realizations(x))
-                });
-                agg_b.push(vec![
-                    t,
-                    f64::from(lo),
-                    f64::from(hi),
-                    weighted / count as f64,
-                    mean,
-                    se,
-                    count as f64,
-                ]);
-            }
-        }
-        out.push((TableId::AggregateNumber, agg));
-        out.push((TableId::AggregateNumberBinned, agg_b));
+            })
+            .collect()
     }
-    if let Some(cc) = &ctx.correlations {
-        out.extend(correlation_tables(cc, ctx.times, &live));
-    }
-    out
 }
 
 #[cfg(test)]
@@ -448,8 +495,7 @@ mod tests {
             .collect();
         let ctx = Context {
             times: &[1.0],
-            has_partner: &[false],
-            dt: 1.0,
+            rates: Vec::new(),
             boxes: 1,
             length: 1.0,
             bins: SizeBins::new(4),

@@ -32,6 +32,102 @@ pub struct TransitionTally {
     pub split: u64,
 }
 
+/// Sums over the clusters of one frame at one time, for a coarse-graining variant
+/// with its own clusters ([`crate::rates::Variant::Separator`]).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClusterTally {
+    /// Σ number of clusters.
+    pub clusters: u64,
+    /// Σ size of the largest cluster.
+    pub largest_size: u64,
+    /// Σ sigma of the largest cluster.
+    pub largest_sigma: ExactSum,
+    /// Per cluster size.
+    pub by_size: BTreeMap<u32, SizeTally>,
+}
+
+impl ClusterTally {
+    /// Adds one frame's clusters.
+    pub fn record(&mut self, frame: &Frame) {
+        self.clusters += frame.clusters().len() as u64;
+        if let Some(big) = frame.largest() {
+            self.largest_size += u64::from(big.size);
+            self.largest_sigma.add(big.sigma);
+        }
+        add_sizes(&mut self.by_size, frame);
+    }
+
+    /// Adds another exactly.
+    pub fn merge(&mut self, o: &ClusterTally) {
+        self.clusters += o.clusters;
+        self.largest_size += o.largest_size;
+        self.largest_sigma.merge(&o.largest_sigma);
+        merge_sizes(&mut self.by_size, &o.by_size);
+    }
+}
+
+/// What one coarse-graining variant adds at one time: its clusters (a separator
+/// variant, at observation times) and its transitions (base times).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct VariantTally {
+    /// The variant's clusters (empty for a variant of the rates only).
+    pub clusters: ClusterTally,
+    /// Per cluster size, the variant's transitions.
+    pub transitions: BTreeMap<u32, TransitionTally>,
+}
+
+impl VariantTally {
+    /// Adds another exactly.
+    pub fn merge(&mut self, o: &VariantTally) {
+        self.clusters.merge(&o.clusters);
+        merge_transitions(&mut self.transitions, &o.transitions);
+    }
+}
+
+fn add_sizes(by_size: &mut BTreeMap<u32, SizeTally>, frame: &Frame) {
+    for c in frame.clusters() {
+        let e = by_size.entry(c.size).or_default();
+        e.clusters += 1;
+        e.sigma.add(c.sigma);
+        e.uc2.add(c.u_c * c.u_c);
+    }
+}
+
+fn merge_sizes(into: &mut BTreeMap<u32, SizeTally>, from: &BTreeMap<u32, SizeTally>) {
+    for (m, s) in from {
+        let e = into.entry(*m).or_default();
+        e.clusters += s.clusters;
+        e.sigma.merge(&s.sigma);
+        e.uc2.merge(&s.uc2);
+    }
+}
+
+fn merge_transitions(
+    into: &mut BTreeMap<u32, TransitionTally>,
+    from: &BTreeMap<u32, TransitionTally>,
+) {
+    for (m, t) in from {
+        let e = into.entry(*m).or_default();
+        e.split += t.split;
+        for (to, c) in &t.to {
+            *e.to.entry(*to).or_default() += c;
+        }
+    }
+}
+
+/// Records where the clusters of `frame` went.
+pub fn record_transitions(
+    into: &mut BTreeMap<u32, TransitionTally>,
+    frame: &Frame,
+    successors: &[Successor],
+) {
+    for (c, s) in frame.clusters().iter().zip(successors) {
+        let e = into.entry(c.size).or_default();
+        *e.to.entry(s.size).or_default() += 1;
+        e.split += u64::from(s.split);
+    }
+}
+
 /// Sums at one observation time.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TimeTally {
@@ -49,7 +145,8 @@ pub struct TimeTally {
     pub largest_sigma: ExactSum,
     /// Per cluster size.
     pub by_size: BTreeMap<u32, SizeTally>,
-    /// Per cluster size, transitions to the partner time `t + dt` (base times only).
+    /// Per cluster size, the nominal transitions of the row of this base time (every
+    /// interval `dt` up to the next base time, [`crate::rates`]).
     pub transitions: BTreeMap<u32, TransitionTally>,
     /// Sticky gas: Σ number of aggregates.
     pub aggregates: u64,
@@ -57,6 +154,9 @@ pub struct TimeTally {
     pub aggregate_masses: BTreeMap<u32, u64>,
     /// Correlation observables (base times of a study with a correlation grid).
     pub correlations: Option<Box<CorrelationTally>>,
+    /// One per coarse-graining variant of the study, in its order (empty without
+    /// variants).
+    pub variants: Vec<VariantTally>,
 }
 
 /// Sums over a set of realizations, one entry per observation time.
@@ -106,24 +206,20 @@ impl TimeTally {
         self.clusters += o.clusters;
         self.largest_size += o.largest_size;
         self.largest_sigma.merge(&o.largest_sigma);
-        for (m, s) in &o.by_size {
-            let e = self.by_size.entry(*m).or_default();
-            e.clusters += s.clusters;
-            e.sigma.merge(&s.sigma);
-            e.uc2.merge(&s.uc2);
-        }
-        for (m, t) in &o.transitions {
-            let e = self.transitions.entry(*m).or_default();
-            e.split += t.split;
-            for (to, c) in &t.to {
-                *e.to.entry(*to).or_default() += c;
-            }
-        }
+        merge_sizes(&mut self.by_size, &o.by_size);
+        merge_transitions(&mut self.transitions, &o.transitions);
         self.aggregates += o.aggregates;
         for (m, c) in &o.aggregate_masses {
             *self.aggregate_masses.entry(*m).or_default() += c;
         }
         CorrelationTally::merge_into(&mut self.correlations, &o.correlations);
+        if self.variants.len() < o.variants.len() {
+            self.variants
+                .resize(o.variants.len(), VariantTally::default());
+        }
+        for (a, b) in self.variants.iter_mut().zip(&o.variants) {
+            a.merge(b);
+        }
     }
 
     /// Records one realization's frame at this time.
@@ -138,12 +234,7 @@ impl TimeTally {
             self.largest_size += u64::from(big.size);
             self.largest_sigma.add(big.sigma);
         }
-        for c in frame.clusters() {
-            let e = self.by_size.entry(c.size).or_default();
-            e.clusters += 1;
-            e.sigma.add(c.sigma);
-            e.uc2.add(c.u_c * c.u_c);
-        }
+        add_sizes(&mut self.by_size, frame);
         if let Some(masses) = frame.aggregates() {
             self.aggregates += masses.len() as u64;
             for &m in masses {
@@ -152,12 +243,25 @@ impl TimeTally {
         }
     }
 
-    /// Records where the clusters of `frame` (this time's frame) went.
+    /// Records where the clusters of `frame` went, in the nominal transitions.
     pub fn record_transitions(&mut self, frame: &Frame, successors: &[Successor]) {
-        for (c, s) in frame.clusters().iter().zip(successors) {
-            let e = self.transitions.entry(c.size).or_default();
-            *e.to.entry(s.size).or_default() += 1;
-            e.split += u64::from(s.split);
+        record_transitions(&mut self.transitions, frame, successors);
+    }
+
+    /// The transitions of rate set `set` ([`crate::rates::RatePlan::sets`]: 0 the
+    /// nominal one, `k + 1` variant `k`), made if missing.
+    pub fn transitions_of(&mut self, set: usize) -> &mut BTreeMap<u32, TransitionTally> {
+        match set {
+            0 => &mut self.transitions,
+            k => &mut self.variant(k - 1).transitions,
         }
+    }
+
+    /// Variant `k`'s tally, made if missing.
+    pub fn variant(&mut self, k: usize) -> &mut VariantTally {
+        if self.variants.len() <= k {
+            self.variants.resize(k + 1, VariantTally::default());
+        }
+        &mut self.variants[k]
     }
 }

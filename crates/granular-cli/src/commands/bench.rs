@@ -123,6 +123,9 @@ struct Scaling {
 struct Observation {
     t_max: f64,
     observation_times: usize,
+    /// Where the engine stops: the observation times and the transition intervals'
+    /// frames (every interval dt between base times, at most 16 per row).
+    stops: usize,
     seconds_engine_only: f64,
     seconds_with_observation: f64,
     /// The relative cost of observing, where the clock resolved both runs.
@@ -274,17 +277,17 @@ fn observation(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Obser
         r0: 0.1,
         delta: 0.004,
     };
-    let times = study.schedule.times().to_vec();
+    let stops = study.plan.stops();
     let (mut bare, mut observed) = (Vec::new(), Vec::new());
     for _ in 0..repeats.max(1) {
         for with in [false, true] {
             let mut engine = FastEngine::new(ring.clone(), law);
-            let mut observer = Observer::new(&study.schedule, study.boxes);
+            let mut observer = Observer::new(&study.schedule, &study.plan, study.boxes);
             let start = (clock.seconds)();
-            for (i, &t) in times.iter().enumerate() {
-                engine.advance(t)?;
+            for (k, stop) in stops.iter().enumerate() {
+                engine.advance(stop.time)?;
                 if with {
-                    observer.observe(i, &engine.snapshot(), &engine.counters());
+                    observer.observe(k, &engine.snapshot(), &|| engine.counters());
                 }
             }
             let s = (clock.seconds)() - start;
@@ -299,7 +302,8 @@ fn observation(t_max: f64, repeats: usize, clock: Clock) -> anyhow::Result<Obser
     let (a, b) = (median(&bare), median(&observed));
     Ok(Observation {
         t_max,
-        observation_times: times.len(),
+        observation_times: study.schedule.len(),
+        stops: stops.len(),
         seconds_engine_only: a,
         seconds_with_observation: b,
         overhead: (clock.resolves(a) && clock.resolves(b)).then(|| b / a - 1.0),
@@ -512,8 +516,10 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     ));
     let o = observation(obs_t, a.repeats, clock)?;
     say(format!(
-        "engine only {:.3} s, with observation at {} times {:.3} s: overhead {}%",
+        "engine only {:.3} s (stopping at the same {} times), with observation at {} times and \
+         the transitions' frames {:.3} s: overhead {}%",
         o.seconds_engine_only,
+        o.stops,
         o.observation_times,
         o.seconds_with_observation,
         o.overhead
