@@ -9,7 +9,7 @@
 
 use divan::{Bencher, counter::ItemsCount};
 use granular_core::engine::{
-    Engine, fast::FastEngine, heap::HeapEngine, reference::ReferenceEngine,
+    Engine, fast::FastEngine, heap::HeapEngine, heap::ReferenceEngine,
 };
 use granular_core::init::InitialState;
 use granular_core::restitution::Step;
@@ -48,7 +48,7 @@ fn bench<E: Engine>(bencher: Bencher, delta: f64, make: impl Fn(Ring, Step) -> E
 
 #[divan::bench(args = [0.004, 0.001], sample_count = 5, sample_size = 1)]
 fn reference(bencher: Bencher, delta: f64) {
-    bench(bencher, delta, ReferenceEngine::new);
+    bench(bencher, delta, ReferenceEngine::with_order);
 }
 
 #[divan::bench(args = [0.004, 0.001], sample_count = 5, sample_size = 1)]

@@ -6,7 +6,7 @@
 
 use granular_core::engine::{
     Collision, Engine, EngineError, EngineKind, EngineVisitor, fast::FastEngine,
-    ghost::GhostEngine, heap::HeapEngine, hybrid::HybridEngine, reference::ReferenceEngine,
+    ghost::GhostEngine, heap::HeapEngine, hybrid::HybridEngine, heap::ReferenceEngine,
     runs::RunsEngine,
 };
 use granular_core::init::InitialState;
@@ -81,7 +81,7 @@ fn three_particles_inelastic_by_hand() {
     // 15/64 < 9/16 and 13/64 < 15/64: no further collision.
     let law = Constant { r: 0.5 };
     let (log, res, e) = run(
-        ReferenceEngine::new(ring(100.0, &[0.0, 2.0, 3.0], &[1.0, 0.0, 0.0]), law),
+        ReferenceEngine::with_order(ring(100.0, &[0.0, 2.0, 3.0], &[1.0, 0.0, 0.0]), law),
         50.0,
     );
     res.unwrap();
@@ -133,7 +133,7 @@ fn check_invariants<R: Restitution>(law: R, n: usize, seed: u64, until: f64, ste
     let r = random_ring(n, seed);
     let p_scale: f64 = r.particles().iter().map(|p| p.u.abs()).sum();
     let p0 = r.momentum();
-    let mut e = ReferenceEngine::new(r, law);
+    let mut e = ReferenceEngine::with_order(r, law);
     let mut e_prev = e.energy() * n as f64;
     let mut log = Vec::new();
     for s in 1..=steps {
@@ -258,7 +258,7 @@ fn inelastic_collapse_is_reported_not_hung() {
         other => panic!("expected collapse, got {other:?}"),
     }
     assert!(e.counters().collisions < 10_000_000, "{:?}", e.counters());
-    let r = ReferenceEngine::new(random_ring(100, 1), Constant { r: 0.5 });
+    let r = ReferenceEngine::with_order(random_ring(100, 1), Constant { r: 0.5 });
     let (_, res2, _) = run(r, 1e9);
     assert_eq!(
         res2,
@@ -290,7 +290,7 @@ fn advancing_to_infinity_without_events_terminates() {
         delta: 0.01,
     };
     let mut f = FastEngine::new(r.clone(), law);
-    let mut g = ReferenceEngine::new(r.clone(), law);
+    let mut g = ReferenceEngine::with_order(r.clone(), law);
     let mut h = RunsEngine::new(r.clone(), law);
     let mut p = HeapEngine::new(r, law);
     f.advance(f64::INFINITY).unwrap();
@@ -383,7 +383,7 @@ fn engines_refuse_to_go_backwards() {
 /// The fast and the heap engine reproduce the reference engine's collisions (gap, time,
 /// approach speed and coefficient, bit for bit), its outcome and its final state.
 fn agree<R: Restitution>(ring: Ring, law: R, until: f64) {
-    let (rl, rr, r) = run(ReferenceEngine::new(ring.clone(), law), until);
+    let (rl, rr, r) = run(ReferenceEngine::with_order(ring.clone(), law), until);
     let (fl, fr, f) = run(FastEngine::new(ring.clone(), law), until);
     let (hl, hr, h) = run(HeapEngine::new(ring, law), until);
     for (name, log, res, particles, counters) in [

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use granular_core::engine::{Collision, Engine, ghost::GhostEngine, reference::ReferenceEngine};
+use granular_core::engine::{Collision, Engine, ghost::GhostEngine, heap::ReferenceEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::{Constant, Restitution, Step};
 use granular_core::ring::Ring;
@@ -30,7 +30,7 @@ fn agree_with_reference<E: Engine, R: Restitution>(
     times: &[f64],
     tol: f64,
 ) -> Vec<Collision> {
-    let mut reference = ReferenceEngine::new(ring, law);
+    let mut reference = ReferenceEngine::with_order(ring, law);
     let (mut a, mut b) = (Vec::<Collision>::new(), Vec::<Collision>::new());
     for &t in times {
         e.advance_with(t, &mut a).unwrap();
@@ -159,7 +159,7 @@ fn ghost_engine_statistics_match_reference() {
     for rep in 0..reps {
         let ring = random_ring(n, 77, rep);
         let mut a = GhostEngine::new(ring.clone(), law);
-        let mut b = ReferenceEngine::new(ring, law);
+        let mut b = ReferenceEngine::with_order(ring, law);
         a.advance(until).unwrap();
         b.advance(until).unwrap();
         let (ca, cb) = (a.counters(), b.counters());

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use granular_core::engine::{Collision, Engine, reference::ReferenceEngine, runs::RunsEngine};
+use granular_core::engine::{Collision, Engine, heap::ReferenceEngine, runs::RunsEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::{Constant, Restitution, Step};
 use granular_core::ring::Ring;
@@ -25,7 +25,7 @@ fn random_ring(n: usize, seed: u64, realization: u64) -> Ring {
 /// number of events the runs engine executed and the number of collisions.
 fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u64) {
     let mut fast = RunsEngine::new(ring.clone(), law);
-    let mut reference = ReferenceEngine::new(ring, law);
+    let mut reference = ReferenceEngine::with_order(ring, law);
     let (mut a, mut b) = (Vec::<Collision>::new(), Vec::<Collision>::new());
     for &t in times {
         fast.advance_with(t, &mut a).unwrap();
@@ -138,7 +138,7 @@ fn runs_engine_statistics_match_reference() {
     for rep in 0..reps {
         let ring = random_ring(n, 77, rep);
         let mut a = RunsEngine::new(ring.clone(), law);
-        let mut b = ReferenceEngine::new(ring, law);
+        let mut b = ReferenceEngine::with_order(ring, law);
         a.advance(until).unwrap();
         b.advance(until).unwrap();
         let (ca, cb) = (a.counters(), b.counters());

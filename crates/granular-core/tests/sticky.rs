@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used)]
 
 use granular_core::engine::sticky::{Aggregate, StickyEngine, hull};
-use granular_core::engine::{Collision, Engine, EngineError, reference::ReferenceEngine};
+use granular_core::engine::{Collision, Engine, EngineError, heap::ReferenceEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::Constant;
 use granular_core::ring::Ring;
@@ -168,7 +168,7 @@ fn engine_refuses_to_go_backwards() {
 /// they agree: valid when every contact is between two single particles.
 fn agree_with_reference_at_r0(r: Ring, until: f64, merges: u64) {
     let mut s = StickyEngine::new(r.clone());
-    let mut i = ReferenceEngine::new(r, Constant { r: 0.0 });
+    let mut i = ReferenceEngine::with_order(r, Constant { r: 0.0 });
     s.advance(until).unwrap();
     i.advance(until).unwrap();
     let (a, b) = (s.snapshot(), i.snapshot());

@@ -7,13 +7,22 @@
 //! advanced lazily (each particle carries its own time stamp), the three gaps a
 //! collision changes are re-predicted, nothing is tuned. It shares [`predict`] and
 //! [`execute`] with the other engines and orders events by `(time, gap)`, so it agrees
-//! with [`super::reference`] event by event, bit for bit.
+//! with the oracle ([`super::oracle`]) and the fast engine event by event, bit for bit.
 //!
-//! Why a second heap engine beside the reference one: the reference engine is the
-//! oracle, written for obviousness rather than speed (a three-key comparison with
-//! `total_cmp` on every sift step, a peek before each pop), and runs slower than a plain
-//! heap engine does. Quoting a speed-up against it would overstate what the fast
-//! engine buys a user who would otherwise write their own. See `docs/performance.md`.
+//! The engine is generic over how the heap compares two entries ([`EventOrder`]); both
+//! orderings put the same events in the same order, and differ only in cost:
+//!
+//! - [`Plain`] (`engine = "heap"`): `partial_cmp` of the times, then the gaps; the
+//!   benchmarks' baseline.
+//! - [`Total`] (`engine = "reference"`, [`ReferenceEngine`]): `total_cmp` of the
+//!   times, then the gaps, then the versions, a strict total order even on NaN; about
+//!   0.7 times as fast (`docs/performance.md`). It was the tests' oracle before the
+//!   brute-force scan of [`super::oracle`] took that role, and stays because studies
+//!   and run directories name it.
+//!
+//! Why a plain heap engine beside the fast one: quoting a speed-up against anything
+//! slower than what a user would write would overstate what the fast engine buys. See
+//! `docs/performance.md`.
 
 use super::{
     CollapseGuard, Collision, Counters, Engine, EngineError, EventSink, due, execute,
@@ -23,56 +32,115 @@ use crate::restitution::Restitution;
 use crate::ring::{Particle, Ring, Snapshot};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::marker::PhantomData;
 
 /// A predicted collision of gap `gap`, valid while the gap's version is `version`.
-#[derive(Debug, Clone, Copy)]
-struct Event {
-    time: f64,
-    gap: u32,
-    version: u32,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// When the gap closes.
+    pub time: f64,
+    /// The gap.
+    pub gap: u32,
+    /// The gap's version when it was predicted.
+    pub version: u32,
 }
 
-/// `BinaryHeap` is a max-heap, so the *earliest* event must compare greatest: the order
-/// is reversed, earlier time first, ties to the smaller gap. Times are never NaN
-/// ([`predict`] of finite particles), so `partial_cmp` is total here; versions play no
-/// part (at most one entry per gap is current).
-impl Ord for Event {
-    fn cmp(&self, other: &Self) -> Ordering {
-        match other.time.partial_cmp(&self.time) {
-            Some(Ordering::Equal) | None => other.gap.cmp(&self.gap),
+/// How the heap orders its entries: [`EventOrder::earlier`] is `Less` when `a` is to be
+/// executed before `b`. Times are never NaN ([`predict`] of finite particles), and at
+/// most one entry per gap is current, so any order by `(time, gap)` executes the same
+/// events in the same order.
+pub trait EventOrder: std::fmt::Debug + Clone + Copy + Send + Sync + 'static {
+    /// The engine's name with this order.
+    const NAME: &'static str;
+    /// The order of execution of `a` and `b`.
+    fn earlier(a: &Event, b: &Event) -> Ordering;
+}
+
+/// `partial_cmp` of the times, ties to the smaller gap (the `heap` engine).
+#[derive(Debug, Clone, Copy)]
+pub struct Plain;
+
+impl EventOrder for Plain {
+    const NAME: &'static str = "heap";
+    #[inline(always)]
+    fn earlier(a: &Event, b: &Event) -> Ordering {
+        match a.time.partial_cmp(&b.time) {
+            Some(Ordering::Equal) | None => a.gap.cmp(&b.gap),
             Some(order) => order,
         }
     }
 }
-impl PartialOrd for Event {
+
+/// `total_cmp` of the times, then the gaps, then the versions (the `reference` engine).
+#[derive(Debug, Clone, Copy)]
+pub struct Total;
+
+impl EventOrder for Total {
+    const NAME: &'static str = "reference";
+    #[inline(always)]
+    fn earlier(a: &Event, b: &Event) -> Ordering {
+        a.time
+            .total_cmp(&b.time)
+            .then(a.gap.cmp(&b.gap))
+            .then(a.version.cmp(&b.version))
+    }
+}
+
+/// A heap entry. `BinaryHeap` is a max-heap, so the entry to execute first must compare
+/// greatest: the order of [`EventOrder::earlier`], reversed.
+#[derive(Debug, Clone, Copy)]
+struct Queued<O> {
+    event: Event,
+    order: PhantomData<O>,
+}
+
+impl<O: EventOrder> Ord for Queued<O> {
+    #[inline(always)]
+    fn cmp(&self, other: &Self) -> Ordering {
+        O::earlier(&other.event, &self.event)
+    }
+}
+impl<O: EventOrder> PartialOrd for Queued<O> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl PartialEq for Event {
+impl<O: EventOrder> PartialEq for Queued<O> {
     fn eq(&self, other: &Self) -> bool {
         self.cmp(other) == Ordering::Equal
     }
 }
-impl Eq for Event {}
+impl<O: EventOrder> Eq for Queued<O> {}
 
 /// Straightforward binary-heap engine (see the module docs).
 #[derive(Debug, Clone)]
-pub struct HeapEngine<R> {
+pub struct HeapEngine<R, O = Plain> {
     law: R,
     length: f64,
     particles: Vec<Particle>,
-    heap: BinaryHeap<Event>,
+    heap: BinaryHeap<Queued<O>>,
     version: Vec<u32>,
     now: f64,
     counters: Counters,
     guard: CollapseGuard,
 }
 
-impl<R: Restitution> HeapEngine<R> {
-    /// An engine at time 0 (all particles must be stamped at time 0).
+/// The heap engine with the [`Total`] order (`engine = "reference"`).
+pub type ReferenceEngine<R> = HeapEngine<R, Total>;
+
+impl<R: Restitution> HeapEngine<R, Plain> {
+    /// The `heap` engine at time 0 (all particles must be stamped at time 0).
     #[must_use]
     pub fn new(ring: Ring, law: R) -> Self {
+        Self::with_order(ring, law)
+    }
+}
+
+impl<R: Restitution, O: EventOrder> HeapEngine<R, O> {
+    /// The engine with the order `O` at time 0 (all particles must be stamped at time
+    /// 0): `ReferenceEngine::with_order(ring, law)` for the `reference` engine.
+    #[must_use]
+    pub fn with_order(ring: Ring, law: R) -> Self {
         let n = ring.len();
         let (length, particles) = ring.into_parts();
         let mut engine = HeapEngine {
@@ -97,10 +165,13 @@ impl<R: Restitution> HeapEngine<R> {
         self.version[k] = self.version[k].wrapping_add(1);
         let time = predict(&self.particles[i], &self.particles[j], offset, self.now);
         if time.is_finite() {
-            self.heap.push(Event {
-                time,
-                gap: k as u32,
-                version: self.version[k],
+            self.heap.push(Queued {
+                event: Event {
+                    time,
+                    gap: k as u32,
+                    version: self.version[k],
+                },
+                order: PhantomData,
             });
         }
     }
@@ -112,9 +183,9 @@ impl<R: Restitution> HeapEngine<R> {
     }
 }
 
-impl<R: Restitution> Engine for HeapEngine<R> {
+impl<R: Restitution, O: EventOrder> Engine for HeapEngine<R, O> {
     fn name(&self) -> &'static str {
-        "heap"
+        O::NAME
     }
 
     fn now(&self) -> f64 {
@@ -125,10 +196,12 @@ impl<R: Restitution> Engine for HeapEngine<R> {
         EngineError::check_forward(self.now, until)?;
         let n = self.particles.len();
         while let Some(top) = self.heap.peek() {
-            if !due(top.time, until) {
+            if !due(top.event.time, until) {
                 break;
             }
-            let Some(event) = self.heap.pop() else { break };
+            let Some(Queued { event, .. }) = self.heap.pop() else {
+                break;
+            };
             let k = event.gap as usize;
             if event.version != self.version[k] {
                 continue;
@@ -166,7 +239,7 @@ impl<R: Restitution> Engine for HeapEngine<R> {
     fn state_bytes(&self) -> usize {
         std::mem::size_of_val(self)
             + self.particles.capacity() * std::mem::size_of::<Particle>()
-            + self.heap.capacity() * std::mem::size_of::<Event>()
+            + self.heap.capacity() * std::mem::size_of::<Queued<O>>()
             + self.version.capacity() * std::mem::size_of::<u32>()
     }
 }
@@ -175,20 +248,36 @@ impl<R: Restitution> Engine for HeapEngine<R> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn earliest_event_is_greatest_ties_to_the_smaller_gap() {
-        let e = |time, gap| Event {
-            time,
-            gap,
-            version: 0,
-        };
-        assert!(e(1.0, 5) > e(2.0, 0));
-        assert!(e(1.0, 3) > e(1.0, 4));
-        assert_eq!(e(1.0, 3).cmp(&e(1.0, 3)), Ordering::Equal);
-        let mut heap: BinaryHeap<Event> = [e(3.0, 0), e(1.0, 2), e(1.0, 1), e(2.0, 0)].into();
+    fn queued<O>(time: f64, gap: u32, version: u32) -> Queued<O> {
+        Queued {
+            event: Event { time, gap, version },
+            order: PhantomData,
+        }
+    }
+
+    /// Both orders: the earliest event is the heap's greatest, ties to the smaller gap,
+    /// and a heap pops in `(time, gap)` order.
+    fn pops_in_time_gap_order<O: EventOrder>() {
+        let e = queued::<O>;
+        assert!(e(1.0, 5, 0) > e(2.0, 0, 0));
+        assert!(e(1.0, 3, 0) > e(1.0, 4, 0));
+        assert_eq!(e(1.0, 3, 0).cmp(&e(1.0, 3, 0)), Ordering::Equal);
+        let mut heap: BinaryHeap<Queued<O>> =
+            [e(3.0, 0, 1), e(1.0, 2, 1), e(1.0, 1, 2), e(2.0, 0, 3)].into();
         let order: Vec<(f64, u32)> = std::iter::from_fn(|| heap.pop())
-            .map(|x| (x.time, x.gap))
+            .map(|x| (x.event.time, x.event.gap))
             .collect();
         assert_eq!(order, [(1.0, 1), (1.0, 2), (2.0, 0), (3.0, 0)]);
+    }
+
+    #[test]
+    fn earliest_event_is_greatest_ties_to_the_smaller_gap() {
+        pops_in_time_gap_order::<Plain>();
+        pops_in_time_gap_order::<Total>();
+        // only the total order looks at versions
+        let (a, b) = (queued::<Total>(1.0, 3, 0), queued::<Total>(1.0, 3, 1));
+        assert!(a > b);
+        let (a, b) = (queued::<Plain>(1.0, 3, 0), queued::<Plain>(1.0, 3, 1));
+        assert_eq!(a.cmp(&b), Ordering::Equal);
     }
 }

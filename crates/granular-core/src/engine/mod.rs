@@ -5,10 +5,10 @@
 //! the kernel of [`crate::collision`]. What differs between engines is only how the next
 //! event is found:
 //!
-//! - [`reference::ReferenceEngine`]: a binary heap with lazy invalidation. Obvious, and
-//!   the oracle the others are tested against.
-//! - [`heap::HeapEngine`]: the same idea written plainly for speed, as anyone would
-//!   write it; the yardstick that speed-ups are quoted against.
+//! - [`heap::HeapEngine`]: a binary heap with lazy invalidation, written plainly, as
+//!   anyone would write it: the yardstick that speed-ups are quoted against. Generic
+//!   over how the heap compares entries: `heap` ([`heap::Plain`]) and `reference`
+//!   ([`heap::ReferenceEngine`], a total order), the same events either way.
 //! - [`fast::FastEngine`]: one event slot per gap in a tournament tree; the three gaps a
 //!   collision changes are updated together.
 //! - [`runs::RunsEngine`]: the pass-through picture; groups particles whose velocities
@@ -32,7 +32,6 @@ pub mod fast;
 pub mod ghost;
 pub mod heap;
 pub mod hybrid;
-pub mod reference;
 pub mod runs;
 pub mod soft;
 pub mod sticky;
@@ -283,7 +282,7 @@ impl EngineKind {
         visitor: V,
     ) -> Result<V::Output, BuildError> {
         Ok(match self {
-            EngineKind::Reference => visitor.visit(reference::ReferenceEngine::new(ring, law)),
+            EngineKind::Reference => visitor.visit(heap::ReferenceEngine::with_order(ring, law)),
             EngineKind::Heap => visitor.visit(heap::HeapEngine::new(ring, law)),
             EngineKind::Fast => visitor.visit(fast::FastEngine::new(ring, law)),
             EngineKind::Runs => visitor.visit(runs::RunsEngine::new(ring, law)),
