@@ -8,9 +8,7 @@
 //! the same process).
 
 use divan::{Bencher, counter::ItemsCount};
-use granular_core::engine::{
-    Engine, fast::FastEngine, heap::HeapEngine, heap::ReferenceEngine,
-};
+use granular_core::engine::{Engine, fast::FastEngine, heap::HeapEngine, heap::ReferenceEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::Step;
 use granular_core::ring::Ring;

@@ -1,13 +1,13 @@
 //! Engine correctness: hand-solved cases, conservation laws, the elastic limit, ordering,
-//! collapse detection, and the fast and heap engines against the reference engine event by
-//! event.
+//! collapse detection, and the fast and heap engines against the brute-force oracle event
+//! by event, bit for bit (ties and simultaneous contacts included).
 
 #![allow(clippy::unwrap_used)]
 
 use granular_core::engine::{
     Collision, Engine, EngineError, EngineKind, EngineVisitor, fast::FastEngine,
-    ghost::GhostEngine, heap::HeapEngine, hybrid::HybridEngine, heap::ReferenceEngine,
-    runs::RunsEngine,
+    ghost::GhostEngine, heap::HeapEngine, heap::ReferenceEngine, hybrid::HybridEngine,
+    oracle::OracleEngine, runs::RunsEngine,
 };
 use granular_core::init::InitialState;
 use granular_core::restitution::{Constant, Law, Restitution, Smooth, Step};
@@ -81,7 +81,7 @@ fn three_particles_inelastic_by_hand() {
     // 15/64 < 9/16 and 13/64 < 15/64: no further collision.
     let law = Constant { r: 0.5 };
     let (log, res, e) = run(
-        ReferenceEngine::with_order(ring(100.0, &[0.0, 2.0, 3.0], &[1.0, 0.0, 0.0]), law),
+        OracleEngine::new(ring(100.0, &[0.0, 2.0, 3.0], &[1.0, 0.0, 0.0]), law),
         50.0,
     );
     res.unwrap();
@@ -128,12 +128,17 @@ fn random_ring(n: usize, seed: u64) -> Ring {
 }
 
 /// Momentum, energy bookkeeping, monotone energy and particle order, checked at many
-/// intermediate times.
+/// intermediate times, for the fast engine and the ghost engine (whose sink sees every
+/// inelastic collision, so the energy lost is accounted for event by event as well).
 fn check_invariants<R: Restitution>(law: R, n: usize, seed: u64, until: f64, steps: usize) {
-    let r = random_ring(n, seed);
-    let p_scale: f64 = r.particles().iter().map(|p| p.u.abs()).sum();
-    let p0 = r.momentum();
-    let mut e = ReferenceEngine::with_order(r, law);
+    invariants(FastEngine::new(random_ring(n, seed), law), n, until, steps);
+    invariants(GhostEngine::new(random_ring(n, seed), law), n, until, steps);
+}
+
+fn invariants<E: Engine>(mut e: E, n: usize, until: f64, steps: usize) {
+    let s0 = e.snapshot();
+    let p_scale: f64 = s0.u.iter().map(|u| u.abs()).sum();
+    let p0: f64 = s0.u.iter().sum();
     let mut e_prev = e.energy() * n as f64;
     let mut log = Vec::new();
     for s in 1..=steps {
@@ -142,9 +147,10 @@ fn check_invariants<R: Restitution>(law: R, n: usize, seed: u64, until: f64, ste
         e.advance_with(t, &mut log).expect("no collapse");
         let snap = e.snapshot();
         let p: f64 = snap.u.iter().sum();
+        let name = e.name();
         assert!(
             (p - p0).abs() <= 1e-12 * p_scale,
-            "momentum drift {} at t = {t}",
+            "{name}: momentum drift {} at t = {t}",
             p - p0
         );
         let e_now = snap.energy() * n as f64;
@@ -154,17 +160,17 @@ fn check_invariants<R: Restitution>(law: R, n: usize, seed: u64, until: f64, ste
             .sum();
         assert!(
             e_now <= e_prev * (1.0 + 1e-14),
-            "energy increased at t = {t}"
+            "{name}: energy increased at t = {t}"
         );
         assert!(
             ((e_prev - e_now) - loss).abs() <= 1e-10 * e_prev,
-            "energy lost {} but collisions account for {loss} at t = {t}",
+            "{name}: energy lost {} but collisions account for {loss} at t = {t}",
             e_prev - e_now
         );
         for i in 0..n {
             assert!(
                 snap.gap(i) >= -1e-9,
-                "order violated at gap {i}, t = {t}: {}",
+                "{name}: order violated at gap {i}, t = {t}: {}",
                 snap.gap(i)
             );
         }
@@ -253,57 +259,54 @@ fn inelastic_collapse_is_reported_not_hung() {
     // Constant r = 0.5 with N = 100 collapses within a few time units.
     let e = FastEngine::new(random_ring(100, 1), Constant { r: 0.5 });
     let (_, res, e) = run(e, 1e9);
-    match res {
-        Err(EngineError::Collapse { events, .. }) => assert!(events > 1000),
+    let time = match res {
+        Err(EngineError::Collapse { events, time }) => {
+            assert!(events > 1000);
+            time
+        }
         other => panic!("expected collapse, got {other:?}"),
-    }
+    };
     assert!(e.counters().collisions < 10_000_000, "{:?}", e.counters());
+    let collapse = Err(EngineError::Collapse {
+        time,
+        events: 10_001,
+    });
+    let o = OracleEngine::new(random_ring(100, 1), Constant { r: 0.5 });
+    assert_eq!(run(o, 1e9).1, collapse);
     let r = ReferenceEngine::with_order(random_ring(100, 1), Constant { r: 0.5 });
-    let (_, res2, _) = run(r, 1e9);
-    assert_eq!(
-        res2,
-        Err(EngineError::Collapse {
-            time: match res {
-                Err(EngineError::Collapse { time, .. }) => time,
-                _ => 0.0,
-            },
-            events: 10_001
-        })
-    );
-    // Without an elastic window every run is one particle and the runs engine does
-    // the reference engine's arithmetic: the same collapse.
-    let g = RunsEngine::new(random_ring(100, 1), Constant { r: 0.5 });
-    let (_, res3, _) = run(g, 1e9);
-    assert_eq!(res3, res2);
+    assert_eq!(run(r, 1e9).1, collapse);
     let h = HeapEngine::new(random_ring(100, 1), Constant { r: 0.5 });
-    let (_, res4, _) = run(h, 1e9);
-    assert_eq!(res4, res2);
+    assert_eq!(run(h, 1e9).1, collapse);
+    // Without an elastic window every run is one particle and the runs engine does
+    // the others' arithmetic: the same collapse.
+    let g = RunsEngine::new(random_ring(100, 1), Constant { r: 0.5 });
+    assert_eq!(run(g, 1e9).1, collapse);
 }
 
 #[test]
 fn advancing_to_infinity_without_events_terminates() {
-    // Equal velocities: no gap ever closes. Both engines must return (not execute a
+    // Equal velocities: no gap ever closes. Every engine must return (not execute a
     // "collision at +inf") and stand at t = +inf.
+    struct ToInfinity;
+    impl EngineVisitor for ToInfinity {
+        type Output = (&'static str, u64, f64);
+        fn visit<E: Engine + Send + 'static>(self, mut e: E) -> Self::Output {
+            e.advance(f64::INFINITY).unwrap();
+            (e.name(), e.counters().collisions, e.now())
+        }
+    }
     let r = ring(10.0, &[1.0, 4.0, 6.0], &[0.5, 0.5, 0.5]);
     let law = Step {
         r0: 0.1,
         delta: 0.01,
     };
-    let mut f = FastEngine::new(r.clone(), law);
-    let mut g = ReferenceEngine::with_order(r.clone(), law);
-    let mut h = RunsEngine::new(r.clone(), law);
-    let mut p = HeapEngine::new(r, law);
-    f.advance(f64::INFINITY).unwrap();
-    g.advance(f64::INFINITY).unwrap();
-    h.advance(f64::INFINITY).unwrap();
-    p.advance(f64::INFINITY).unwrap();
-    assert_eq!(f.counters().collisions, 0);
-    assert_eq!(g.counters().collisions, 0);
-    assert_eq!(h.counters().collisions, 0);
-    assert_eq!(p.counters().collisions, 0);
-    assert_eq!(f.now(), f64::INFINITY);
-    assert_eq!(h.now(), f64::INFINITY);
-    assert_eq!(p.now(), f64::INFINITY);
+    let mut seen = vec![ToInfinity.visit(OracleEngine::new(r.clone(), law))];
+    for &kind in EngineKind::ALL.iter().filter(|&&k| k != EngineKind::Soft) {
+        seen.push(kind.build(r.clone(), law, ToInfinity).unwrap());
+    }
+    for (name, collisions, now) in seen {
+        assert_eq!((collisions, now), (0, f64::INFINITY), "{name}");
+    }
 }
 
 /// The hybrid engine before its hand-off checked forever once its check times passed
@@ -364,6 +367,16 @@ fn nan_until_is_refused_by_every_engine() {
             seen.push(name);
         }
     }
+    let law = Step {
+        r0: 1.0,
+        delta: 0.3,
+    };
+    let (name, before, result, after, _) = NanAdvance.visit(OracleEngine::new(r, law));
+    assert!(
+        matches!(result, Err(EngineError::NotATime { .. })),
+        "{name}"
+    );
+    assert_eq!(after.to_bits(), before.to_bits(), "{name}");
     assert!(seen.contains(&"sticky") && seen.contains(&"reference"));
 }
 
@@ -380,36 +393,97 @@ fn engines_refuse_to_go_backwards() {
     assert!(matches!(e.advance(1.0), Err(EngineError::Backwards { .. })));
 }
 
-/// The fast and the heap engine reproduce the reference engine's collisions (gap, time,
-/// approach speed and coefficient, bit for bit), its outcome and its final state.
+/// The fast engine and both orderings of the heap engine reproduce the oracle's
+/// collisions (gap, time, approach speed and coefficient, bit for bit), its outcome
+/// (a collapse included), its final state and its counters.
 fn agree<R: Restitution>(ring: Ring, law: R, until: f64) {
-    let (rl, rr, r) = run(ReferenceEngine::with_order(ring.clone(), law), until);
-    let (fl, fr, f) = run(FastEngine::new(ring.clone(), law), until);
-    let (hl, hr, h) = run(HeapEngine::new(ring, law), until);
-    for (name, log, res, particles, counters) in [
-        ("fast", &fl, &fr, f.particles(), f.counters()),
-        ("heap", &hl, &hr, h.particles(), h.counters()),
-    ] {
-        assert_eq!(res, &rr, "{name}");
-        assert_eq!(log.len(), rl.len(), "{name}");
-        for (a, b) in log.iter().zip(&rl) {
-            assert_eq!(a, b, "{name}");
-        }
-        assert_eq!(particles, r.particles(), "{name}");
-        assert_eq!(counters, r.counters(), "{name}");
+    let (ol, or, o) = run(OracleEngine::new(ring.clone(), law), until);
+    same_run(
+        &ol,
+        &or,
+        o.particles(),
+        run(FastEngine::new(ring.clone(), law), until),
+    );
+    same_run(
+        &ol,
+        &or,
+        o.particles(),
+        run(HeapEngine::new(ring.clone(), law), until),
+    );
+    same_run(
+        &ol,
+        &or,
+        o.particles(),
+        run(ReferenceEngine::with_order(ring, law), until),
+    );
+    assert_eq!(ol.len() as u64, o.counters().collisions);
+}
+
+/// What [`run`] returned for an engine that exposes its particles, against the
+/// oracle's log, outcome and particles: equal bit for bit (`PartialEq` of `f64`, and
+/// no NaN occurs).
+fn same_run<E: Engine + Particles>(
+    log: &[Collision],
+    res: &Result<(), EngineError>,
+    particles: &[granular_core::ring::Particle],
+    (other_log, other_res, e): (Vec<Collision>, Result<(), EngineError>, E),
+) {
+    let name = e.name();
+    assert_eq!(&other_res, res, "{name}");
+    assert_eq!(other_log.len(), log.len(), "{name}");
+    for (a, b) in other_log.iter().zip(log) {
+        assert_eq!(a, b, "{name}");
+    }
+    assert_eq!(e.particles(), particles, "{name}");
+    let c = e.counters();
+    assert_eq!(c.collisions, log.len() as u64, "{name}");
+    let elastic = log.iter().filter(|c| c.r == 1.0).count() as u64;
+    assert_eq!(
+        (c.elastic, c.inelastic),
+        (elastic, c.collisions - elastic),
+        "{name}"
+    );
+}
+
+/// The engines that keep one particle array and expose it.
+trait Particles {
+    fn particles(&self) -> &[granular_core::ring::Particle];
+}
+impl<R: Restitution> Particles for FastEngine<R> {
+    fn particles(&self) -> &[granular_core::ring::Particle] {
+        FastEngine::particles(self)
+    }
+}
+impl<R: Restitution, O: granular_core::engine::heap::EventOrder> Particles for HeapEngine<R, O> {
+    fn particles(&self) -> &[granular_core::ring::Particle] {
+        HeapEngine::particles(self)
     }
 }
 
+/// At the paper's parameters: the oracle against the others for the first few thousand
+/// collisions (an oracle event costs `N = 20000` predictions), and the fast engine
+/// against both heap engines (two other queues) for 2.4 million.
 #[test]
-fn fast_and_heap_agree_with_reference_at_paper_parameters() {
+fn fast_and_heap_agree_with_the_oracle_at_paper_parameters() {
     let ring = InitialState::paper().sample(42, 7).unwrap();
-    agree(
-        ring,
-        Step {
-            r0: 0.1,
-            delta: 0.004,
-        },
-        12.0,
+    let law = Step {
+        r0: 0.1,
+        delta: 0.004,
+    };
+    agree(ring.clone(), law, 0.2);
+    let (fl, fr, f) = run(FastEngine::new(ring.clone(), law), 12.0);
+    assert!(fl.len() > 2_000_000, "{}", fl.len());
+    same_run(
+        &fl,
+        &fr,
+        f.particles(),
+        run(HeapEngine::new(ring.clone(), law), 12.0),
+    );
+    same_run(
+        &fl,
+        &fr,
+        f.particles(),
+        run(ReferenceEngine::with_order(ring, law), 12.0),
     );
 }
 
@@ -417,7 +491,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
 
     #[test]
-    fn fast_and_heap_agree_with_reference_on_small_systems(
+    fn fast_and_heap_agree_with_the_oracle_on_small_systems(
         n in 2usize..40, seed in 0u64..1_000_000, law in 0u8..3,
         r0 in 0.0f64..1.0, delta in 0.0f64..0.5, until in 1.0f64..60.0,
     ) {
@@ -428,4 +502,51 @@ proptest! {
             _ => agree(ring, Constant { r: 0.5 + 0.5 * r0 }, until),
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, .. ProptestConfig::default() })]
+
+    /// Systems full of exact ties: particles on an integer lattice with velocities that
+    /// are small multiples of 1/2, so that many gaps close at one instant (pairs apart,
+    /// and three or more particles at one point, where the order of the simultaneous
+    /// collisions decides the outcome), with restitution 0, 1/2 or 1 (sticking, as in
+    /// the sticky limit; inelastic; elastic) above `delta`. Every engine orders them by
+    /// `(time, gap)`, as the oracle does, so they agree bit for bit here too.
+    #[test]
+    fn ties_are_ordered_alike_on_lattices(
+        cells in proptest::collection::vec((0u8..3, -4i8..=4), 2..24),
+        r0 in prop_oneof![Just(0.0), Just(0.5), Just(1.0)],
+        delta in prop_oneof![Just(0.0), Just(0.5), Just(1.5)],
+        until in 1.0f64..20.0,
+    ) {
+        let (mut x, mut u) = (Vec::new(), Vec::new());
+        let mut at = 0.0;
+        for &(step, v) in &cells {
+            at += f64::from(step);
+            x.push(at);
+            u.push(0.5 * f64::from(v));
+        }
+        let length = at + 1.0 + f64::from(cells[0].0);
+        agree(ring(length, &x, &u), Step { r0, delta }, until);
+    }
+}
+
+/// The ties of the lattice sweep exist: on this system several collisions happen at
+/// one instant, and a three-body contact resolves as the order `(time, gap)` says.
+#[test]
+fn lattice_systems_have_simultaneous_collisions() {
+    let x = [0.0, 1.0, 2.0, 4.0, 5.0, 6.0];
+    let u = [1.0, 0.0, -1.0, 1.0, 0.0, -1.0];
+    let law = Step {
+        r0: 0.5,
+        delta: 0.5,
+    };
+    let (log, res, _) = run(OracleEngine::new(ring(12.0, &x, &u), law), 1.0);
+    res.unwrap();
+    let at_one = log.iter().filter(|c| c.time == 1.0).count();
+    assert!(at_one >= 4, "{log:?}");
+    let order: Vec<u32> = log.iter().map(|c| c.gap).take(2).collect();
+    assert_eq!(order, [0, 1]);
+    agree(ring(12.0, &x, &u), law, 3.0);
 }

@@ -1,10 +1,21 @@
-//! The elastic-ghost engine against the reference engine: the same collision counts,
-//! the same inelastic collisions one by one and the same state (to rounding) on small
-//! systems and short runs; the same statistics where chaos has separated trajectories.
+//! The ghost and hybrid engines against the brute-force oracle.
+//!
+//! What they agree on, and what these tests check:
+//!
+//! - the ghost engine, against the oracle at every observation time: the collision
+//!   counters exactly (total, elastic, inelastic), positions and velocities to `1e-9`,
+//!   and the inelastic collisions one by one (the same sequence, each with the same gap
+//!   and its time, approach speed and coefficient to `1e-9`). Not bit for bit: the
+//!   collisions inside a train are counted, not executed, so positions are not
+//!   re-stamped at them and the rounding differs;
+//! - the hybrid engine, bit for bit up to its hand-off (there it is the fast engine:
+//!   the same collisions, the same state), then as the ghost engine;
+//! - both, where chaos has separated the trajectories (long runs of large systems): the
+//!   same statistics as the fast engine.
 
 #![allow(clippy::unwrap_used)]
 
-use granular_core::engine::{Collision, Engine, ghost::GhostEngine, heap::ReferenceEngine};
+use granular_core::engine::{Collision, Engine, ghost::GhostEngine, oracle::OracleEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::{Constant, Restitution, Step};
 use granular_core::ring::Ring;
@@ -20,28 +31,29 @@ fn random_ring(n: usize, seed: u64, realization: u64) -> Ring {
     .expect("ring")
 }
 
-/// Runs `e` and the reference engine (from the same ring and law) to each of `times`,
-/// comparing counters exactly and positions and velocities to `tol`, and finally the
-/// inelastic collisions one by one. Returns the collisions `e` reported to its sink.
-fn agree_with_reference<E: Engine, R: Restitution>(
+/// Runs `e` and the oracle (from the same ring and law) to each of `times`, comparing
+/// counters exactly and positions and velocities to `tol`, and finally the inelastic
+/// collisions one by one. Returns the collisions `e` reported to its sink and the
+/// oracle's.
+fn agree_with_oracle<E: Engine, R: Restitution>(
     e: &mut E,
     ring: Ring,
     law: R,
     times: &[f64],
     tol: f64,
-) -> Vec<Collision> {
-    let mut reference = ReferenceEngine::with_order(ring, law);
+) -> (Vec<Collision>, Vec<Collision>) {
+    let mut oracle = OracleEngine::new(ring, law);
     let (mut a, mut b) = (Vec::<Collision>::new(), Vec::<Collision>::new());
     for &t in times {
         e.advance_with(t, &mut a).unwrap();
-        reference.advance_with(t, &mut b).unwrap();
-        assert_eq!(e.counters(), reference.counters(), "counters at t = {t}");
-        let (s, q) = (e.snapshot(), reference.snapshot());
+        oracle.advance_with(t, &mut b).unwrap();
+        assert_eq!(e.counters(), oracle.counters(), "counters at t = {t}");
+        let (s, q) = (e.snapshot(), oracle.snapshot());
         assert_eq!(s.time, q.time);
         for i in 0..s.len() {
             assert!(
                 (s.x[i] - q.x[i]).abs() <= tol && (s.u[i] - q.u[i]).abs() <= tol,
-                "particle {i} at t = {t}: {} ({}, {}) reference ({}, {})",
+                "particle {i} at t = {t}: {} ({}, {}) oracle ({}, {})",
                 e.name(),
                 s.x[i],
                 s.u[i],
@@ -59,16 +71,17 @@ fn agree_with_reference<E: Engine, R: Restitution>(
         assert_eq!(x.gap, y.gap);
         assert!((x.time - y.time).abs() <= tol, "{x:?} vs {y:?}");
         assert!((x.g - y.g).abs() <= tol, "{x:?} vs {y:?}");
+        assert!((x.r - y.r).abs() <= tol, "{x:?} vs {y:?}");
     }
-    a
+    (a, b)
 }
 
-/// The ghost engine against the reference engine ([`agree_with_reference`]), with its
-/// event counts checked. Returns the number of events the ghost engine executed and
+/// The ghost engine against the oracle ([`agree_with_oracle`]), with its event counts
+/// checked. Returns the number of events the ghost engine executed and
 /// the number of collisions.
 fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u64) {
     let mut ghost = GhostEngine::new(ring.clone(), law);
-    let a = agree_with_reference(&mut ghost, ring, law, times, tol);
+    let (a, _) = agree_with_oracle(&mut ghost, ring, law, times, tol);
     assert!(a.len() as u64 <= ghost.counters().collisions);
     let st = ghost.stats();
     assert_eq!(a.len() as u64, st.collisions);
@@ -82,7 +95,7 @@ fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u
 /// Many random small systems with a wide elastic window (so that runs are long and
 /// most collisions are skipped) and a few inelastic collisions.
 #[test]
-fn ghost_engine_agrees_with_reference_on_small_systems() {
+fn ghost_engine_agrees_with_the_oracle_on_small_systems() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let (mut events, mut collisions) = (0, 0);
     for case in 0..300u64 {
@@ -106,10 +119,11 @@ fn ghost_engine_agrees_with_reference_on_small_systems() {
 
 /// At the paper's parameters the gas forms clusters whose gaps shrink to rounding
 /// level within a fraction of a time unit, and the outcome of a many-body contact at
-/// such gaps depends on the last bits: there the engines part, as any two differently
-/// rounded engines would. Up to then (`t = 0.1` here, about 1200 collisions) they agree.
+/// such gaps depends on the last bits: there the ghost engine and the oracle part, as
+/// any two differently rounded engines would. Up to then (`t = 0.1` here, about 1200
+/// collisions) they agree.
 #[test]
-fn ghost_engine_agrees_with_reference_at_paper_parameters_early() {
+fn ghost_engine_agrees_with_the_oracle_at_paper_parameters_early() {
     let ring = InitialState::paper().sample(42, 7).unwrap();
     let law = Step {
         r0: 0.1,
@@ -147,9 +161,9 @@ fn no_elastic_window_means_one_particle_runs() {
 }
 
 /// After chaos has separated the trajectories: energy and collision counts per kind of
-/// an ensemble agree within their statistical errors.
+/// an ensemble agree with the fast engine's within their statistical errors.
 #[test]
-fn ghost_engine_statistics_match_reference() {
+fn ghost_engine_statistics_match_the_fast_engine() {
     let law = Step {
         r0: 0.1,
         delta: 0.004,
@@ -159,7 +173,7 @@ fn ghost_engine_statistics_match_reference() {
     for rep in 0..reps {
         let ring = random_ring(n, 77, rep);
         let mut a = GhostEngine::new(ring.clone(), law);
-        let mut b = ReferenceEngine::with_order(ring, law);
+        let mut b = granular_core::engine::fast::FastEngine::new(ring, law);
         a.advance(until).unwrap();
         b.advance(until).unwrap();
         let (ca, cb) = (a.counters(), b.counters());
@@ -185,7 +199,7 @@ fn ghost_engine_statistics_match_reference() {
         let (ma, ea) = mean_err(pair[0]);
         let (mb, eb) = mean_err(pair[1]);
         let z = (ma - mb).abs() / (ea * ea + eb * eb).sqrt().max(1e-300);
-        assert!(z < 4.0, "runs {ma} ± {ea} vs reference {mb} ± {eb}");
+        assert!(z < 4.0, "ghost {ma} ± {ea} vs fast {mb} ± {eb}");
     }
 }
 
@@ -241,10 +255,11 @@ fn ghost_engine_from_the_fast_engines_state() {
 /// The hybrid engine as a whole on the random small-system sweep: the fast engine, the
 /// hand-off at a check time (thresholds low enough that most systems hand over at
 /// `t = 1 .. 8`), then the ghost engine from the fast engine's state, against the
-/// reference engine: counters exactly, states within 1e-9, the inelastic collisions one
-/// by one.
+/// oracle: the collisions up to the hand-off bit for bit (all of them, and the state, if
+/// it never hands over), and then what the ghost engine agrees on: counters exactly,
+/// states within 1e-9, the inelastic collisions one by one.
 #[test]
-fn hybrid_engine_agrees_with_reference_on_small_systems() {
+fn hybrid_engine_agrees_with_the_oracle_on_small_systems() {
     use granular_core::engine::hybrid::{Handoff, HybridEngine};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
     let (mut handed, mut cases) = (0, 0);
@@ -262,10 +277,21 @@ fn hybrid_engine_agrees_with_reference_on_small_systems() {
         let ring = random_ring(n, case, 4);
         let mut hybrid = HybridEngine::with_handoff(ring.clone(), law, rule);
         let times = [until / 8.0, until / 4.0, until / 2.0, until];
-        agree_with_reference(&mut hybrid, ring, law, &times, 1e-9);
-        if let Some(t) = hybrid.handed_at() {
-            assert!(t >= 1.0 && t <= until, "case {case}: hand-off at {t}");
-            handed += 1;
+        let (a, b) = agree_with_oracle(&mut hybrid, ring.clone(), law, &times, 1e-9);
+        match hybrid.handed_at() {
+            Some(t) => {
+                assert!(t >= 1.0 && t <= until, "case {case}: hand-off at {t}");
+                let before = |log: &[Collision]| log.iter().take_while(|c| c.time <= t).count();
+                let k = before(&a);
+                assert_eq!(a[..k], b[..before(&b)], "case {case}: before the hand-off");
+                handed += 1;
+            }
+            None => {
+                assert_eq!(a, b, "case {case}");
+                let mut oracle = OracleEngine::new(ring, law);
+                oracle.advance(until).unwrap();
+                assert_eq!(hybrid.snapshot(), oracle.snapshot(), "case {case}");
+            }
         }
         cases += 1;
     }

@@ -1,13 +1,13 @@
 //! The sticky engine (ballistic aggregation): hand-solved cases, the wrap at `x = L`,
-//! conservation laws, agreement with the inelastic reference engine at `r = 0` where
-//! that is exact, and agreement aggregate by aggregate with the exact convex-hull oracle
-//! (E, Rykov & Sinai 1996) on many random systems.
+//! conservation laws, agreement with the brute-force inelastic engine (`engine::oracle`)
+//! at `r = 0` where that is exact, and agreement aggregate by aggregate with the exact
+//! convex-hull oracle (E, Rykov & Sinai 1996) on many random systems.
 
 // Tests unwrap on fixed, valid inputs: a failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
 use granular_core::engine::sticky::{Aggregate, StickyEngine, hull};
-use granular_core::engine::{Collision, Engine, EngineError, heap::ReferenceEngine};
+use granular_core::engine::{Collision, Engine, EngineError, oracle::OracleEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::Constant;
 use granular_core::ring::Ring;
@@ -164,11 +164,11 @@ fn engine_refuses_to_go_backwards() {
     assert!(matches!(e.advance(1.0), Err(EngineError::Backwards { .. })));
 }
 
-/// Runs a sticky engine and an inelastic reference engine with `r = 0` and checks that
+/// Runs a sticky engine and the inelastic oracle with `r = 0` and checks that
 /// they agree: valid when every contact is between two single particles.
-fn agree_with_reference_at_r0(r: Ring, until: f64, merges: u64) {
+fn agree_with_the_oracle_at_r0(r: Ring, until: f64, merges: u64) {
     let mut s = StickyEngine::new(r.clone());
-    let mut i = ReferenceEngine::with_order(r, Constant { r: 0.0 });
+    let mut i = OracleEngine::new(r, Constant { r: 0.0 });
     s.advance(until).unwrap();
     i.advance(until).unwrap();
     let (a, b) = (s.snapshot(), i.snapshot());
@@ -182,16 +182,16 @@ fn agree_with_reference_at_r0(r: Ring, until: f64, merges: u64) {
 }
 
 #[test]
-fn agrees_with_inelastic_reference_engine_at_r_zero() {
+fn agrees_with_the_inelastic_oracle_at_r_zero() {
     // Two particles: r = 0 gives both the mean velocity at contact, exactly a merge.
-    agree_with_reference_at_r0(ring(10.0, &[1.0, 3.5], &[0.7, -1.3]), 20.0, 1);
+    agree_with_the_oracle_at_r0(ring(10.0, &[1.0, 3.5], &[0.7, -1.3]), 20.0, 1);
     // Across the wrap.
-    agree_with_reference_at_r0(ring(10.0, &[0.5, 9.0], &[-0.3, 1.1]), 20.0, 1);
+    agree_with_the_oracle_at_r0(ring(10.0, &[0.5, 9.0], &[-0.3, 1.1]), 20.0, 1);
     // Three particles: one pair merges and rests; the third comes round the ring and
     // would hit it at t = 22.75 (gap 44.5 at t = 0.5, closing at 2), after `until`.
-    agree_with_reference_at_r0(ring(50.0, &[0.0, 1.0, 5.0], &[1.0, -1.0, 2.0]), 20.0, 1);
+    agree_with_the_oracle_at_r0(ring(50.0, &[0.0, 1.0, 5.0], &[1.0, -1.0, 2.0]), 20.0, 1);
     // Four particles: two pairs merge and never meet each other.
-    agree_with_reference_at_r0(
+    agree_with_the_oracle_at_r0(
         ring(100.0, &[0.0, 1.0, 10.0, 11.0], &[0.5, -0.5, 1.5, 0.5]),
         40.0,
         2,

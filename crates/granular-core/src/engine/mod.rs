@@ -5,6 +5,8 @@
 //! the kernel of [`crate::collision`]. What differs between engines is only how the next
 //! event is found:
 //!
+//! - [`oracle::OracleEngine`]: no queue; every gap scanned for the earliest collision,
+//!   `O(N)` per event. Obviously right and slow: the tests' independent reference.
 //! - [`heap::HeapEngine`]: a binary heap with lazy invalidation, written plainly, as
 //!   anyone would write it: the yardstick that speed-ups are quoted against. Generic
 //!   over how the heap compares entries: `heap` ([`heap::Plain`]) and `reference`
@@ -22,16 +24,25 @@
 //! - [`soft::SoftEngine`]: not event-driven: soft contacts integrated in time steps,
 //!   for restitution laws the others cannot run (`chi < 1`). Same engine interface.
 //!
-//! Events are ordered by `(time, gap)`, so engines that share the arithmetic agree event
-//! by event, bit for bit (the reference and fast engines; the runs engine does other
-//! arithmetic and orders simultaneous events by run). Numerical robustness: a gap that rounding drove to zero or
-//! below and is closing collides at once (at the current time, never earlier); a gap
-//! that is opening is never scheduled.
+//! **What agrees with what.** Every event-driven engine orders events by `(time, gap)`,
+//! the earliest first and ties to the smaller gap, and predicts a gap when one of its
+//! particles has just collided. So the oracle, the heap engines and the fast engine
+//! execute the same collisions in the same order with the same operands: they agree
+//! event by event, bit for bit, simultaneous collisions included (`tests/engines.rs`),
+//! and so does the hybrid engine up to its hand-off. The runs and ghost engines (and
+//! the hybrid engine after its hand-off) count the collisions inside an elastic stretch
+//! without executing them, so their rounding differs: they agree on the collision
+//! counts exactly, on the state to rounding, and on the inelastic collisions one by one
+//! (`tests/ghost.rs`), for as long as the dynamics does not amplify the rounding.
+//! Numerical robustness: a gap that rounding drove to zero or below and is closing
+//! collides at once (at the current time, never earlier); a gap that is opening is
+//! never scheduled.
 
 pub mod fast;
 pub mod ghost;
 pub mod heap;
 pub mod hybrid;
+pub mod oracle;
 pub mod runs;
 pub mod soft;
 pub mod sticky;
