@@ -3,9 +3,9 @@
 //! Each benchmark advances a fresh engine on the same realization of the paper's system
 //! (`N = 20000`, `r0 = 0.1`) from `t = 0` to `t_max` and reports collisions per second
 //! as divan's throughput ("items"). These are short runs for quick comparisons while
-//! working on an engine; the numbers that go into `docs/performance.md` come from the
-//! `engines` example (longer runs, interleaved repeats, ratios to the heap engine in
-//! the same process).
+//! working on an engine; the numbers that go into `docs/performance.md` come from
+//! `granular bench` (longer runs, interleaved repeats, ratios to the heap engine in the
+//! same process).
 
 use divan::{Bencher, counter::ItemsCount};
 use granular_core::engine::{Engine, fast::FastEngine, heap::HeapEngine, heap::ReferenceEngine};
