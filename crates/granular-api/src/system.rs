@@ -310,9 +310,8 @@ impl System {
 
     /// Executes every event up to time `t`, in slices of `t/64` (at least 1) as a
     /// study's realizations advance, so that a `cancel` flag, if given, stops it soon
-    /// after it is set ([`Error::Cancelled`], at a slice boundary). The slices matter:
-    /// the runs engine settles its runs wherever it stops, so its rounding (not its
-    /// physics) depends on them; the other engines are the same either way.
+    /// after it is set ([`Error::Cancelled`], at a slice boundary). The slices change
+    /// nothing else: no engine's trajectory depends on where `advance` stops.
     pub fn advance(&mut self, t: f64, cancel: Option<&AtomicBool>) -> Result<(), Error> {
         if t.is_nan() {
             return Err(input("t = NaN: need a time"));
@@ -340,7 +339,8 @@ impl System {
         &self.plan
     }
 
-    /// The engine's name (`fast`, `reference`, `runs`, `sticky`).
+    /// The engine's name ([`granular_core::engine::Engine::name`]: `hybrid`, `fast`,
+    /// `ghost`, `heap`, `reference`, `soft`, or `sticky` for the sticky gas).
     #[must_use]
     pub fn engine(&self) -> &'static str {
         self.engine.name()
@@ -364,7 +364,8 @@ impl System {
         self.engine.counters()
     }
 
-    /// Events the engine executed (fewer than the collisions for the runs engine).
+    /// Events the engine executed (fewer than the collisions for the ghost engine and
+    /// the hybrid engine after its hand-off, which count the collisions inside trains).
     #[must_use]
     pub fn events(&self) -> u64 {
         self.engine.events()
@@ -450,8 +451,8 @@ mod tests {
     }
 
     #[test]
-    fn fast_and_reference_engines_do_not_depend_on_the_slices() {
-        for engine in [EngineKind::Fast, EngineKind::Reference] {
+    fn no_event_driven_engine_depends_on_the_slices() {
+        for &engine in EngineKind::ALL.iter().filter(|&&k| k != EngineKind::Soft) {
             let plan = SystemRequest {
                 n: 300,
                 engine,
@@ -463,8 +464,8 @@ mod tests {
             sliced.advance(100.0, None).unwrap();
             let mut once = System::new(&plan).unwrap();
             once.engine.advance(100.0).unwrap();
-            assert_eq!(sliced.snapshot(), once.snapshot());
-            assert_eq!(sliced.counters(), once.counters());
+            assert_eq!(sliced.snapshot(), once.snapshot(), "{}", engine.name());
+            assert_eq!(sliced.counters(), once.counters(), "{}", engine.name());
         }
     }
 }

@@ -143,8 +143,8 @@ mod tests {
 
     #[test]
     fn typed_flags_parse_and_refuse_with_their_own_message() {
-        let p = Probe::try_parse_from(["p", "--engine", "runs", "--shard", "2/5"]).unwrap();
-        assert_eq!(p.engine, Some(EngineKind::Runs));
+        let p = Probe::try_parse_from(["p", "--engine", "ghost", "--shard", "2/5"]).unwrap();
+        assert_eq!(p.engine, Some(EngineKind::Ghost));
         assert_eq!(p.shard, Some(Shard { index: 2, count: 5 }));
         assert_eq!(
             refusal(&["p", "--engine", "warp"]),
@@ -152,6 +152,11 @@ mod tests {
                 "--engine: unknown engine 'warp' (expected {})",
                 EngineKind::names()
             )
+        );
+        assert_eq!(
+            refusal(&["p", "--engine", "runs"]),
+            "--engine: the runs engine was retired: use ghost (the same pass-through picture, \
+             faster) or hybrid (the default)"
         );
         assert_eq!(
             refusal(&["p", "--shard", "3/3"]),

@@ -25,8 +25,9 @@ pub trait Restitution: Copy + Send + Sync + std::fmt::Debug + 'static {
 
     /// The largest approach speed `w` such that every collision with `0 < g <= w` is
     /// elastic (`r = 1`): `delta` for the step law, `+inf` for a law that is elastic
-    /// everywhere, `0` when no interval is elastic. The runs engine
-    /// ([`crate::engine::runs`]) groups particles whose velocities span at most `w`.
+    /// everywhere, `0` when no interval is elastic. The ghost engine
+    /// ([`crate::engine::ghost`]) groups particles whose velocities span at most `w`
+    /// into trains.
     fn elastic_up_to(&self) -> f64 {
         0.0
     }

@@ -7,7 +7,7 @@
 use granular_core::engine::{
     Collision, Engine, EngineError, EngineKind, EngineVisitor, fast::FastEngine,
     ghost::GhostEngine, heap::HeapEngine, heap::ReferenceEngine, hybrid::HybridEngine,
-    oracle::OracleEngine, runs::RunsEngine,
+    oracle::OracleEngine,
 };
 use granular_core::init::InitialState;
 use granular_core::restitution::{Constant, Law, Restitution, Smooth, Step};
@@ -277,10 +277,6 @@ fn inelastic_collapse_is_reported_not_hung() {
     assert_eq!(run(r, 1e9).1, collapse);
     let h = HeapEngine::new(random_ring(100, 1), Constant { r: 0.5 });
     assert_eq!(run(h, 1e9).1, collapse);
-    // Without an elastic window every run is one particle and the runs engine does
-    // the others' arithmetic: the same collapse.
-    let g = RunsEngine::new(random_ring(100, 1), Constant { r: 0.5 });
-    assert_eq!(run(g, 1e9).1, collapse);
 }
 
 #[test]

@@ -16,7 +16,7 @@
 //! # r = 0.9           # constant: one case per value, 0..=1
 //! # chi = 2.0         # smooth (>= 1), soft, tabulated (> 0): exponent(s), one case per value
 //! # points = [[0.001, 0.99], [0.1, 0.5]]  # tabulated: (g, r) points instead of chi and delta
-//! engine = "hybrid"    # hybrid (default) | fast | heap | reference | runs | ghost (not for sticky); soft (only, and the default) for law soft
+//! engine = "hybrid"    # hybrid (default) | fast | ghost | heap | reference (not for sticky); soft (only, and the default) for law soft
 //!
 //! # [dynamics.soft]    # soft (and tabulated from chi, delta): the contact model, all optional
 //! # a = 1.5              # elastic exponent (Hertz)
@@ -396,7 +396,8 @@ impl Config {
             if engine == EngineKind::Soft && d.law != LawName::Soft {
                 return err(format!(
                     "dynamics.engine = \"soft\" cannot run law \"{law}\": the soft engine runs \
-                     contact forces, law = \"soft\" (or use engine fast, heap, reference or runs)"
+                     contact forces, law = \"soft\" (or use engine hybrid, fast, ghost, heap or \
+                     reference)"
                 ));
             }
         }

@@ -38,10 +38,9 @@ pub enum RealizationError {
 
 /// Drives `engine` along the study's schedule, observing at each time. Between
 /// observation times it advances in slices of `t/64` (at least 1) so a cancellation
-/// takes effect quickly. Slicing does not change the physics, but the runs engine
-/// settles its runs wherever it stops, so its rounding depends on the slices:
-/// `granular_api::system::System::advance` (`granular simulate`, the Python package)
-/// slices by the same rule.
+/// takes effect quickly. Slicing changes nothing else (no engine's trajectory depends
+/// on where `advance` stops); `granular_api::system::System::advance` (`granular
+/// simulate`, the Python package) slices by the same rule.
 pub fn observe<E: Engine>(
     mut engine: E,
     study: &Study,

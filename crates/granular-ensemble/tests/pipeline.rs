@@ -586,7 +586,7 @@ fn start_or_continue_checks_study_and_shard() {
     );
     // the same configuration with another engine, or built by another build
     let mut c = study.config.clone();
-    c.dynamics.engine = Some(granular_core::engine::EngineKind::Runs);
+    c.dynamics.engine = Some(granular_core::engine::EngineKind::Ghost);
     let other = Study::new(&c, program()).unwrap();
     let m = message(driver::run_or_resume(
         &other,
@@ -595,7 +595,7 @@ fn start_or_continue_checks_study_and_shard() {
         &Silent,
     ));
     assert!(
-        m.ends_with("holds another study (engine hybrid vs runs): choose another --out"),
+        m.ends_with("holds another study (engine hybrid vs ghost): choose another --out"),
         "{m}"
     );
     let rebuilt = ProgramInfo {
@@ -651,33 +651,35 @@ fn resume_refuses_states_outside_the_share() {
     assert!(m.contains("outside this run's share 0..2"), "{m}");
 }
 
-/// The runs engine in the pipeline: the exact particle count identity, bitwise
-/// invariance under the thread count, and the fast engine's tables within their
-/// statistical errors (the two engines round differently, so trajectories part).
+/// The ghost engine from `t = 0` in the pipeline (the hybrid engine runs it only after
+/// its hand-off, which a study this small and short never reaches): the exact particle
+/// count identity, bitwise invariance under the thread count, and the fast engine's
+/// tables within their statistical errors (the two engines round differently, so
+/// trajectories part).
 #[test]
-fn runs_engine_study_agrees_with_the_fast_engine() {
+fn ghost_engine_study_agrees_with_the_fast_engine() {
     let fast = config(600, 8, 64.0, 600);
-    let mut runs = fast.clone();
-    runs.dynamics.engine = Some(granular_core::engine::EngineKind::Runs);
-    let (fast, runs) = (
+    let mut ghost = fast.clone();
+    ghost.dynamics.engine = Some(granular_core::engine::EngineKind::Ghost);
+    let (fast, ghost) = (
         Study::new(&fast, program()).unwrap(),
-        Study::new(&runs, program()).unwrap(),
+        Study::new(&ghost, program()).unwrap(),
     );
     let tmp = tempfile::tempdir().unwrap();
     let (a, b, c) = (
         tmp.path().join("fast"),
-        tmp.path().join("runs1"),
-        tmp.path().join("runs2"),
+        tmp.path().join("ghost1"),
+        tmp.path().join("ghost2"),
     );
     run_into(&fast, &a, 2, None);
-    run_into(&runs, &b, 1, None);
-    run_into(&runs, &c, 2, None);
+    run_into(&ghost, &b, 1, None);
+    run_into(&ghost, &c, 2, None);
     assert!(
         all_tables(&b) == all_tables(&c),
-        "runs engine: tables depend on threads"
+        "ghost engine: tables depend on threads"
     );
-    for case in &runs.cases {
-        assert_sizes_add_up(&b, &case.name, runs.schedule.times());
+    for case in &ghost.cases {
+        assert_sizes_add_up(&b, &case.name, ghost.schedule.times());
         for name in [
             TableId::Energy,
             TableId::CollisionsTotal,
@@ -693,7 +695,7 @@ fn runs_engine_study_agrees_with_the_fast_engine() {
                 let err = (p[2] * p[2] + q[2] * q[2]).sqrt();
                 assert!(
                     (p[1] - q[1]).abs() <= 4.0 * err + 1e-9 * p[1].abs(),
-                    "{name} at t = {}: fast {} ± {}, runs {} ± {}",
+                    "{name} at t = {}: fast {} ± {}, ghost {} ± {}",
                     p[0],
                     p[1],
                     p[2],

@@ -15,7 +15,7 @@ def bits(a) -> np.ndarray:
     return np.asarray(a, dtype=np.float64).view(np.uint64)
 
 
-@pytest.mark.parametrize("engine", ["hybrid", "fast", "ghost", "reference", "runs"])
+@pytest.mark.parametrize("engine", ["hybrid", "fast", "ghost", "reference"])
 def test_simulate_equals_the_cli_bit_for_bit(cli, tmp_path, engine):
     args = ["simulate", "--n", "1500", "--t-max", "200", "--seed", "7", "--realization", "3"]
     want = cli.json(args + ["--engine", engine, "--json"], tmp_path)

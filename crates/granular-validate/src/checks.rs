@@ -407,17 +407,17 @@ pub fn inelastic(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, Valid
     inelastic_checks(dir, all, tier, times, "inelastic (step, delta = 0.001)")
 }
 
-/// The same study run with the runs engine (the pass-through picture, other
-/// arithmetic): the same checks against the same exact values, up to `t = 64` (its
-/// full-tier study is half the size and stops at `t = 64`: by `t = 128` the gas already
-/// leaves the sticky value by 2 %, `t1 ~ 100` at this delta).
-pub fn inelastic_runs(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
+/// The same study run with the ghost engine from `t = 0` (the pass-through picture,
+/// other arithmetic): the same checks against the same exact values, up to `t = 64`
+/// (its full-tier study is half the size and stops at `t = 64`: by `t = 128` the gas
+/// already leaves the sticky value by 2 %, `t1 ~ 100` at this delta).
+pub fn inelastic_ghost(dir: &Path, all: &Path, tier: Tier) -> Result<Vec<Check>, ValidateError> {
     inelastic_checks(
         dir,
         all,
         tier,
         &[16.0, 32.0, 64.0],
-        "inelastic, runs engine",
+        "inelastic, ghost engine",
     )
 }
 

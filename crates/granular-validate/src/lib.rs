@@ -14,7 +14,7 @@
 //! | Haff | `E/E0` against `exp(-(1-r^2) tau)`, `tau = 2 C/N` | | SPEC §5 |
 //! | inelastic | `E t^{2/3}` of the step law for `t_c << t << t1` | sticky value | Shinde et al., PRE 79, 021303 (2009) |
 //! | inelastic | large-`m` `N(m,t)` against the sticky gas's | ratio 1 | same |
-//! | inelastic, runs engine | the two inelastic checks, the study run with the runs engine | the same | the same |
+//! | inelastic, ghost engine | the two inelastic checks, the study run with the ghost engine from `t = 0` | the same | the same |
 //! | hybrid engine after its hand-off | `E`, collisions per particle and large-`m` `N(m,t)` at t = 1024, 2048, hybrid over fast engine on the same realizations | ratio 1 | the hand-off is exact |
 //! | soft contacts | two-body `r(v)` of the soft engine over decades of `v`, `chi = 1/5, 1, 2` | the integrated equation of motion | `soft::two_body` |
 //! | soft contacts | `(1 - r)/(v/delta)^chi` at small `v` | 1 | first-order theory |

@@ -78,9 +78,9 @@ dt = 0
 /// The inelastic study run with another engine than the default one (the hybrid
 /// engine, which by `t = 256` has not handed over: there it is the fast engine). In the
 /// full tier it is half the default engine's study (its first 20 realizations), run to
-/// `t = 64`, the last time its checks read: the runs engine is the slowest exact engine
-/// (its octave 64..128 alone cost more than the times before it), and its checks are
-/// the same exact values at the same tolerance.
+/// `t = 64`, the last time its checks read: the ghost engine from `t = 0` is slower than
+/// the fast engine (its trains are short early), and its checks are the same exact
+/// values at the same tolerance.
 fn inelastic_engine_toml(tier: Tier, engine: &str) -> String {
     let toml = inelastic_toml(tier)
         .replace(
@@ -178,9 +178,9 @@ pub fn studies(tier: Tier) -> Vec<ValidationStudy> {
             evaluate: checks::inelastic,
         },
         ValidationStudy {
-            name: "inelastic-runs",
-            toml: inelastic_engine_toml(tier, "runs"),
-            evaluate: checks::inelastic_runs,
+            name: "inelastic-ghost",
+            toml: inelastic_engine_toml(tier, "ghost"),
+            evaluate: checks::inelastic_ghost,
         },
         ValidationStudy {
             name: "late-fast",
@@ -210,16 +210,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_full_tier_runs_engine_study_is_the_smaller_one() {
-        let full = inelastic_engine_toml(Tier::Full, "runs");
+    fn the_full_tier_ghost_engine_study_is_the_smaller_one() {
+        let full = inelastic_engine_toml(Tier::Full, "ghost");
         assert!(full.contains("realizations = 20\n"), "{full}");
         assert!(full.contains("t_max = 64 }"), "{full}");
-        assert!(full.contains("engine = \"runs\""), "{full}");
+        assert!(full.contains("engine = \"ghost\""), "{full}");
         assert_eq!(
-            inelastic_engine_toml(Tier::Fast, "runs"),
+            inelastic_engine_toml(Tier::Fast, "ghost"),
             inelastic_toml(Tier::Fast)
-                .replace("name = \"inelastic\"", "name = \"inelastic-runs\"")
-                .replace("delta = 0.001\n", "delta = 0.001\nengine = \"runs\"\n")
+                .replace("name = \"inelastic\"", "name = \"inelastic-ghost\"")
+                .replace("delta = 0.001\n", "delta = 0.001\nengine = \"ghost\"\n")
         );
     }
 }

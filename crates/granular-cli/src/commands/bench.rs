@@ -1,7 +1,7 @@
 //! `granular bench`: the performance table. The straightforward heap engine (the
-//! yardstick: what anyone would write), the fast and the runs engine side by side on the
-//! same realization (collisions per second, speed as a multiple of the heap engine's
-//! and of the fast engine's, events the runs engine executed), the ensemble
+//! yardstick: what anyone would write), the fast and the ghost engine side by side on
+//! the same realization (collisions per second, speed as a multiple of the heap
+//! engine's and of the fast engine's, events the ghost engine executed), the ensemble
 //! speed-up from one thread to all, the cost of observation, and memory per
 //! realization. Benchmarks print throughput beside a baseline measured in the same run.
 //! The full bench ends with a study's projected cost per engine, the paper preset's
@@ -348,7 +348,7 @@ fn checked(a: &Args) -> anyhow::Result<Checked> {
     })
 }
 
-/// The engine table: heap, fast and runs engine at two deltas.
+/// The engine table: heap, fast and ghost engine at two deltas.
 fn engine_table(
     t_max: f64,
     repeats: usize,
@@ -363,17 +363,17 @@ fn engine_table(
         "heap M/s",
         "fast M/s",
         "x heap",
-        "runs M/s",
+        "ghost M/s",
         "x heap",
         "x fast",
-        "runs events",
+        "ghost events",
         "fast bytes"
     ));
     let mut engines = Vec::new();
     for delta in [0.004, 0.001] {
         let c = compare_with(
             &Workload::paper(delta, t_max),
-            &[EngineKind::Heap, EngineKind::Fast, EngineKind::Runs],
+            &[EngineKind::Heap, EngineKind::Fast, EngineKind::Ghost],
             repeats,
             clock,
         )?;

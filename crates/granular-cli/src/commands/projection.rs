@@ -501,16 +501,16 @@ mod tests {
         let mut paper = load("paper");
         assert_eq!(engines(&paper, &[]).unwrap(), DEFAULT_ENGINES);
         // a study's own engine outside the defaults is priced beside them
-        paper.0.engine = EngineKind::Runs;
+        paper.0.engine = EngineKind::Reference;
         let all = engines(&paper, &[]).unwrap();
         assert_eq!(all[..DEFAULT_ENGINES.len()], *DEFAULT_ENGINES);
-        assert_eq!(all[DEFAULT_ENGINES.len()..], [EngineKind::Runs]);
+        assert_eq!(all[DEFAULT_ENGINES.len()..], [EngineKind::Reference]);
         assert!(engines(&paper, &[EngineKind::Soft]).is_err());
         // the sticky gas: one run of the study's engine (every kind runs it alike)
         for case in &mut paper.0.cases {
             case.law = Law::Sticky;
         }
-        assert_eq!(engines(&paper, &[]).unwrap(), [EngineKind::Runs]);
+        assert_eq!(engines(&paper, &[]).unwrap(), [EngineKind::Reference]);
         let chi = load("chi");
         assert_eq!(engines(&chi, &[]).unwrap(), [EngineKind::Soft]);
         assert!(engines(&chi, &[EngineKind::Soft, EngineKind::Fast]).is_err());

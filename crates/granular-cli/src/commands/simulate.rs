@@ -116,9 +116,10 @@ struct Report {
     collisions: u64,
     elastic: u64,
     inelastic: u64,
-    /// Events the engine executed: the collisions for the reference and fast engines,
-    /// only those between runs for the runs engine (it counts the others), the time
-    /// steps for the soft engine.
+    /// Events the engine executed: the collisions for the heap, reference and fast
+    /// engines; for the ghost engine (and the hybrid engine after its hand-off) the
+    /// collisions between trains and the certificate failures (it counts the
+    /// collisions inside trains); the time steps for the soft engine.
     events: u64,
     /// Soft engine: particle-steps per second of wall time (`N` times steps).
     #[serde(skip_serializing_if = "Option::is_none")]

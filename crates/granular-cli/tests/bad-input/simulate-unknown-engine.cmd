@@ -1,2 +1,2 @@
 # command: granular simulate --n 100 --t-max 4 --engine warp
-# error: --engine: unknown engine 'warp' (expected reference, heap, fast, runs, ghost, hybrid or soft)
+# error: --engine: unknown engine 'warp' (expected reference, heap, fast, ghost, hybrid or soft)

@@ -13,12 +13,11 @@
 //!   ([`heap::ReferenceEngine`], a total order), the same events either way.
 //! - [`fast::FastEngine`]: one event slot per gap in a tournament tree; the three gaps a
 //!   collision changes are updated together.
-//! - [`runs::RunsEngine`]: the pass-through picture; groups particles whose velocities
-//!   fit in the elastic window into runs and executes only the collisions between runs,
-//!   counting the ones inside exactly. Same physics, different rounding.
-//! - [`ghost::GhostEngine`]: the runs of the runs engine with kinetic envelopes, so an
-//!   event costs `O(log m)` in the run size `m` instead of `O(m)`.
-//! - [`hybrid::HybridEngine`]: the fast engine until the runs are long, then the ghost
+//! - [`ghost::GhostEngine`]: the pass-through picture; groups particles whose
+//!   velocities fit in the elastic window into trains, executes only the collisions
+//!   between trains and counts the ones inside exactly, with kinetic envelopes so that
+//!   an event costs `O(log m)` in the train size `m`.
+//! - [`hybrid::HybridEngine`]: the fast engine until the trains are long, then the ghost
 //!   engine from the fast engine's exact state.
 //! - [`sticky::StickyEngine`]: ballistic aggregation (merging aggregates).
 //! - [`soft::SoftEngine`]: not event-driven: soft contacts integrated in time steps,
@@ -29,10 +28,10 @@
 //! particles has just collided. So the oracle, the heap engines and the fast engine
 //! execute the same collisions in the same order with the same operands: they agree
 //! event by event, bit for bit, simultaneous collisions included (`tests/engines.rs`),
-//! and so does the hybrid engine up to its hand-off. The runs and ghost engines (and
-//! the hybrid engine after its hand-off) count the collisions inside an elastic stretch
-//! without executing them, so their rounding differs: they agree on the collision
-//! counts exactly, on the state to rounding, and on the inelastic collisions one by one
+//! and so does the hybrid engine up to its hand-off. The ghost engine (and the hybrid
+//! engine after its hand-off) counts the collisions inside a train without executing
+//! them, so its rounding differs: it agrees with the others on the collision counts
+//! exactly, on the state to rounding, and on the inelastic collisions one by one
 //! (`tests/ghost.rs`), for as long as the dynamics does not amplify the rounding.
 //! Numerical robustness: a gap that rounding drove to zero or below and is closing
 //! collides at once (at the current time, never earlier); a gap that is opening is
@@ -42,14 +41,16 @@ pub mod fast;
 pub mod ghost;
 pub mod heap;
 pub mod hybrid;
+mod kind;
 pub mod oracle;
-pub mod runs;
 pub mod soft;
 pub mod sticky;
 pub mod throughput;
 
-use crate::restitution::{Law, LawVisitor, Restitution};
-use crate::ring::{Particle, Ring, Snapshot};
+pub use kind::{BuildError, EngineKind, EngineVisitor};
+
+use crate::restitution::Restitution;
+use crate::ring::{Particle, Snapshot};
 use serde::{Deserialize, Serialize};
 
 /// One executed collision.
@@ -178,9 +179,9 @@ impl EngineError {
     }
 }
 
-/// Whether an event predicted at `time` is due in `advance_with(until)` for engines
-/// whose queue holds `+inf` for "never" (fast, runs): `time <= until`, never `+inf`
-/// (not even for `until = +inf`), and nothing for a NaN `until`.
+/// Whether an event predicted at `time` is due in `advance_with(until)`, for engines
+/// whose queue holds `+inf` for "never": `time <= until`, never `+inf` (not even for
+/// `until = +inf`), and nothing for a NaN `until`.
 #[inline(always)]
 #[must_use]
 pub(crate) fn due(time: f64, until: f64) -> bool {
@@ -189,7 +190,9 @@ pub(crate) fn due(time: f64, until: f64) -> bool {
 
 /// An event-driven engine for the gas on a ring.
 pub trait Engine {
-    /// Short name (`reference`, `heap`, `fast`, `runs`, `sticky`).
+    /// Short name: `oracle`, `reference`, `heap`, `fast`, `ghost`, `hybrid`, `sticky` or
+    /// `soft` (for the engines an [`EngineKind`] builds, its [`EngineKind::name`]; the
+    /// oracle is no kind, the sticky engine runs the sticky gas whatever the kind).
     fn name(&self) -> &'static str;
     /// Time up to which all events have been executed.
     fn now(&self) -> f64;
@@ -218,190 +221,6 @@ pub trait Engine {
     /// override it.
     fn state_bytes(&self) -> usize {
         std::mem::size_of_val(self)
-    }
-}
-
-/// Which engine to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum EngineKind {
-    /// The binary-heap reference engine.
-    Reference,
-    /// The straightforward binary-heap engine (the benchmarks' baseline).
-    Heap,
-    /// The tournament-tree engine.
-    Fast,
-    /// The elastic-runs engine.
-    Runs,
-    /// The ghost engine (runs with kinetic envelopes).
-    Ghost,
-    /// The fast engine while runs are short, then the ghost engine (the default: the
-    /// fastest exact engine over a whole run).
-    #[default]
-    Hybrid,
-    /// Soft contacts in time steps (for `law = "soft"` only).
-    Soft,
-}
-
-impl EngineKind {
-    /// Every engine, in the order help texts and messages list them. A new engine is a
-    /// variant, its [`EngineKind::name`], an entry here and an arm in
-    /// [`EngineKind::build`]; command lines and configurations take it from there.
-    pub const ALL: &'static [EngineKind] = &[
-        EngineKind::Reference,
-        EngineKind::Heap,
-        EngineKind::Fast,
-        EngineKind::Runs,
-        EngineKind::Ghost,
-        EngineKind::Hybrid,
-        EngineKind::Soft,
-    ];
-
-    /// The name used on the command line and in files.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            EngineKind::Reference => "reference",
-            EngineKind::Heap => "heap",
-            EngineKind::Fast => "fast",
-            EngineKind::Runs => "runs",
-            EngineKind::Ghost => "ghost",
-            EngineKind::Hybrid => "hybrid",
-            EngineKind::Soft => "soft",
-        }
-    }
-
-    /// The names of all engines in words: `reference, heap, fast, runs, ghost, hybrid or soft`.
-    #[must_use]
-    pub fn names() -> String {
-        let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
-        match names.split_last() {
-            Some((last, [])) => (*last).to_string(),
-            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
-            None => String::new(),
-        }
-    }
-
-    /// Builds this engine on `ring` with the concrete law `law` and hands it to
-    /// `visitor`, so the engine is monomorphized for the law. The one place that maps
-    /// an engine name to its type. The soft engine runs no restitution law (it runs
-    /// contact forces; see [`EngineKind::build_for`]).
-    pub fn build<R: Restitution, V: EngineVisitor>(
-        self,
-        ring: Ring,
-        law: R,
-        visitor: V,
-    ) -> Result<V::Output, BuildError> {
-        Ok(match self {
-            EngineKind::Reference => visitor.visit(heap::ReferenceEngine::with_order(ring, law)),
-            EngineKind::Heap => visitor.visit(heap::HeapEngine::new(ring, law)),
-            EngineKind::Fast => visitor.visit(fast::FastEngine::new(ring, law)),
-            EngineKind::Runs => visitor.visit(runs::RunsEngine::new(ring, law)),
-            EngineKind::Ghost => visitor.visit(ghost::GhostEngine::new(ring, law)),
-            EngineKind::Hybrid => visitor.visit(hybrid::HybridEngine::new(ring, law)),
-            EngineKind::Soft => {
-                return Err(BuildError::Unsupported {
-                    engine: self.name(),
-                    law: format!("{law:?}"),
-                });
-            }
-        })
-    }
-
-    /// [`EngineKind::build`] for a law a configuration names: the sticky gas gets its
-    /// own aggregation engine whatever the kind, the soft law the soft engine (and only
-    /// it). An error for a law this engine cannot run.
-    pub fn build_for<V: EngineVisitor>(
-        self,
-        ring: Ring,
-        law: &Law,
-        visitor: V,
-    ) -> Result<V::Output, BuildError> {
-        struct Concrete<V> {
-            kind: EngineKind,
-            ring: Ring,
-            visitor: V,
-        }
-        impl<V: EngineVisitor> LawVisitor for Concrete<V> {
-            type Output = Result<V::Output, BuildError>;
-            fn visit<R: Restitution>(self, law: R) -> Self::Output {
-                self.kind.build(self.ring, law, self.visitor)
-            }
-        }
-        let unsupported = || BuildError::Unsupported {
-            engine: self.name(),
-            law: law.label(),
-        };
-        match law {
-            Law::Sticky => Ok(visitor.visit(sticky::StickyEngine::new(ring))),
-            Law::Soft(soft) if self == EngineKind::Soft => {
-                match soft::SoftEngine::new(ring, *soft) {
-                    Ok(engine) => Ok(visitor.visit(engine)),
-                    Err(e) => Err(BuildError::Contact {
-                        law: law.label(),
-                        reason: e.to_string(),
-                    }),
-                }
-            }
-            _ => law
-                .visit(Concrete {
-                    kind: self,
-                    ring,
-                    visitor,
-                })
-                .unwrap_or_else(|| Err(unsupported())),
-        }
-    }
-}
-
-/// Why [`EngineKind::build_for`] built no engine.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum BuildError {
-    /// The engine does not run this law (the soft engine runs only `law = "soft"`, the
-    /// event-driven engines every other law).
-    #[error("the {engine} engine cannot run law {law}")]
-    Unsupported {
-        /// The engine's name.
-        engine: &'static str,
-        /// The law's label.
-        law: String,
-    },
-    /// The soft contact law could not be set up.
-    #[error("{law}: {reason}")]
-    Contact {
-        /// The law's label.
-        law: String,
-        /// What is wrong with it.
-        reason: String,
-    },
-}
-
-/// Something to do with an engine once it is built; see [`EngineKind::build`].
-pub trait EngineVisitor {
-    /// What the visit returns.
-    type Output;
-    /// Called with the engine.
-    fn visit<E: Engine + Send + 'static>(self, engine: E) -> Self::Output;
-}
-
-impl std::str::FromStr for EngineKind {
-    type Err = String;
-    /// An engine by its [`EngineKind::name`].
-    ///
-    /// ```
-    /// use granular_core::engine::EngineKind;
-    /// assert_eq!("runs".parse::<EngineKind>(), Ok(EngineKind::Runs));
-    /// assert_eq!(
-    ///     "warp".parse::<EngineKind>().unwrap_err(),
-    ///     "unknown engine 'warp' (expected reference, heap, fast, runs, ghost, hybrid or soft)"
-    /// );
-    /// ```
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown engine '{s}' (expected {})", Self::names()))
     }
 }
 

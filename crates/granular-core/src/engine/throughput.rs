@@ -610,7 +610,7 @@ mod tests {
         assert_eq!(c.runs[0].ratio, 1.0);
         assert_eq!(c.runs[2].ratio_to(EngineKind::Heap), Some(1.0));
         assert_eq!(c.runs[1].ratio_to(EngineKind::Fast), Some(c.runs[1].ratio));
-        assert_eq!(c.runs[1].ratio_to(EngineKind::Runs), None);
+        assert_eq!(c.runs[1].ratio_to(EngineKind::Ghost), None);
         assert_eq!(c.runs[0].counters, c.runs[1].counters);
         assert_eq!(c.runs[0].counters, c.runs[2].counters);
         assert_eq!(c.runs[0].events, c.runs[0].counters.collisions);

@@ -106,8 +106,8 @@ def simulate(
     (``r = 1 - (1 - r0) min(1, (g/delta)^chi)``) or ``sticky`` (ballistic
     aggregation). ``times`` defaults to ``1, 2, 4, ...`` below ``t_max``, and
     ``t_max``; given, they must increase and end at or before ``t_max``. ``engine`` is
-    ``hybrid`` (the fastest), ``fast``, ``ghost``, ``heap``, ``reference`` or ``runs``
-    (same physics). Realization ``realization``
+    ``hybrid`` (the fastest), ``fast``, ``ghost``, ``heap`` or ``reference`` (same
+    physics). Realization ``realization``
     under master seed ``seed`` is the same initial state as in a study with that seed.
 
     The GIL is released while the engine runs; Ctrl-C raises ``KeyboardInterrupt``.

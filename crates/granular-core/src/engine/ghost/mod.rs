@@ -2,8 +2,8 @@
 //! per event in the size of the runs.
 //!
 //! With equal masses an elastic collision swaps two velocities, so the unlabeled state
-//! evolves as "ghosts" that pass through each other. Like [`super::runs`], this engine
-//! cuts the ring into **runs**: stretches of consecutive particles whose velocities span
+//! evolves as "ghosts" that pass through each other. This engine cuts the ring into
+//! **runs**: stretches of consecutive particles whose velocities span
 //! at most `w` (the law's [`Restitution::elastic_up_to`], `delta` for the step law).
 //! Every collision inside a run is elastic, so a run's members move as free lines and
 //! nothing inside it is an event. Events are the collisions between neighbouring runs
@@ -13,7 +13,8 @@
 //! ghosts in position order; the wrap-around point of the ring is always a run
 //! boundary, so labels stay contiguous.
 //!
-//! What makes it polylogarithmic where the runs engine rescans a run per event:
+//! What makes it polylogarithmic where a rescan of a run per event (the retired runs
+//! engine's, `docs/performance.md`) is linear:
 //!
 //! - **Kinetic envelopes** (`envelope`): a run's top and bottom are the roots of a
 //!   kinetic tournament over its ghosts, kept in velocity order; a ghost leaving or
@@ -47,8 +48,8 @@
 //! failures ([`GhostEngine::stats`] has them by kind).
 //!
 //! **What agrees with the other engines.** The physics is the same in exact
-//! arithmetic; the arithmetic is the runs engine's (positions are not re-stamped at the
-//! skipped collisions), so trajectories agree with the reference engine to rounding for
+//! arithmetic; the arithmetic is another (positions are not re-stamped at the skipped
+//! collisions), so trajectories agree with the oracle ([`super::oracle`]) to rounding for
 //! as long as the dynamics does not amplify it, and statistically after that. Every
 //! inelastic collision is an executed event, so an [`EventSink`] sees each one (and the
 //! elastic ones at run boundaries). Simultaneous events are executed in the order of
@@ -401,8 +402,8 @@ impl<R: Restitution> Engine for GhostEngine<R> {
                 Pending::Bottom => self.bottom_certificate(a, time),
             }
         }
-        // A NaN `until` executes nothing and leaves the clock alone, as in the runs
-        // engine.
+        // A NaN `until` executes nothing and leaves the clock alone (`check_forward`
+        // refuses it before).
         if until >= self.now {
             self.now = until;
         }
