@@ -92,7 +92,7 @@ fn agree<R: Restitution>(ring: Ring, law: R, times: &[f64], tol: f64) -> (u64, u
     (st.collisions, ghost.counters().collisions)
 }
 
-/// Many random small systems with a wide elastic window (so that runs are long and
+/// Many random small systems with a wide elastic window (so that trains are long and
 /// most collisions are skipped) and a few inelastic collisions.
 #[test]
 fn ghost_engine_agrees_with_the_oracle_on_small_systems() {
@@ -132,13 +132,13 @@ fn ghost_engine_agrees_with_the_oracle_at_paper_parameters_early() {
     agree(ring, law, &[0.025, 0.05, 0.1], 1e-9);
 }
 
-/// The elastic gas is one run: the engine executes only the collisions across the
+/// The elastic gas is one train: the engine executes only the collisions across the
 /// wrap-around point and counts every other one.
 #[test]
-fn elastic_gas_is_one_run() {
+fn elastic_gas_is_one_train() {
     let ring = random_ring(200, 5, 0);
     let mut e = GhostEngine::new(ring.clone(), Constant { r: 1.0 });
-    assert_eq!(e.runs(), 1);
+    assert_eq!(e.trains(), 1);
     let (events, collisions) = agree(ring, Constant { r: 1.0 }, &[1.0, 5.0, 20.0], 1e-9);
     e.advance(20.0).unwrap();
     assert_eq!(e.counters().collisions, collisions);
@@ -148,14 +148,14 @@ fn elastic_gas_is_one_run() {
     );
 }
 
-/// A law with no elastic window: every run is one particle and the engine is an
+/// A law with no elastic window: every train is one particle and the engine is an
 /// ordinary event-driven engine.
 #[test]
-fn no_elastic_window_means_one_particle_runs() {
+fn no_elastic_window_means_one_particle_trains() {
     let ring = random_ring(60, 9, 1);
     let law = Constant { r: 0.9 };
     let e = GhostEngine::new(ring.clone(), law);
-    assert_eq!(e.runs(), 60);
+    assert_eq!(e.trains(), 60);
     let (events, collisions) = agree(ring, law, &[0.5, 1.0, 2.0], 1e-9);
     assert_eq!(events, collisions);
 }
@@ -223,7 +223,7 @@ fn collision_exactly_at_the_observation_time_counts() {
 
 /// The ghost engine started from the fast engine's state at the paper's parameters
 /// (the hybrid hand-off), run through many thousands of merges, grows and arena
-/// compactions: the bookkeeping checks of debug builds (members, keys, the runs' tops
+/// compactions: the bookkeeping checks of debug builds (members, keys, the trains' tops
 /// and bottoms named by the queue) hold at every event, and the counts match the fast
 /// engine's statistically. Regression: a removal that stopped climbing where a node no
 /// longer named the removed ghost left an ancestor naming an empty slot.
@@ -270,7 +270,7 @@ fn hybrid_engine_agrees_with_the_oracle_on_small_systems() {
             delta: rng.random_range(0.05..2.5),
         };
         let rule = Handoff {
-            mean_run: rng.random_range(1.5..6.0),
+            mean_train: rng.random_range(1.5..6.0),
             inelastic_fraction: 1.0,
         };
         let until = rng.random_range(2.0..30.0);

@@ -1,19 +1,19 @@
-//! The hybrid engine: the fast engine while runs are short, the ghost engine after.
+//! The hybrid engine: the fast engine while trains are short, the ghost engine after.
 //!
-//! The ghost engine ([`super::ghost`]) executes one event per run boundary that is
-//! crossed, the fast engine one per collision. Early in a run the elastic runs are a few
-//! particles long, a boundary event saves few collisions and costs more than the
+//! The ghost engine ([`super::ghost`]) executes one event per train boundary that is
+//! crossed, the fast engine one per collision. Early in a run the elastic trains are a
+//! few particles long, a boundary event saves few collisions and costs more than the
 //! collisions it replaces; late they are hundreds long and the ghost engine is the
 //! faster. What the ghost engine's time goes into is mostly the inelastic collisions
-//! (each costs it 30-40 collisions of the fast engine) and the events at run boundaries,
-//! so the hybrid engine runs the fast engine and, at fixed check times (eight per
-//! doubling of `t`, from `t = 1`), looks at the fraction of the collisions since the
-//! previous check that were inelastic and at the runs the ghost engine would cut the
-//! ring into (an `O(N)` scan of the velocities); once the fraction is at most
-//! [`Handoff::inelastic_fraction`] and their mean length at least
-//! [`Handoff::mean_run`], it hands the exact state over (particles as the fast engine
-//! left them, the time, the collision counts) to [`GhostEngine::from_state`] and goes on
-//! with it. The check times and the rule depend only on the state and the counts,
+//! (each costs it 30-40 collisions of the fast engine) and the events at train
+//! boundaries, so the hybrid engine runs the fast engine and, at fixed check times
+//! (eight per doubling of `t`, from `t = 1`), looks at the fraction of the collisions
+//! since the previous check that were inelastic and at the trains the ghost engine
+//! would cut the ring into (an `O(N)` scan of the velocities); once the fraction is at
+//! most [`Handoff::inelastic_fraction`] and their mean length at least
+//! [`Handoff::mean_train`], it hands the exact state over (particles as the fast engine
+//! left them, the time, the collision counts) to [`GhostEngine::from_state`] and goes
+//! on with it. The check times and the rule depend only on the state and the counts,
 //! never on how `advance` is sliced, so the engine is deterministic.
 //!
 //! The hand-off changes nothing physical: both engines are exact, and from the
@@ -33,9 +33,9 @@ use crate::ring::{Ring, Snapshot};
 /// at which both conditions hold.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Handoff {
-    /// The mean length of the elastic runs (particles per run, runs cut greedily from
-    /// particle 0 with the law's elastic window) is at least this.
-    pub mean_run: f64,
+    /// The mean length of the elastic trains (particles per train, trains cut greedily
+    /// from particle 0 with the law's elastic window) is at least this.
+    pub mean_train: f64,
     /// At most this fraction of the collisions since the previous check time were
     /// inelastic (none since then: the condition does not hold).
     pub inelastic_fraction: f64,
@@ -44,41 +44,41 @@ pub struct Handoff {
 impl Default for Handoff {
     fn default() -> Self {
         Handoff {
-            mean_run: DEFAULT_MEAN_RUN,
+            mean_train: DEFAULT_MEAN_TRAIN,
             inelastic_fraction: DEFAULT_INELASTIC_FRACTION,
         }
     }
 }
 
-/// The default [`Handoff::mean_run`]: a floor, below the runs of the hand-off the
+/// The default [`Handoff::mean_train`]: a floor, below the trains of the hand-off the
 /// default fraction gives on the paper's system.
-pub const DEFAULT_MEAN_RUN: f64 = 40.0;
+pub const DEFAULT_MEAN_TRAIN: f64 = 40.0;
 
 /// The default [`Handoff::inelastic_fraction`]: where handing over costs least on the
 /// paper's system, for `delta = 0.001` and `0.008` alike (measured,
-/// `docs/performance.md`, "The ghost engine", fourth round); at equal mean run length
-/// the smaller `delta` has the larger fraction, which a rule on run lengths alone
+/// `docs/performance.md`, "The ghost engine", fourth round); at equal mean train length
+/// the smaller `delta` has the larger fraction, which a rule on train lengths alone
 /// missed.
 pub const DEFAULT_INELASTIC_FRACTION: f64 = 0.022;
 
-/// The mean number of particles per elastic run of velocities `u` (in ring order) for
+/// The mean number of particles per elastic train of velocities `u` (in ring order) for
 /// the window `w`: `u.len()` divided by the number of maximal stretches, cut greedily
 /// from the first particle, whose velocities span at most `w`.
 #[must_use]
-pub fn mean_run(u: impl Iterator<Item = f64>, w: f64) -> f64 {
-    let (mut n, mut runs) = (0usize, 0usize);
+pub fn mean_train(u: impl Iterator<Item = f64>, w: f64) -> f64 {
+    let (mut n, mut trains) = (0usize, 0usize);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in u {
         let (l, h) = (lo.min(v), hi.max(v));
-        if runs == 0 || h - l > w {
-            runs += 1;
+        if trains == 0 || h - l > w {
+            trains += 1;
             (lo, hi) = (v, v);
         } else {
             (lo, hi) = (l, h);
         }
         n += 1;
     }
-    n as f64 / runs.max(1) as f64
+    n as f64 / trains.max(1) as f64
 }
 
 #[derive(Debug, Clone)]
@@ -160,7 +160,7 @@ impl<R: Restitution> HybridEngine<R> {
             return;
         }
         let w = self.law.elastic_up_to();
-        if mean_run(fast.particles().iter().map(|p| p.u), w) < self.rule.mean_run {
+        if mean_train(fast.particles().iter().map(|p| p.u), w) < self.rule.mean_train {
             return;
         }
         let now = fast.now();
@@ -194,8 +194,9 @@ impl<R: Restitution> Engine for HybridEngine<R> {
             match &mut self.inner {
                 Inner::Ghost(g) => return g.advance_with(until, sink),
                 Inner::Fast(f) => {
-                    // past the last finite check time (`2^1024`), no more checks: without
-                    // this, `until = +inf` on a gas with no events left would check forever
+                    // past the last finite check time (`2^1024`), no more checks:
+                    // without this, `until = +inf` on a gas with no events left would
+                    // check forever
                     let t = check_time(self.check);
                     if t > until || t == f64::INFINITY {
                         return f.advance_with(until, sink);
@@ -247,13 +248,13 @@ mod tests {
     use crate::restitution::{Constant, Step};
 
     #[test]
-    fn mean_run_of_a_few_velocities() {
+    fn mean_train_of_a_few_velocities() {
         assert_eq!(
-            mean_run([0.0, 0.1, 0.5, 0.55, 2.0].into_iter(), 0.2),
+            mean_train([0.0, 0.1, 0.5, 0.55, 2.0].into_iter(), 0.2),
             5.0 / 3.0
         );
-        assert_eq!(mean_run([1.0, 2.0].into_iter(), f64::INFINITY), 2.0);
-        assert_eq!(mean_run([1.0, 2.0].into_iter(), 0.0), 1.0);
+        assert_eq!(mean_train([1.0, 2.0].into_iter(), f64::INFINITY), 2.0);
+        assert_eq!(mean_train([1.0, 2.0].into_iter(), 0.0), 1.0);
     }
 
     /// The system of the hand-off tests: N = 3000, a wide elastic window.
@@ -274,13 +275,13 @@ mod tests {
         )
     }
 
-    /// It hands over once the runs are long, and the slicing of `advance` changes
+    /// It hands over once the trains are long, and the slicing of `advance` changes
     /// nothing: the same hand-off time and the same state.
     #[test]
     fn hands_over_once_and_independently_of_slicing() {
         let (ring, law) = system();
         let rule = Handoff {
-            mean_run: 8.0,
+            mean_train: 8.0,
             inelastic_fraction: 1.0,
         };
         let mut a = HybridEngine::with_handoff(ring.clone(), law, rule);
@@ -298,20 +299,20 @@ mod tests {
         assert!(a.events() < a.counters().collisions);
     }
 
-    /// The inelastic fraction holds the hand-off back past the mean-run rule alone, and
+    /// The inelastic fraction holds the hand-off back past the mean-train rule alone, and
     /// it too is independent of the slicing.
     #[test]
     fn inelastic_fraction_holds_the_handoff_back() {
         let (ring, law) = system();
-        let by_runs = Handoff {
-            mean_run: 8.0,
+        let by_trains = Handoff {
+            mean_train: 8.0,
             inelastic_fraction: 1.0,
         };
         let both = Handoff {
-            mean_run: 8.0,
+            mean_train: 8.0,
             inelastic_fraction: 0.05,
         };
-        let mut a = HybridEngine::with_handoff(ring.clone(), law, by_runs);
+        let mut a = HybridEngine::with_handoff(ring.clone(), law, by_trains);
         let mut b = HybridEngine::with_handoff(ring.clone(), law, both);
         let mut c = HybridEngine::with_handoff(ring, law, both);
         a.advance(200.0).unwrap();
@@ -327,7 +328,7 @@ mod tests {
     }
 
     /// No collisions between two checks: the fraction `0 / 0` does not let it hand
-    /// over, though the one run spans the whole ring.
+    /// over, though the one train spans the whole ring.
     #[test]
     fn no_collisions_no_handoff() {
         use crate::ring::Particle;
@@ -349,7 +350,7 @@ mod tests {
         assert_eq!(e.handed_at(), None);
     }
 
-    /// No elastic window: runs are single particles and it never hands over.
+    /// No elastic window: trains are single particles and it never hands over.
     #[test]
     fn no_window_never_hands_over() {
         let ring = InitialState {

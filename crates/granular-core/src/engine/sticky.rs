@@ -1,6 +1,6 @@
 //! Ballistic aggregation: the sticky gas (`r0 = 0`, `delta = 0`, SPEC §1 and §5).
 //!
-//! Particles that meet stick. An *aggregate* of mass `m` (a run of `m` consecutive
+//! Particles that meet stick. An *aggregate* of mass `m` (a stretch of `m` consecutive
 //! particle labels) and momentum `p` moves freely at velocity `u = p / m`; when two
 //! neighbouring aggregates meet they become one, with
 //!

@@ -1,22 +1,22 @@
-//! One arena for the storage of every run.
+//! One arena for the storage of every train.
 //!
-//! A run lives in a **block** of `p = 2^c` slots ("class" `c`): its ghosts (plus the
+//! A train lives in a **block** of `p = 2^c` slots ("class" `c`): its ghosts (plus the
 //! two sentinels of [`super::envelope`]), the internal nodes and velocity ranges of its
 //! kinetic tournament (`p` entries, the first unused), the occupancy bits of the slots,
 //! and the bitset of its members' keys ([`super::crossings`], `max(64, 4p)` bits).
 //! Blocks of one class sit side by side in a handful of vectors per class and are
-//! recycled through a free list, so creating, growing, merging and freeing runs does
-//! not allocate once the arena has reached its working size, and a run's data is
-//! contiguous. As runs grow the small classes empty out: [`Arena::compact`] moves the
+//! recycled through a free list, so creating, growing, merging and freeing trains does
+//! not allocate once the arena has reached its working size, and a train's data is
+//! contiguous. As trains grow the small classes empty out: [`Arena::compact`] moves the
 //! live blocks of each class to its front and gives the rest back, so memory follows
-//! the live runs rather than the peak of each class.
+//! the live trains rather than the peak of each class.
 
 use super::envelope::{Envelope, Ghost, Node, Range, SCAN_SLOTS, TOP_SENTINEL};
 
 /// Classes `0..CLASSES`: blocks of up to `2^(CLASSES - 1)` slots.
 const CLASSES: usize = 24;
 
-/// Where a run's storage is: its class and its index among the blocks of that class.
+/// Where a train's storage is: its class and its index among the blocks of that class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Block {
     pub(crate) class: u8,
@@ -62,7 +62,7 @@ struct Class {
     blocks: u32,
 }
 
-/// The storage of every run (see the module docs).
+/// The storage of every train (see the module docs).
 #[derive(Debug, Clone)]
 pub(crate) struct Arena {
     classes: Vec<Class>,
@@ -75,8 +75,8 @@ impl Arena {
         }
     }
 
-    /// The class for a run of `m` members: room for half as many more; a single ghost
-    /// gets a block of one slot (early on nearly every run is one ghost, and a block of
+    /// The class for a train of `m` members: room for half as many more; a single ghost
+    /// gets a block of one slot (early on nearly every train is one ghost, and a block of
     /// two would take 1.9 MB more at N = 20000; a join grows it by copying).
     pub(crate) fn class_for(m: usize) -> u8 {
         if m == 1 {
@@ -96,7 +96,7 @@ impl Arena {
                 let i = c.blocks;
                 c.blocks += 1;
                 // grow by a quarter, not by doubling: capacity beyond the blocks in use
-                // is memory no run holds
+                // is memory no train holds
                 let blocks = c.blocks as usize;
                 let want = |v: usize| (blocks + blocks / 4 + 1) * v;
                 grow(&mut c.ghosts, want(p + 2));

@@ -1,18 +1,18 @@
-//! Counting the collisions inside runs without executing them.
+//! Counting the collisions inside trains without executing them.
 //!
-//! Two members of a run are straight lines while both are members, so they cross at
+//! Two members of a train are straight lines while both are members, so they cross at
 //! most once, and every crossing is one elastic collision of the real gas. Each member
 //! carries a key that orders it against the other members as they stood when it joined:
 //! a ghost joining at the top gets a key above every other, one joining at the bottom a
-//! key below, and when two runs merge the right one's members are keyed above the left
-//! one's (the runs met at their boundary, so every left member was behind every right
-//! one). Keys are bit positions in a per-run bitset.
+//! key below, and when two trains merge the right one's members are keyed above the left
+//! one's (the trains met at their boundary, so every left member was behind every right
+//! one). Keys are bit positions in a per-train bitset.
 //!
-//! - **A ghost leaving at the top** (the run's rightmost particle collides with the next
-//!   run) has passed exactly the members that were above it in key order: a member above
-//!   it that it had not passed would still be ahead of it. So its crossings are a rank
-//!   query, the number of set bits above its key ([`count_between`]); at the bottom, the
-//!   set bits below.
+//! - **A ghost leaving at the top** (the train's rightmost particle collides with the
+//!   next train) has passed exactly the members that were above it in key order: a
+//!   member above it that it had not passed would still be ahead of it. So its
+//!   crossings are a rank query, the number of set bits above its key
+//!   ([`count_between`]); at the bottom, the set bits below.
 //! - **At an observation time** the remaining crossings are the inversions between key
 //!   order and real order, counted by a merge sort ([`real_order`]) in `O(m log m)`,
 //!   whatever their number. The order of a pair is [`overtook`]: the faster of two
@@ -63,7 +63,7 @@ pub(crate) fn count_between(words: &[u64], lo: i64, hi: i64) -> u64 {
     u64::from(n)
 }
 
-/// The members above key `k` among the `m - 1` others of a run whose keys lie in
+/// The members above key `k` among the `m - 1` others of a train whose keys lie in
 /// `kmin..=kmax`, counting whichever side of `k` is shorter.
 #[inline]
 pub(crate) fn count_above(words: &[u64], k: i64, kmin: i64, kmax: i64, m: u64) -> u64 {
@@ -97,7 +97,7 @@ pub(crate) fn real_order(members: &mut [(f64, Ghost)], w: f64, buf: &mut Vec<(f6
         return 0;
     }
     if n <= 16 {
-        // insertion sort: the same order for short runs, without the merging overhead
+        // insertion sort: the same order for short trains, without the merging overhead
         let mut crossed = 0;
         for i in 1..n {
             let mut j = i;

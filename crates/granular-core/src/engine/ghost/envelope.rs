@@ -1,10 +1,10 @@
-//! The kinetic envelope of one run: a kinetic tournament over its ghost lines.
+//! The kinetic envelope of one train: a kinetic tournament over its ghost lines.
 //!
-//! A run's members move as free lines `x + u (s - t)` while they are members. The
+//! A train's members move as free lines `x + u (s - t)` while they are members. The
 //! tournament is a complete binary tree over `p` slots (a power of two; leaves
 //! `p..2p`, internal nodes `1..p`, node `v` has children `2v`, `2v + 1`). Every node
 //! holds, at the time it was last computed, the winner of its subtree for the **top**
-//! (largest position: the run's rightmost particle) and for the **bottom** (smallest:
+//! (largest position: the train's rightmost particle) and for the **bottom** (smallest:
 //! the leftmost), and for each side a *validity*: the earliest time at which any
 //! certificate in its subtree fails. A node's own certificate is the time the losing
 //! child's winner overtakes the winning child's (never, if it is not faster outwards).
@@ -28,7 +28,7 @@
 //! **Leaf order.** Any order is correct; the order decides how often certificates fail.
 //! Siblings in position order are the pairs that collide next, and their certificates
 //! fail at the collision rate; siblings in velocity order overtake each other slowly
-//! (measured in `docs/performance.md`, "The ghost engine"). Runs are therefore built
+//! (measured in `docs/performance.md`, "The ghost engine"). Trains are therefore built
 //! with their ghosts spread over the slots in velocity order, and a joining ghost takes
 //! the free slot nearest its velocity's place ([`Envelope::slot_near`]); a ghost moved
 //! across a boundary takes the one nearest the ghost it has just passed
@@ -38,13 +38,13 @@ use super::free_slots::nearest_zero;
 
 /// Blocks of at most this many slots keep no tournament winners: their root (top,
 /// bottom and validities) is found by a scan of the members ([`Envelope::scan`]), whose
-/// validities are the exact times the top or bottom changes, so a small run's
+/// validities are the exact times the top or bottom changes, so a small train's
 /// certificates fail only when its top or bottom does. Their velocity ranges are kept
 /// as in larger blocks (for [`Envelope::slot_near`]).
 pub(crate) const SCAN_SLOTS: usize = 8;
 
 /// A free ghost line: position `x` at time `t`, velocity `u`, and the key that orders it
-/// against the other members of its run as they stood when it joined.
+/// against the other members of its train as they stood when it joined.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Ghost {
     pub(crate) x: f64,
@@ -189,7 +189,7 @@ fn duel<const UP: bool>(a: Side<'_>, b: Side<'_>, now: f64) -> (u32, f64) {
     (w.slot, w.valid.min(l.valid.max(bound)))
 }
 
-/// A run's envelope, borrowed from the arena: `p` slots of ghosts (plus the two
+/// A train's envelope, borrowed from the arena: `p` slots of ghosts (plus the two
 /// sentinels at `p` and `p + 1`), the `p - 1` internal nodes and velocity ranges
 /// (index `1..p`; a leaf's are read off its slot), and the occupancy bits of the slots.
 #[derive(Debug)]
@@ -289,13 +289,13 @@ impl Envelope<'_> {
         }
     }
 
-    /// The root: the run's top and bottom and their validities.
+    /// The root: the train's top and bottom and their validities.
     #[cfg(test)]
     pub(crate) fn root(&self) -> Node {
         self.child(1).0
     }
 
-    /// The velocity range of the run.
+    /// The velocity range of the train.
     #[cfg(test)]
     pub(crate) fn root_range(&self) -> Range {
         self.child(1).1

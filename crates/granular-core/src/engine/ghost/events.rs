@@ -1,5 +1,5 @@
-//! The ghost engine's events: a collision between two runs, and what it does to them
-//! (ghosts leaving and joining, new runs; the merges that follow are in
+//! The ghost engine's events: a collision between two trains, and what it does to them
+//! (ghosts leaving and joining, new trains; the merges that follow are in
 //! [`super::merge`]), certificate failures, predictions.
 
 use super::arena::{Arena, Block, key_words};
@@ -10,7 +10,7 @@ use crate::collision::collide;
 use crate::engine::Collision;
 use crate::restitution::Restitution;
 
-/// Time at which ghost `a` (the left run's top) reaches ghost `b` (the right run's
+/// Time at which ghost `a` (the left train's top) reaches ghost `b` (the right train's
 /// bottom, `offset` added to its position), computed at `now`; the arithmetic of
 /// [`crate::engine::predict`] on ghost lines.
 #[inline(always)]
@@ -24,10 +24,10 @@ fn meeting(a: &Ghost, b: &Ghost, offset: f64, now: f64) -> f64 {
     }
 }
 
-/// A run's bottom or top as the pair beside it reads it: block, slot, ghost, validity.
+/// A train's bottom or top as the pair beside it reads it: block, slot, ghost, validity.
 type Face = (Block, u32, Ghost, f64);
 
-/// What the pairs beside a collision read of its two runs, before it.
+/// What the pairs beside a collision read of its two trains, before it.
 #[derive(Debug, Clone, Copy)]
 struct Beside {
     a_bottom: Face,
@@ -39,18 +39,18 @@ impl<R: Restitution> GhostEngine<R> {
     /// Predicts the next event of the pair `(a, next(a))` and files it under `a`.
     pub(super) fn predict(&mut self, a: u32) {
         let (time, pending, hit) = self.prediction(a);
-        let run = &mut self.runs[a as usize];
-        run.hit = hit;
-        run.pending = pending;
+        let train = &mut self.trains[a as usize];
+        train.hit = hit;
+        train.pending = pending;
         self.queue.set(a, time);
     }
 
     /// The next event of the pair `(a, next(a))` at `now`: its time, kind, and the slots
     /// of `a`'s top and `next(a)`'s bottom.
     fn prediction(&self, a: u32) -> (f64, Pending, (u32, u32)) {
-        let b = self.runs[a as usize].next;
+        let b = self.trains[a as usize].next;
         let off = self.offset_into(b);
-        let (ba, bb) = (self.runs[a as usize].block, self.runs[b as usize].block);
+        let (ba, bb) = (self.trains[a as usize].block, self.trains[b as usize].block);
         let (na, nb) = (self.arena.root(ba), self.arena.root(bb));
         let top = self.arena.ghost(ba, na.top);
         let bottom = self.arena.ghost(bb, nb.bot);
@@ -75,11 +75,11 @@ impl<R: Restitution> GhostEngine<R> {
     #[cfg(debug_assertions)]
     fn check_prediction(&self, a: u32) {
         let (time, pending, hit) = self.prediction(a);
-        let run = &self.runs[a as usize];
+        let train = &self.trains[a as usize];
         let filed = self.queue.get(a);
-        let next = &self.runs[run.next as usize];
+        let next = &self.trains[train.next as usize];
         let (top, bottom) = (
-            self.arena.ghost(run.block, hit.0),
+            self.arena.ghost(train.block, hit.0),
             self.arena.ghost(next.block, hit.1),
         );
         let g = top.u - bottom.u;
@@ -90,7 +90,7 @@ impl<R: Restitution> GhostEngine<R> {
             0.0
         };
         let near = (filed - time).abs() <= 1e-9 * time.abs().max(1.0) + rounding;
-        let same = (run.pending, run.hit) == (pending, hit);
+        let same = (train.pending, train.hit) == (pending, hit);
         let ok = filed >= self.now
             && if same && pending != Pending::Collision {
                 filed == time
@@ -99,71 +99,71 @@ impl<R: Restitution> GhostEngine<R> {
             };
         assert!(
             ok,
-            "run {a}: kept prediction {:?} {:?} at {filed}, fresh {pending:?} {hit:?} at {time}, now {}",
-            run.pending, run.hit, self.now
+            "train {a}: kept prediction {:?} {:?} at {filed}, fresh {pending:?} {hit:?} at {time}, now {}",
+            train.pending, train.hit, self.now
         );
     }
 
-    /// A certificate of run `a`'s top failed at `time`.
+    /// A certificate of train `a`'s top failed at `time`.
     pub(super) fn top_certificate(&mut self, a: u32, time: f64) {
-        let block = self.runs[a as usize].block;
+        let block = self.trains[a as usize].block;
         self.stats.top_certificates += 1;
         let before = self.arena.root(block).top;
         self.stats.certificate_nodes += u64::from(self.arena.envelope(block).fix_top(time));
         self.stats.root_changes += u64::from(self.arena.root(block).top != before);
-        self.stats.small_run_certificates += u64::from(self.runs[a as usize].len <= 8);
+        self.stats.small_train_certificates += u64::from(self.trains[a as usize].len <= 8);
         self.stats.small_root_changes +=
-            u64::from(self.runs[a as usize].len <= 8 && self.arena.root(block).top != before);
+            u64::from(self.trains[a as usize].len <= 8 && self.arena.root(block).top != before);
         self.predict(a);
     }
 
-    /// A certificate of the bottom of the run after `a` failed at `time`.
+    /// A certificate of the bottom of the train after `a` failed at `time`.
     pub(super) fn bottom_certificate(&mut self, a: u32, time: f64) {
-        let b = self.runs[a as usize].next;
-        let block = self.runs[b as usize].block;
+        let b = self.trains[a as usize].next;
+        let block = self.trains[b as usize].block;
         self.stats.bottom_certificates += 1;
         let before = self.arena.root(block).bot;
         self.stats.certificate_nodes += u64::from(self.arena.envelope(block).fix_bottom(time));
         self.stats.root_changes += u64::from(self.arena.root(block).bot != before);
-        self.stats.small_run_certificates += u64::from(self.runs[b as usize].len <= 8);
+        self.stats.small_train_certificates += u64::from(self.trains[b as usize].len <= 8);
         self.stats.small_root_changes +=
-            u64::from(self.runs[b as usize].len <= 8 && self.arena.root(block).bot != before);
+            u64::from(self.trains[b as usize].len <= 8 && self.arena.root(block).bot != before);
         self.predict(a);
     }
 
-    /// Executes the predicted collision between run `a`'s top and the next run's bottom
-    /// at `time`, then updates the runs around it.
+    /// Executes the predicted collision between train `a`'s top and the next train's
+    /// bottom at `time`, then updates the trains around it.
     pub(super) fn collide(&mut self, a: u32, time: f64) -> Collision {
-        let b = self.runs[a as usize].next;
+        let b = self.trains[a as usize].next;
         let off = self.offset_into(b);
-        let (sa, sb) = self.runs[a as usize].hit;
-        let ra = self.runs[a as usize];
+        let (sa, sb) = self.trains[a as usize].hit;
+        let ra = self.trains[a as usize];
         debug_assert_eq!(
             self.arena.root(ra.block).top,
             sa,
-            "stale top of run {a} at {time}"
+            "stale top of train {a} at {time}"
         );
         debug_assert_eq!(
-            self.arena.root(self.runs[b as usize].block).bot,
+            self.arena.root(self.trains[b as usize].block).bot,
             sb,
-            "stale bottom of run {b} at {time}"
+            "stale bottom of train {b} at {time}"
         );
         let gap = ra.lo + ra.len - 1;
         let ga = self.arena.ghost(ra.block, sa);
-        let gb = self.arena.ghost(self.runs[b as usize].block, sb);
+        let gb = self.arena.ghost(self.trains[b as usize].block, sb);
         let meet = 0.5 * (ga.at(time) + (gb.at(time) + off));
         let g = ga.u - gb.u;
         let r = self.law.coefficient(g);
         let (ua, ub) = collide(ga.u, gb.u, r);
         self.stats.collisions += 1;
-        // An elastic collision where one of the two ghosts fits the other run beside
+        // An elastic collision where one of the two ghosts fits the other train beside
         // the ghost it has passed is executed by moving it there (`move_across`); it is
-        // then counted as a crossing inside that run, which needs `g <= w` (see
+        // then counted as a crossing inside that train, which needs `g <= w` (see
         // `crossings::overtook`), not only `r == 1`.
         let movable = r == 1.0 && g <= self.w && a != b && b != self.first;
         let across = if movable && ra.len >= 2 && self.fits(b, ga.u) {
             Some(true)
-        } else if movable && self.runs[b as usize].len >= 2 && self.fits(a, gb.u) {
+        } else if movable && self.trains[b as usize].len >= 2 && self.fits(a, gb.u) {
             Some(false)
         } else {
             None
@@ -185,8 +185,8 @@ impl<R: Restitution> GhostEngine<R> {
         };
         self.touched.clear();
         // The pairs beside this one read `a`'s bottom and `b`'s top: if the event leaves
-        // both as they were and changes no run's extent, their predictions stand.
-        let beside = (a != b && self.runs[a as usize].prev != b).then(|| Beside {
+        // both as they were and changes no train's extent, their predictions stand.
+        let beside = (a != b && self.trains[a as usize].prev != b).then(|| Beside {
             a_bottom: self.face(a, false),
             b_top: self.face(b, true),
             structure: self.structure(),
@@ -194,7 +194,7 @@ impl<R: Restitution> GhostEngine<R> {
         if let Some(down) = across {
             self.move_across(a, b, down, (sa, sb), (ga, gb), time);
         } else if a == b {
-            // One run round the ring: its bottom leaves first, so that a top that has
+            // One train round the ring: its bottom leaves first, so that a top that has
             // passed the bottom (key below it) counts that crossing.
             self.leave(a, sb, gb.key, false);
             self.leave(a, sa, ga.key, true);
@@ -207,12 +207,12 @@ impl<R: Restitution> GhostEngine<R> {
         }
         #[cfg(debug_assertions)]
         {
-            let mut r = self.runs[a as usize].prev;
+            let mut r = self.trains[a as usize].prev;
             for _ in 0..6 {
                 if !self.vacant.iter().any(|v| v.0 == r) {
-                    self.check_run(r, "before refill");
+                    self.check_train(r, "before refill");
                 }
-                r = self.runs[r as usize].next;
+                r = self.trains[r as usize].next;
             }
         }
         self.refill_vacancies();
@@ -220,8 +220,8 @@ impl<R: Restitution> GhostEngine<R> {
         self.touched.push(b);
         #[cfg(debug_assertions)]
         for &r in &self.touched {
-            if self.runs[r as usize].live {
-                self.check_run(r, "placed");
+            if self.trains[r as usize].live {
+                self.check_train(r, "placed");
             }
         }
         self.merge_and_predict(beside.map(|x| (a, b, x)));
@@ -231,12 +231,12 @@ impl<R: Restitution> GhostEngine<R> {
         Collision { time, gap, g, r }
     }
 
-    /// Executes an elastic collision at `time` between run `a`'s top ghost and the
+    /// Executes an elastic collision at `time` between train `a`'s top ghost and the
     /// bottom ghost of `b = next(a)` (slots `s`, ghosts `g`) by moving one of them
     /// across: `a`'s top into `b`, keyed below `b`'s bottom, which stays where it is
     /// (`down`: the boundary moves down by one particle), or `b`'s bottom into `a`,
     /// keyed above `a`'s top. The moved line is stamped at the position of the ghost it
-    /// has passed, so the two are level at `time`. One ghost changes run instead of
+    /// has passed, so the two are level at `time`. One ghost changes train instead of
     /// two. The collision is not counted here: in key order the moved ghost and the one
     /// it has passed are inverted, a crossing that [`crossings`] counts with the others.
     fn move_across(
@@ -269,73 +269,73 @@ impl<R: Restitution> GhostEngine<R> {
             beside as usize,
             down,
         );
-        let ra = self.runs[a as usize];
-        self.runs[b as usize].lo = ra.lo + ra.len;
+        let ra = self.trains[a as usize];
+        self.trains[b as usize].lo = ra.lo + ra.len;
     }
 
-    /// Checks run `x`'s bookkeeping (debug builds): members, keys and their bounds.
+    /// Checks train `x`'s bookkeeping (debug builds): members, keys and their bounds.
     #[cfg(debug_assertions)]
-    pub(super) fn check_run(&self, x: u32, what: &str) {
-        let run = &self.runs[x as usize];
-        let keys = self.arena.key_bits(run.block);
-        let members: Vec<Ghost> = self.arena.members(run.block).collect();
+    pub(super) fn check_train(&self, x: u32, what: &str) {
+        let train = &self.trains[x as usize];
+        let keys = self.arena.key_bits(train.block);
+        let members: Vec<Ghost> = self.arena.members(train.block).collect();
         assert_eq!(
             members.len(),
-            run.len as usize,
-            "{what}: run {x} members; run {run:?}, vacant {:?}, stats {:?}",
+            train.len as usize,
+            "{what}: train {x} members; train {train:?}, vacant {:?}, stats {:?}",
             self.vacant,
             self.stats
         );
         let set: u32 = keys.iter().map(|w| w.count_ones()).sum();
-        assert_eq!(set as usize, members.len(), "{what}: run {x} key bits");
+        assert_eq!(set as usize, members.len(), "{what}: train {x} key bits");
         for g in &members {
             assert!(
-                g.key >= run.kmin && g.key <= run.kmax,
-                "{what}: run {x} key {} outside {}..={}",
+                g.key >= train.kmin && g.key <= train.kmax,
+                "{what}: train {x} key {} outside {}..={}",
                 g.key,
-                run.kmin,
-                run.kmax
+                train.kmin,
+                train.kmax
             );
             assert!(
                 keys[g.key as usize / 64] >> (g.key % 64) & 1 == 1,
-                "{what}: run {x} key {} not set",
+                "{what}: train {x} key {} not set",
                 g.key
             );
         }
     }
 
-    /// Ghost `key` in slot `slot` leaves run `x` at its top (`top`) or bottom, counting
+    /// Ghost `key` in slot `slot` leaves train `x` at its top (`top`) or bottom, counting
     /// the members it has passed.
     fn leave(&mut self, x: u32, slot: u32, key: i64, top: bool) {
         #[cfg(debug_assertions)]
-        self.check_run(x, "leave");
-        let run = self.runs[x as usize];
-        let (mut env, keys) = self.arena.parts(run.block);
-        let m = u64::from(run.len);
+        self.check_train(x, "leave");
+        let train = self.trains[x as usize];
+        let (mut env, keys) = self.arena.parts(train.block);
+        let m = u64::from(train.len);
         let passed = if top {
-            crossings::count_above(keys, key, run.kmin, run.kmax, m)
+            crossings::count_above(keys, key, train.kmin, train.kmax, m)
         } else {
-            crossings::count_below(keys, key, run.kmin, run.kmax, m)
+            crossings::count_below(keys, key, train.kmin, train.kmax, m)
         };
         crossings::remove(keys, key);
         env.vacate(slot as usize);
-        self.vacant.push((x, run.block, slot));
+        self.vacant.push((x, train.block, slot));
         self.counters.collisions += passed;
         self.counters.elastic += passed;
-        self.runs[x as usize].len -= 1;
+        self.trains[x as usize].len -= 1;
     }
 
     /// Compacts the arena when more than a quarter of it (and more than 256 KB) is
-    /// free blocks: runs grow and merge, so the small classes empty out over a run.
+    /// free blocks: trains grow and merge, so the small classes empty out over a run.
     fn tidy_arena(&mut self) {
         let (free, all) = self.arena.usage();
         if free > (1 << 18) && 4 * free > all {
-            let runs = self
-                .runs
+            let trains = self
+                .trains
                 .iter_mut()
                 .filter(|r| r.live)
                 .map(|r| &mut r.block);
-            self.arena.compact(runs);
+            self.arena.compact(trains);
             self.stats.compactions_of_arena += 1;
         }
     }
@@ -343,7 +343,7 @@ impl<R: Restitution> GhostEngine<R> {
     /// Completes the departures of the slots left vacant (see [`Self::insert`]).
     fn refill_vacancies(&mut self) {
         while let Some((x, block, slot)) = self.vacant.pop() {
-            if self.runs[x as usize].block == block {
+            if self.trains[x as usize].block == block {
                 let n = self
                     .arena
                     .envelope(block)
@@ -353,30 +353,30 @@ impl<R: Restitution> GhostEngine<R> {
         }
     }
 
-    /// Whether a ghost of velocity `u` fits run `x`'s window.
+    /// Whether a ghost of velocity `u` fits train `x`'s window.
     #[inline]
     fn fits(&self, x: u32, u: f64) -> bool {
-        let run = &self.runs[x as usize];
-        run.len == 0 || self.arena.range(run.block).span_with(u) <= self.w
+        let train = &self.trains[x as usize];
+        train.len == 0 || self.arena.range(train.block).span_with(u) <= self.w
     }
 
-    /// Ghost `g` (an outgoing ghost of a collision, at the meeting point) joins run `x`
-    /// at its top (`top`) or bottom if its velocity fits `x`'s window, else forms a run
+    /// Ghost `g` (an outgoing ghost of a collision, at the meeting point) joins train `x`
+    /// at its top (`top`) or bottom if its velocity fits `x`'s window, else forms a train
     /// of its own next to `x`.
     fn join(&mut self, x: u32, g: Ghost, top: bool) {
         if !self.fits(x, g.u) {
-            self.new_run(x, &[g], top);
+            self.new_train(x, &[g], top);
             return;
         }
         let key = self.next_key(x, top);
         self.insert(x, Ghost { key, ..g });
     }
 
-    /// Places the two outgoing ghosts of a collision between runs `a` and `b`
+    /// Places the two outgoing ghosts of a collision between trains `a` and `b`
     /// (`left` in real order before `right`, both at the meeting point) into `a`'s top,
-    /// `b`'s bottom, or new runs between them, whichever windows they fit, without
-    /// making a run that a merge would undo at once. Across the wrap-around point (`b`
-    /// is the first run) each stays on its side, so that labels and positions keep
+    /// `b`'s bottom, or new trains between them, whichever windows they fit, without
+    /// making a train that a merge would undo at once. Across the wrap-around point (`b`
+    /// is the first train) each stays on its side, so that labels and positions keep
     /// their frame: `left` is the last particle, `right` particle 0.
     fn place(&mut self, a: u32, b: u32, left: Ghost, right: Ghost) {
         let wrap = b == self.first;
@@ -394,7 +394,7 @@ impl<R: Restitution> GhostEngine<R> {
                 if !wrap && self.fits(a, right.u) {
                     self.join(a, right, true);
                 } else {
-                    self.new_run(b, &[right], false);
+                    self.new_train(b, &[right], false);
                 }
             }
             // `left` before `right` at `b`'s bottom, or alone after `a`
@@ -402,15 +402,15 @@ impl<R: Restitution> GhostEngine<R> {
                 if !wrap && self.fits(b, left.u) {
                     self.join(b, left, false);
                 } else {
-                    self.new_run(a, &[left], true);
+                    self.new_train(a, &[left], true);
                 }
             }
             (false, false) => {
                 if !wrap && (left.u - right.u).abs() <= self.w {
-                    self.new_run(a, &[left, right], true);
+                    self.new_train(a, &[left, right], true);
                 } else {
-                    self.new_run(a, &[left], true);
-                    self.new_run(b, &[right], false);
+                    self.new_train(a, &[left], true);
+                    self.new_train(b, &[right], false);
                 }
             }
         }
@@ -419,31 +419,31 @@ impl<R: Restitution> GhostEngine<R> {
             let mut r = a;
             while r != b {
                 let (lo, len, next) = {
-                    let run = &self.runs[r as usize];
-                    (run.lo, run.len, run.next)
+                    let train = &self.trains[r as usize];
+                    (train.lo, train.len, train.next)
                 };
-                self.runs[next as usize].lo = lo + len;
+                self.trains[next as usize].lo = lo + len;
                 r = next;
             }
         }
     }
 
-    /// The key for a ghost joining run `x` at its top or bottom (renumbering the run's
-    /// keys if they ran out at that end); updates the run's key bounds.
+    /// The key for a ghost joining train `x` at its top or bottom (renumbering the
+    /// train's keys if they ran out at that end); updates the train's key bounds.
     pub(super) fn next_key(&mut self, x: u32, top: bool) -> i64 {
-        let run = self.runs[x as usize];
-        let kbits = 64 * key_words(run.block.p()) as i64;
-        if run.len == 0 {
+        let train = self.trains[x as usize];
+        let kbits = 64 * key_words(train.block.p()) as i64;
+        if train.len == 0 {
             let k = kbits / 2;
-            let r = &mut self.runs[x as usize];
+            let r = &mut self.trains[x as usize];
             r.kmin = k;
             r.kmax = k;
             return k;
         }
-        if (top && run.kmax + 1 >= kbits) || (!top && run.kmin < 1) {
+        if (top && train.kmax + 1 >= kbits) || (!top && train.kmin < 1) {
             self.compact(x);
         }
-        let r = &mut self.runs[x as usize];
+        let r = &mut self.trains[x as usize];
         if top {
             r.kmax += 1;
             r.kmax
@@ -453,12 +453,12 @@ impl<R: Restitution> GhostEngine<R> {
         }
     }
 
-    /// Renumbers run `x`'s keys to the middle of its bitset, keeping their order.
+    /// Renumbers train `x`'s keys to the middle of its bitset, keeping their order.
     fn compact(&mut self, x: u32) {
         self.stats.compactions += 1;
-        let run = self.runs[x as usize];
-        let kbits = 64 * key_words(run.block.p()) as i64;
-        let (env, keys) = self.arena.parts(run.block);
+        let train = self.trains[x as usize];
+        let kbits = 64 * key_words(train.block.p()) as i64;
+        let (env, keys) = self.arena.parts(train.block);
         let mut slots: Vec<(i64, usize)> = env.members().map(|s| (env.ghosts[s].key, s)).collect();
         slots.sort_unstable();
         let m = slots.len() as i64;
@@ -469,78 +469,78 @@ impl<R: Restitution> GhostEngine<R> {
             env.ghosts[s].key = key;
             crossings::insert(keys, key);
         }
-        let r = &mut self.runs[x as usize];
+        let r = &mut self.trains[x as usize];
         r.kmin = base;
         r.kmax = base + m - 1;
     }
 
-    /// Inserts ghost `g` (its key set) into run `x`: the free slot nearest its place in
+    /// Inserts ghost `g` (its key set) into train `x`: the free slot nearest its place in
     /// velocity order, or a larger block if none is free.
     ///
     /// A slot that a ghost left in this event (still vacant, its winners not yet
     /// recomputed) is taken first: one pass up the tree then does both the departure and
     /// the arrival.
     pub(super) fn insert(&mut self, x: u32, g: Ghost) {
-        let run = self.runs[x as usize];
+        let train = self.trains[x as usize];
         if let Some(k) = self
             .vacant
             .iter()
-            .position(|&(r, b, _)| r == x && b == run.block)
+            .position(|&(r, b, _)| r == x && b == train.block)
         {
             let (_, _, slot) = self.vacant.swap_remove(k);
-            let (mut env, keys) = self.arena.parts(run.block);
+            let (mut env, keys) = self.arena.parts(train.block);
             crossings::insert(keys, g.key);
             self.stats.path_nodes += u64::from(env.refill(slot as usize, Some(g), self.now));
-            self.runs[x as usize].len += 1;
+            self.trains[x as usize].len += 1;
             #[cfg(debug_assertions)]
-            self.check_run(x, "insert into vacancy");
+            self.check_train(x, "insert into vacancy");
             return;
         }
-        let (mut env, keys) = self.arena.parts(run.block);
+        let (mut env, keys) = self.arena.parts(train.block);
         match env.slot_near(g.u) {
             Some(s) => {
                 crossings::insert(keys, g.key);
                 self.stats.path_nodes += u64::from(env.set(s, Some(g), self.now));
-                self.runs[x as usize].len += 1;
+                self.trains[x as usize].len += 1;
             }
             None => {
                 // full: twice the slots, the tree copied (see `Arena::grow`)
-                let block = self.arena.grow(run.block, self.now);
-                self.runs[x as usize].block = block;
+                let block = self.arena.grow(train.block, self.now);
+                self.trains[x as usize].block = block;
                 self.stats.grown += 1;
                 let (mut env, keys) = self.arena.parts(block);
                 let s = env.slot_near(g.u).unwrap_or(1);
                 crossings::insert(keys, g.key);
                 self.stats.path_nodes += u64::from(env.set(s, Some(g), self.now));
-                self.runs[x as usize].len += 1;
+                self.trains[x as usize].len += 1;
             }
         }
         #[cfg(debug_assertions)]
-        self.check_run(x, "insert");
+        self.check_train(x, "insert");
     }
 
-    /// Inserts ghost `g` (its key set) into run `x` in the free slot nearest to slot
+    /// Inserts ghost `g` (its key set) into train `x` in the free slot nearest to slot
     /// `s` (ties to the upper one if `up`): beside the ghost it has just passed, so that
     /// the two share their ancestors and only the nodes below their common one see a
     /// new winner. Falls back to [`Self::insert`] when the block is full.
     fn insert_beside(&mut self, x: u32, g: Ghost, s: usize, up: bool) {
-        let run = self.runs[x as usize];
-        let (mut env, keys) = self.arena.parts(run.block);
+        let train = self.trains[x as usize];
+        let (mut env, keys) = self.arena.parts(train.block);
         let Some(slot) = env.slot_beside(s, up) else {
             self.insert(x, g);
             return;
         };
         crossings::insert(keys, g.key);
         self.stats.path_nodes += u64::from(env.set(slot, Some(g), self.now));
-        self.runs[x as usize].len += 1;
+        self.trains[x as usize].len += 1;
         #[cfg(debug_assertions)]
-        self.check_run(x, "insert beside");
+        self.check_train(x, "insert beside");
     }
 
-    /// A run of the ghosts `g` (in real order), linked after run `x` (`after`) or
+    /// A train of the ghosts `g` (in real order), linked after train `x` (`after`) or
     /// before it.
-    fn new_run(&mut self, x: u32, g: &[Ghost], after: bool) {
-        self.stats.new_runs += 1;
+    fn new_train(&mut self, x: u32, g: &[Ghost], after: bool) {
+        self.stats.new_trains += 1;
         self.scratch.clear();
         self.scratch
             .extend(g.iter().enumerate().map(|(k, g)| Ghost {
@@ -549,40 +549,41 @@ impl<R: Restitution> GhostEngine<R> {
             }));
         let m = g.len() as u32;
         let lo = if after {
-            self.runs[x as usize].lo + self.runs[x as usize].len
+            self.trains[x as usize].lo + self.trains[x as usize].len
         } else {
-            self.runs[x as usize].lo
+            self.trains[x as usize].lo
         };
-        let run = self.store(Arena::class_for(g.len()), lo);
-        let id = match self.free_runs.pop() {
+        let train = self.store(Arena::class_for(g.len()), lo);
+        let id = match self.free_trains.pop() {
             Some(id) => {
-                self.runs[id as usize] = run;
+                self.trains[id as usize] = train;
                 id
             }
             None => {
-                // grown by a quarter, as the arena: at early times there are nearly
-                // as many runs as particles, and doubling would hold memory no run uses
-                let len = self.runs.len();
-                if len == self.runs.capacity() {
-                    self.runs.reserve_exact(len / 4 + 1);
+                // grown by a quarter, as the arena: at early times there are nearly as
+                // many trains as particles, and doubling would hold memory no train
+                // uses
+                let len = self.trains.len();
+                if len == self.trains.capacity() {
+                    self.trains.reserve_exact(len / 4 + 1);
                 }
-                self.runs.push(run);
+                self.trains.push(train);
                 len as u32
             }
         };
         if after {
-            let next = self.runs[x as usize].next;
-            self.runs[id as usize].prev = x;
-            self.runs[id as usize].next = next;
-            self.runs[next as usize].prev = id;
-            self.runs[x as usize].next = id;
+            let next = self.trains[x as usize].next;
+            self.trains[id as usize].prev = x;
+            self.trains[id as usize].next = next;
+            self.trains[next as usize].prev = id;
+            self.trains[x as usize].next = id;
         } else {
-            let prev = self.runs[x as usize].prev;
-            self.runs[id as usize].prev = prev;
-            self.runs[id as usize].next = x;
-            self.runs[prev as usize].next = id;
-            self.runs[x as usize].prev = id;
-            self.runs[x as usize].lo += m;
+            let prev = self.trains[x as usize].prev;
+            self.trains[id as usize].prev = prev;
+            self.trains[id as usize].next = x;
+            self.trains[prev as usize].next = id;
+            self.trains[x as usize].prev = id;
+            self.trains[x as usize].lo += m;
             if x == self.first {
                 self.first = id;
             }
@@ -590,32 +591,33 @@ impl<R: Restitution> GhostEngine<R> {
         self.touched.push(id);
     }
 
-    /// What the pair beside a run reads of it: its bottom (or top) as block, slot,
+    /// What the pair beside a train reads of it: its bottom (or top) as block, slot,
     /// ghost and validity.
     fn face(&self, x: u32, top: bool) -> Face {
-        let block = self.runs[x as usize].block;
+        let block = self.trains[x as usize].block;
         let n = self.arena.root(block);
         let (s, v) = if top { (n.top, n.tv) } else { (n.bot, n.bv) };
         (block, s, self.arena.ghost(block, s), v)
     }
 
-    /// Runs created or merged so far: unchanged over an event, no run changed extent.
+    /// Trains created or merged so far: unchanged over an event, no train changed extent.
     fn structure(&self) -> u64 {
-        self.stats.new_runs + self.stats.merges_inserted + self.stats.merges_rebuilt
+        self.stats.new_trains + self.stats.merges_inserted + self.stats.merges_rebuilt
     }
 
-    /// Merges around every touched run, then re-predicts the pairs on both sides of the
-    /// runs that are left. After a collision between `a` and `b` (`collided`, with what
-    /// the pairs beside them read before it), the pair before `a` is not re-predicted if
-    /// `a`'s bottom is as it was, nor the pair after `b` if `b`'s top is, when no run
-    /// was created or merged: the prediction filed earlier is still the pair's next event.
+    /// Merges around every touched train, then re-predicts the pairs on both sides of
+    /// the trains that are left. After a collision between `a` and `b` (`collided`,
+    /// with what the pairs beside them read before it), the pair before `a` is not
+    /// re-predicted if `a`'s bottom is as it was, nor the pair after `b` if `b`'s top
+    /// is, when no train was created or merged: the prediction filed earlier is still
+    /// the pair's next event.
     fn merge_and_predict(&mut self, collided: Option<(u32, u32, Beside)>) {
         let mut k = 0;
         while k < self.touched.len() {
             let r = self.touched[k];
-            if self.runs[r as usize].live {
+            if self.trains[r as usize].live {
                 while self.try_merge(r) {}
-                let p = self.runs[r as usize].prev;
+                let p = self.trains[r as usize].prev;
                 if p != r && self.try_merge(p) {
                     self.touched.push(p);
                 }
@@ -637,14 +639,14 @@ impl<R: Restitution> GhostEngine<R> {
             self.stats.kept_predictions += u64::from(before) + u64::from(after);
         }
         let mut touched = std::mem::take(&mut self.touched);
-        touched.retain(|&r| self.runs[r as usize].live);
+        touched.retain(|&r| self.trains[r as usize].live);
         touched.sort_unstable();
         touched.dedup();
         for &r in &touched {
             if r != keep_after {
                 self.predict(r);
             }
-            let p = self.runs[r as usize].prev;
+            let p = self.trains[r as usize].prev;
             if r != keep_before && touched.binary_search(&p).is_err() {
                 self.predict(p);
             }
@@ -655,21 +657,21 @@ impl<R: Restitution> GhostEngine<R> {
                 self.check_prediction(keep_after);
             }
             if keep_before != u32::MAX {
-                self.check_prediction(self.runs[keep_before as usize].prev);
+                self.check_prediction(self.trains[keep_before as usize].prev);
             }
         }
         self.touched = touched;
     }
 
-    /// The runs as `(first label, size)` in ring order from particle 0 (for tests).
+    /// The trains as `(first label, size)` in ring order from particle 0 (for tests).
     #[cfg(test)]
     pub(super) fn layout(&self) -> Vec<(u32, u32)> {
         let mut out = Vec::new();
         let mut r = self.first;
         loop {
-            let run: &super::Run = &self.runs[r as usize];
-            out.push((run.lo, run.len));
-            r = run.next;
+            let train: &super::Train = &self.trains[r as usize];
+            out.push((train.lo, train.len));
+            r = train.next;
             if r == self.first {
                 break;
             }

@@ -1,5 +1,5 @@
-//! Merging two neighbouring runs whose velocities fit one window: by inserting the
-//! smaller run's ghosts into the larger one's tree, or by rebuilding both as one.
+//! Merging two neighbouring trains whose velocities fit one window: by inserting the
+//! smaller train's ghosts into the larger one's tree, or by rebuilding both as one.
 
 use super::GhostEngine;
 use super::arena::{Arena, key_words};
@@ -26,21 +26,21 @@ fn merge_by_velocity(a: &[Ghost], b: &[Ghost]) -> Vec<Ghost> {
 }
 
 impl<R: Restitution> GhostEngine<R> {
-    /// Merges run `b = next(a)` into `a` if they are different, do not meet across the
+    /// Merges train `b = next(a)` into `a` if they are different, do not meet across the
     /// wrap-around point and their velocities fit in one window. Returns whether it did.
     pub(super) fn try_merge(&mut self, a: u32) -> bool {
-        let b = self.runs[a as usize].next;
+        let b = self.trains[a as usize].next;
         if b == a || b == self.first {
             return false;
         }
-        let (ra, rb) = (self.runs[a as usize], self.runs[b as usize]);
+        let (ra, rb) = (self.trains[a as usize], self.trains[b as usize]);
         let (ga, gb) = (self.arena.range(ra.block), self.arena.range(rb.block));
         if ga.hi.max(gb.hi) - ga.lo.min(gb.lo) > self.w {
             return false;
         }
         let (ma, mb) = (ra.len as usize, rb.len as usize);
-        debug_assert_eq!(self.arena.members(ra.block).count(), ma, "run {a}");
-        debug_assert_eq!(self.arena.members(rb.block).count(), mb, "run {b}");
+        debug_assert_eq!(self.arena.members(ra.block).count(), ma, "train {a}");
+        debug_assert_eq!(self.arena.members(rb.block).count(), mb, "train {b}");
         let (big, small) = if ma >= mb { (ra, rb) } else { (rb, ra) };
         let room = big.block.p() - big.len as usize;
         let levels = big.block.class as usize + 1;
@@ -81,15 +81,15 @@ impl<R: Restitution> GhostEngine<R> {
             self.stats.merges_rebuilt += 1;
         }
         let after = rb.next;
-        let r = &mut self.runs[a as usize];
+        let r = &mut self.trains[a as usize];
         r.next = after;
         r.len = (ma + mb) as u32;
-        self.runs[after as usize].prev = a;
-        self.runs[b as usize].live = false;
-        self.free_runs.push(b);
+        self.trains[after as usize].prev = a;
+        self.trains[b as usize].live = false;
+        self.free_trains.push(b);
         self.queue.set(b, f64::INFINITY);
         #[cfg(debug_assertions)]
-        self.check_run(a, "merge");
+        self.check_train(a, "merge");
         true
     }
 
@@ -106,17 +106,17 @@ impl<R: Restitution> GhostEngine<R> {
         }
     }
 
-    /// Merges `b = next(a)` into `a` by inserting the smaller run's ghosts (in key
-    /// order, keyed beyond the larger run's end that faces it) into the larger one's
+    /// Merges `b = next(a)` into `a` by inserting the smaller train's ghosts (in key
+    /// order, keyed beyond the larger train's end that faces it) into the larger one's
     /// tree; `a_is_big` says which is the larger. `a` ends up with the larger's block.
     fn merge_inserting(&mut self, a: u32, b: u32, a_is_big: bool) {
         let (big, small) = if a_is_big { (a, b) } else { (b, a) };
-        let sb = self.runs[small as usize].block;
+        let sb = self.trains[small as usize].block;
         self.scratch.clear();
         self.scratch.extend(self.arena.members(sb));
         self.scratch.sort_unstable_by_key(|g| g.key);
         let moved = std::mem::take(&mut self.scratch);
-        // The small run is `b` (above `a`): its ghosts join at the top in key order;
+        // The small train is `b` (above `a`): its ghosts join at the top in key order;
         // or it is `a` (below `b`): they join at the bottom, highest key first.
         if a_is_big {
             for g in &moved {
@@ -132,21 +132,21 @@ impl<R: Restitution> GhostEngine<R> {
         self.scratch = moved;
         self.arena.release(sb);
         if !a_is_big {
-            let rb = self.runs[b as usize];
-            let r = &mut self.runs[a as usize];
+            let rb = self.trains[b as usize];
+            let r = &mut self.trains[a as usize];
             r.block = rb.block;
             r.kmin = rb.kmin;
             r.kmax = rb.kmax;
         }
     }
 
-    /// Moves run `x` to a new block holding the ghosts in `self.scratch` (keys as
+    /// Moves train `x` to a new block holding the ghosts in `self.scratch` (keys as
     /// they are), sized for `m` of them, and gives the old block back.
     /// The ghosts are taken in the order they are in: in velocity order, or nearly
     /// (slot order, which is velocity order up to the joins that found no free slot at
     /// their place), which only changes how often certificates fail.
     fn restore(&mut self, x: u32, m: usize) {
-        let run = self.runs[x as usize];
+        let train = self.trains[x as usize];
         let block = self.arena.alloc(Arena::class_for(m));
         let p = block.p();
         let (mut env, keys) = self.arena.parts(block);
@@ -159,8 +159,8 @@ impl<R: Restitution> GhostEngine<R> {
             kmax = kmax.max(g.key);
         }
         env.build(self.now);
-        self.arena.release(run.block);
-        let r = &mut self.runs[x as usize];
+        self.arena.release(train.block);
+        let r = &mut self.trains[x as usize];
         r.block = block;
         r.len = m as u32;
         r.kmin = kmin;

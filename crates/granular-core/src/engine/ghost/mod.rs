@@ -1,69 +1,72 @@
 //! The ghost engine: the pass-through picture with kinetic envelopes, polylogarithmic
-//! per event in the size of the runs.
+//! per event in the size of the trains.
 //!
 //! With equal masses an elastic collision swaps two velocities, so the unlabeled state
 //! evolves as "ghosts" that pass through each other. This engine cuts the ring into
-//! **runs**: stretches of consecutive particles whose velocities span
-//! at most `w` (the law's [`Restitution::elastic_up_to`], `delta` for the step law).
-//! Every collision inside a run is elastic, so a run's members move as free lines and
-//! nothing inside it is an event. Events are the collisions between neighbouring runs
-//! (the top of the left run's ghosts meets the bottom of the right run's), executed as
-//! the real collision with the law's coefficient, and the failures of the certificates
-//! that say which ghost is a run's top or bottom. The real particles of a run are its
-//! ghosts in position order; the wrap-around point of the ring is always a run
+//! **trains**: stretches of consecutive particles whose velocities span at most `w` (the
+//! law's [`Restitution::elastic_up_to`], `delta` for the step law). Every collision
+//! inside a train is elastic, so a train's members move as free lines and nothing
+//! inside it is an event. Events are the collisions between neighbouring trains (the top
+//! of the left train's ghosts meets the bottom of the right train's), executed as the
+//! real collision with the law's coefficient, and the failures of the certificates that
+//! say which ghost is a train's top or bottom. The real particles of a train are its
+//! ghosts in position order; the wrap-around point of the ring is always a train
 //! boundary, so labels stay contiguous.
 //!
-//! What makes it polylogarithmic where a rescan of a run per event (the retired runs
+//! What makes it polylogarithmic where a rescan of a train per event (the retired runs
 //! engine's, `docs/performance.md`) is linear:
 //!
-//! - **Kinetic envelopes** (`envelope`): a run's top and bottom are the roots of a
+//! - **Kinetic envelopes** (`envelope`): a train's top and bottom are the roots of a
 //!   kinetic tournament over its ghosts, kept in velocity order; a ghost leaving or
 //!   joining recomputes one leaf-to-root path, and a pair's next event is the earlier
 //!   of the two boundary ghosts' meeting and the first certificate that could change
-//!   one of them. Runs in blocks of at most `envelope::SCAN_SLOTS` slots have no tree:
+//!   one of them. Trains in blocks of at most `envelope::SCAN_SLOTS` slots have no tree:
 //!   a scan of their members gives the top, the bottom and the exact times they change.
 //! - **Crossings by rank** (`crossings`): a ghost leaving at the top has passed the
-//!   members above it in key order, a count of bits in the run's key bitset; the
-//!   crossings still inside runs at an observation time are inversions, counted by a
+//!   members above it in key order, a count of bits in the train's key bitset; the
+//!   crossings still inside trains at an observation time are inversions, counted by a
 //!   merge sort.
-//! - **A queue over run pairs** (`queue`), not over gaps: hundreds of entries late.
-//! - **One arena** (`arena`) for every run's ghosts, tree and bitsets.
+//! - **A queue over train pairs** (`queue`), not over gaps: hundreds of entries late.
+//! - **One arena** (`arena`) for every train's ghosts, tree and bitsets.
 //!
-//! An elastic collision between runs moves one ghost across the boundary when the run
-//! on the other side can take it: the left run's top joins the right run beside the
-//! bottom ghost it has just passed (or the right run's bottom joins the left run), and
-//! the boundary moves by one particle. The passed ghost stays in its slot, so one ghost
-//! changes run instead of two, and the collision is counted as the crossing its keys
-//! now show.
+//! An elastic collision between trains moves one ghost across the boundary when the
+//! train on the other side can take it: the left train's top joins the right train
+//! beside the bottom ghost it has just passed (or the right train's bottom joins the
+//! left train), and the boundary moves by one particle. The passed ghost stays in its
+//! slot, so one ghost changes train instead of two, and the collision is counted as the
+//! crossing its keys now show.
 //!
-//! A ghost that joins a run with a velocity outside its window forms a run of its own
-//! (it is the outermost particle, so nothing is sorted); neighbouring runs whose
+//! A ghost that joins a train with a velocity outside its window forms a train of its
+//! own (it is the outermost particle, so nothing is sorted); neighbouring trains whose
 //! velocities fit one window are merged, the smaller one's ghosts inserted into the
 //! larger one's tree (or both rebuilt when that is cheaper).
 //!
 //! **Counters.** [`Engine::counters`] are the real gas's: executed collisions, the
-//! crossings of departed ghosts, and the inversions still inside runs, computed when
+//! crossings of departed ghosts, and the inversions still inside trains, computed when
 //! asked (an `O(N log m)` pass, cached until the engine moves). [`Engine::events`]
 //! counts the events the engine processed: executed collisions and certificate
 //! failures ([`GhostEngine::stats`] has them by kind).
 //!
-//! **What agrees with the other engines.** The physics is the same in exact
-//! arithmetic; the arithmetic is another (positions are not re-stamped at the skipped
-//! collisions), so trajectories agree with the oracle ([`super::oracle`]) to rounding for
-//! as long as the dynamics does not amplify it, and statistically after that. Every
+//! **What agrees with the other engines.** The physics is the same in exact arithmetic;
+//! the arithmetic is another (positions are not re-stamped at the skipped collisions).
+//! Against the oracle ([`super::oracle`]), for as long as the dynamics does not amplify
+//! the rounding: the collision counters exactly (total, elastic, inelastic), positions
+//! and velocities to rounding, and every inelastic collision one by one (gap, time,
+//! approach speed, coefficient; `tests/ghost.rs`); statistically after that. Every
 //! inelastic collision is an executed event, so an [`EventSink`] sees each one (and the
-//! elastic ones at run boundaries). Simultaneous events are executed in the order of
-//! their runs' ids, so where several collisions happen at one instant (particles stuck
-//! together with `r0 = 0`) the outcome of the many-body contact may differ from the
-//! other engines'. The same holds for contacts simultaneous to rounding: a stress sweep
-//! of 57 000 small random systems against the reference engine found counters that
-//! differ only where particles of a collapsing cluster stood within about `1e-13` of
-//! each other (one case in 4 000 at `N <= 6`, `r0 <= 0.1`: two elastic collisions
-//! fewer, the velocities after them the same to the bit).
+//! elastic ones at train boundaries, not the others). Simultaneous events are executed
+//! in the order of their trains' ids, so where several collisions happen at one instant
+//! (particles stuck together with `r0 = 0`) the outcome of the many-body contact may
+//! differ from the other engines'. The same holds for contacts simultaneous to
+//! rounding: a stress sweep of 57 000 small random systems against the reference engine
+//! (the tests' reference before the oracle) found counters that differ only where
+//! particles of a collapsing cluster stood within about `1e-13` of each other (one case
+//! in 4 000 at `N <= 6`, `r0 <= 0.1`: two elastic collisions fewer, the velocities
+//! after them the same to the bit).
 //!
 //! **Starting at any time.** [`GhostEngine::from_state`] builds the engine from a ring
 //! whose particles are stamped at or before `now`, with the counters so far: the hybrid
-//! engine ([`super::hybrid`]) runs the fast engine while runs are short and hands its
+//! engine ([`super::hybrid`]) runs the fast engine while trains are short and hands its
 //! state over.
 
 mod arena;
@@ -83,20 +86,20 @@ use queue::PairQueue;
 use serde::Serialize;
 use std::cell::Cell;
 
-/// What the time a run files in the queue is for.
+/// What the time a train files in the queue is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Pending {
-    /// The collision of this run's top with the next run's bottom (slots in `hit`).
+    /// The collision of this train's top with the next train's bottom (slots in `hit`).
     Collision,
-    /// A certificate of this run's top fails.
+    /// A certificate of this train's top fails.
     Top,
-    /// A certificate of the next run's bottom fails.
+    /// A certificate of the next train's bottom fails.
     Bottom,
 }
 
-/// A run: particles `lo .. lo + len` (labels), stored in `block`.
+/// A train: particles `lo .. lo + len` (labels), stored in `block`.
 #[derive(Debug, Clone, Copy)]
-struct Run {
+struct Train {
     lo: u32,
     len: u32,
     prev: u32,
@@ -105,7 +108,7 @@ struct Run {
     /// Bounds (not necessarily tight) of the members' keys.
     kmin: i64,
     kmax: i64,
-    /// The slots of this run's top and the next run's bottom at the last prediction.
+    /// The slots of this train's top and the next train's bottom at the last prediction.
     hit: (u32, u32),
     pending: Pending,
     live: bool,
@@ -114,36 +117,36 @@ struct Run {
 /// Events and structure changes of a ghost engine so far, by kind.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct GhostStats {
-    /// Collisions executed (between runs): every inelastic one, and the elastic ones at
-    /// run boundaries.
+    /// Collisions executed (between trains): every inelastic one, and the elastic ones at
+    /// train boundaries.
     pub collisions: u64,
-    /// Of those, elastic ones executed by moving one ghost into the other run (the
+    /// Of those, elastic ones executed by moving one ghost into the other train (the
     /// boundary moves by one particle) instead of swapping two ghosts.
     pub moved_across: u64,
-    /// Failures of a certificate of some run's top (each a queue event).
+    /// Failures of a certificate of some train's top (each a queue event).
     pub top_certificates: u64,
-    /// Failures of a certificate of some run's bottom.
+    /// Failures of a certificate of some train's bottom.
     pub bottom_certificates: u64,
     /// Tournament nodes recomputed for failed certificates.
     pub certificate_nodes: u64,
-    /// Certificate failures that changed the run's top (bottom).
+    /// Certificate failures that changed the train's top (bottom).
     pub root_changes: u64,
-    /// Certificate failures in runs of at most 8 members.
-    pub small_run_certificates: u64,
-    /// Of those, the ones that changed the run's top (bottom).
+    /// Certificate failures in trains of at most 8 members.
+    pub small_train_certificates: u64,
+    /// Of those, the ones that changed the train's top (bottom).
     pub small_root_changes: u64,
     /// Tournament nodes recomputed on leaf-to-root paths (ghosts leaving and joining).
     pub path_nodes: u64,
-    /// Predictions of the pairs beside a collision left standing (the run's face that
+    /// Predictions of the pairs beside a collision left standing (the train's face that
     /// pair reads did not change).
     pub kept_predictions: u64,
-    /// Runs created for a ghost that fitted no neighbour's window.
-    pub new_runs: u64,
-    /// Merges done by inserting the smaller run's ghosts into the larger one's tree.
+    /// Trains created for a ghost that fitted no neighbour's window.
+    pub new_trains: u64,
+    /// Merges done by inserting the smaller train's ghosts into the larger one's tree.
     pub merges_inserted: u64,
-    /// Merges done by rebuilding one tree for both runs.
+    /// Merges done by rebuilding one tree for both trains.
     pub merges_rebuilt: u64,
-    /// Runs moved to a larger block (no free slot left).
+    /// Trains moved to a larger block (no free slot left).
     pub grown: u64,
     /// Key bitsets renumbered (keys ran out at one end).
     pub compactions: u64,
@@ -158,9 +161,9 @@ pub struct GhostEngine<R> {
     w: f64,
     length: f64,
     n: usize,
-    runs: Vec<Run>,
-    free_runs: Vec<u32>,
-    /// The run holding particle 0 (it always starts there).
+    trains: Vec<Train>,
+    free_trains: Vec<u32>,
+    /// The train holding particle 0 (it always starts there).
     first: u32,
     arena: Arena,
     queue: PairQueue,
@@ -171,7 +174,7 @@ pub struct GhostEngine<R> {
     guard: CollapseGuard,
     touched: Vec<u32>,
     /// Slots ghosts left in the current event, whose trees await
-    /// [`envelope::Envelope::refill`]: `(run, its block then, slot)`.
+    /// [`envelope::Envelope::refill`]: `(train, its block then, slot)`.
     vacant: Vec<(u32, Block, u32)>,
     /// Scratch for sorting ghosts.
     scratch: Vec<Ghost>,
@@ -198,8 +201,8 @@ impl<R: Restitution> GhostEngine<R> {
             w,
             length,
             n,
-            runs: Vec::new(),
-            free_runs: Vec::new(),
+            trains: Vec::new(),
+            free_trains: Vec::new(),
             first: 0,
             arena: Arena::new(),
             queue: PairQueue::new(0),
@@ -212,7 +215,7 @@ impl<R: Restitution> GhostEngine<R> {
             scratch: Vec::new(),
             cached: Cell::new(None),
         };
-        // Runs cut greedily from particle 0; members keyed in label (= real) order.
+        // Trains cut greedily from particle 0; members keyed in label (= real) order.
         let mut start = 0;
         while start < n {
             let (mut lo, mut hi) = (particles[start].u, particles[start].u);
@@ -238,20 +241,20 @@ impl<R: Restitution> GhostEngine<R> {
                         key: k as i64,
                     }),
             );
-            let id = e.runs.len() as u32;
-            let run = e.store(Arena::class_for(end - start), start as u32);
-            e.runs.push(Run {
+            let id = e.trains.len() as u32;
+            let train = e.store(Arena::class_for(end - start), start as u32);
+            e.trains.push(Train {
                 prev: id,
                 next: id,
-                ..run
+                ..train
             });
             start = end;
         }
-        e.runs.shrink_to_fit();
-        let k = e.runs.len() as u32;
+        e.trains.shrink_to_fit();
+        let k = e.trains.len() as u32;
         for i in 0..k {
-            e.runs[i as usize].next = (i + 1) % k;
-            e.runs[i as usize].prev = (i + k - 1) % k;
+            e.trains[i as usize].next = (i + 1) % k;
+            e.trains[i as usize].prev = (i + k - 1) % k;
         }
         e.queue = PairQueue::new(k as usize);
         for i in 0..k {
@@ -260,13 +263,13 @@ impl<R: Restitution> GhostEngine<R> {
         e
     }
 
-    /// Number of runs the ring is cut into now.
+    /// Number of trains the ring is cut into now.
     #[must_use]
-    pub fn runs(&self) -> usize {
-        self.runs.iter().filter(|r| r.live).count()
+    pub fn trains(&self) -> usize {
+        self.trains.iter().filter(|r| r.live).count()
     }
 
-    /// Bytes of the state by part: arena (free blocks, all blocks, capacity), runs,
+    /// Bytes of the state by part: arena (free blocks, all blocks, capacity), trains,
     /// queue (for measurements).
     #[doc(hidden)]
     #[must_use]
@@ -276,7 +279,7 @@ impl<R: Restitution> GhostEngine<R> {
             free,
             all,
             self.arena.bytes(),
-            self.runs.capacity() * std::mem::size_of::<Run>(),
+            self.trains.capacity() * std::mem::size_of::<Train>(),
             self.queue.bytes(),
         ]
     }
@@ -287,11 +290,11 @@ impl<R: Restitution> GhostEngine<R> {
         self.stats
     }
 
-    /// A new run in a block of `class` holding the ghosts in `self.scratch` (keys
+    /// A new train in a block of `class` holding the ghosts in `self.scratch` (keys
     /// `0..` in key order, any slot order), labels from `lo`. Keys are renumbered to the
     /// middle of the bitset (keeping their order), ghosts sorted by velocity and spread
     /// over the slots, and the tree built at `now`. Links are left to the caller.
-    fn store(&mut self, class: u8, lo: u32) -> Run {
+    fn store(&mut self, class: u8, lo: u32) -> Train {
         let block = self.arena.alloc(class);
         let p = block.p();
         let m = self.scratch.len();
@@ -310,7 +313,7 @@ impl<R: Restitution> GhostEngine<R> {
             crossings::insert(keys, g.key);
         }
         env.build(self.now);
-        Run {
+        Train {
             lo,
             len: m as u32,
             prev: 0,
@@ -324,13 +327,13 @@ impl<R: Restitution> GhostEngine<R> {
         }
     }
 
-    /// The offset to add to positions of run `b` seen from its left neighbour.
+    /// The offset to add to positions of train `b` seen from its left neighbour.
     #[inline]
     fn offset_into(&self, b: u32) -> f64 {
         if b == self.first { self.length } else { 0.0 }
     }
 
-    /// The crossings still inside runs at `now` and, if asked, the snapshot.
+    /// The crossings still inside trains at `now` and, if asked, the snapshot.
     fn settle(&self, snapshot: bool) -> (u64, Option<Snapshot>) {
         let mut inside = 0;
         let (mut x, mut u) = (Vec::new(), Vec::new());
@@ -341,16 +344,16 @@ impl<R: Restitution> GhostEngine<R> {
         let (mut members, mut buf) = (Vec::new(), Vec::new());
         let mut r = self.first;
         loop {
-            let run = &self.runs[r as usize];
+            let train = &self.trains[r as usize];
             members.clear();
-            members.extend(self.arena.members(run.block).map(|g| (g.at(self.now), g)));
+            members.extend(self.arena.members(train.block).map(|g| (g.at(self.now), g)));
             members.sort_unstable_by_key(|m| m.1.key);
             inside += crossings::real_order(&mut members, self.w, &mut buf);
             if snapshot {
                 x.extend(members.iter().map(|m| m.0));
                 u.extend(members.iter().map(|m| m.1.u));
             }
-            r = run.next;
+            r = train.next;
             if r == self.first {
                 break;
             }
@@ -392,7 +395,7 @@ impl<R: Restitution> Engine for GhostEngine<R> {
                 break;
             }
             self.now = time;
-            match self.runs[a as usize].pending {
+            match self.trains[a as usize].pending {
                 Pending::Collision => {
                     self.guard.check(time)?;
                     let event = self.collide(a, time);
@@ -431,8 +434,8 @@ impl<R: Restitution> Engine for GhostEngine<R> {
 
     fn state_bytes(&self) -> usize {
         std::mem::size_of_val(self)
-            + self.runs.capacity() * std::mem::size_of::<Run>()
-            + self.free_runs.capacity() * 4
+            + self.trains.capacity() * std::mem::size_of::<Train>()
+            + self.free_trains.capacity() * 4
             + self.arena.bytes()
             + self.queue.bytes()
             + self.touched.capacity() * 4
@@ -446,11 +449,11 @@ mod tests {
     use crate::init::InitialState;
     use crate::restitution::Step;
 
-    /// After many events the runs still cut the labels `0..N` into contiguous pieces
+    /// After many events the trains still cut the labels `0..N` into contiguous pieces
     /// from particle 0, each holding as many ghosts as its length and spanning at most
     /// the window, and the queue has no event in the past.
     #[test]
-    fn runs_cover_the_labels() {
+    fn trains_cover_the_labels() {
         let init = InitialState {
             n: 2000,
             density: 1.0,
@@ -468,12 +471,12 @@ mod tests {
             let mut r = e.first;
             for &(lo, len) in &layout {
                 assert_eq!(lo, next, "t = {t}");
-                let run = &e.runs[r as usize];
-                assert_eq!(e.arena.members(run.block).count(), len as usize);
-                let range = e.arena.range(run.block);
+                let train = &e.trains[r as usize];
+                assert_eq!(e.arena.members(train.block).count(), len as usize);
+                let range = e.arena.range(train.block);
                 assert!(range.hi - range.lo <= law.delta);
                 next += len;
-                r = run.next;
+                r = train.next;
             }
             assert_eq!(next as usize, e.n);
             assert!(e.queue.min().0 >= e.now);

@@ -1,16 +1,16 @@
-//! The queue of run pairs: the next event of every pair of neighbouring runs.
+//! The queue of train pairs: the next event of every pair of neighbouring trains.
 //!
-//! A run `a` files, under its id, the next event of the pair `(a, next(a))`: their
+//! A train `a` files, under its id, the next event of the pair `(a, next(a))`: their
 //! collision or the failure of a certificate that could change `a`'s top or `next(a)`'s
-//! bottom. The queue is a tournament tree over run ids (the fast engine's layout,
+//! bottom. The queue is a tournament tree over train ids (the fast engine's layout,
 //! [`crate::engine::fast`]: power-of-two leaves, each node the `(time, id)` winner of
 //! its subtree, ties to the smaller id), updated one leaf at a time with the winner
-//! carried up and the climb stopped where a node comes out unchanged. Run ids are
-//! recycled, so it has as many leaves as there were runs at the peak (hundreds to a few
+//! carried up and the climb stopped where a node comes out unchanged. Train ids are
+//! recycled, so it has as many leaves as there were trains at the peak (hundreds to a few
 //! thousand after the hand-off from the fast engine); it doubles when an id does not fit.
 
 /// A filed event: the time's IEEE bits (times are never negative, so the bits order
-/// like the times, `+inf` last) and the run id.
+/// like the times, `+inf` last) and the train id.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Node {
     bits: u64,
