@@ -156,18 +156,7 @@ impl<R: Restitution> GhostEngine<R> {
         let r = self.law.coefficient(g);
         let (ua, ub) = collide(ga.u, gb.u, r);
         self.stats.collisions += 1;
-        // An elastic collision where one of the two ghosts fits the other train beside
-        // the ghost it has passed is executed by moving it there (`move_across`); it is
-        // then counted as a crossing inside that train, which needs `g <= w` (see
-        // `crossings::overtook`), not only `r == 1`.
-        let movable = r == 1.0 && g <= self.w && a != b && b != self.first;
-        let across = if movable && ra.len >= 2 && self.fits(b, ga.u) {
-            Some(true)
-        } else if movable && self.trains[b as usize].len >= 2 && self.fits(a, gb.u) {
-            Some(false)
-        } else {
-            None
-        };
+        let across = self.across(a, b, (&ga, &gb), g, r);
         if across.is_none() {
             self.counters.count(r);
         }
@@ -191,20 +180,63 @@ impl<R: Restitution> GhostEngine<R> {
             b_top: self.face(b, true),
             structure: self.structure(),
         });
+        self.exchange(a, b, across, (sa, sb), (ga, gb), (top, bottom));
+        self.after_exchange(a, b, beside);
+        Collision { time, gap, g, r }
+    }
+
+    /// Whether the collision of `a`'s top `g.0` and `b`'s bottom `g.1` (approach speed
+    /// `g`, coefficient `r`) is executed by moving one ghost across the boundary
+    /// ([`Self::move_across`]): `Some(true)` for `a`'s top into `b`, `Some(false)` for
+    /// `b`'s bottom into `a`, `None` for an exchange of the two. Only an elastic
+    /// collision where one of the two ghosts fits the other train beside the ghost it
+    /// has passed: it is then counted as a crossing inside that train, which needs
+    /// `g <= w` (see `crossings::overtook`), not only `r == 1`.
+    fn across(&self, a: u32, b: u32, ghosts: (&Ghost, &Ghost), g: f64, r: f64) -> Option<bool> {
+        let movable = r == 1.0 && g <= self.w && a != b && b != self.first;
+        if movable && self.trains[a as usize].len >= 2 && self.fits(b, ghosts.0.u) {
+            Some(true)
+        } else if movable && self.trains[b as usize].len >= 2 && self.fits(a, ghosts.1.u) {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// The ghosts of a collision between `a`'s top and `b`'s bottom (slots `s`, ghosts
+    /// `g`) leave their trains and the outgoing ones `out` (top, bottom, stamped at the
+    /// collision's time) take their places: by moving one across (`across`, see
+    /// [`Self::across`]), else each joining or forming a train ([`Self::place`]).
+    fn exchange(
+        &mut self,
+        a: u32,
+        b: u32,
+        across: Option<bool>,
+        s: (u32, u32),
+        g: (Ghost, Ghost),
+        out: (Ghost, Ghost),
+    ) {
+        let (top, bottom) = out;
         if let Some(down) = across {
-            self.move_across(a, b, down, (sa, sb), (ga, gb), time);
+            self.move_across(a, b, down, s, g, top.t);
         } else if a == b {
             // One train round the ring: its bottom leaves first, so that a top that has
             // passed the bottom (key below it) counts that crossing.
-            self.leave(a, sb, gb.key, false);
-            self.leave(a, sa, ga.key, true);
+            self.leave(a, s.1, g.1.key, false);
+            self.leave(a, s.0, g.0.key, true);
             self.join(a, bottom, false);
             self.join(a, top, true);
         } else {
-            self.leave(a, sa, ga.key, true);
-            self.leave(b, sb, gb.key, false);
+            self.leave(a, s.0, g.0.key, true);
+            self.leave(b, s.1, g.1.key, false);
             self.place(a, b, top, bottom);
         }
+    }
+
+    /// After the exchange of a collision between `a` and `b`: the vacated slots'
+    /// paths, the merges around both and the new predictions (keeping the pairs beside
+    /// that `beside` shows unchanged), and now and then a tidy arena.
+    fn after_exchange(&mut self, a: u32, b: u32, beside: Option<Beside>) {
         #[cfg(debug_assertions)]
         {
             let mut r = self.trains[a as usize].prev;
@@ -228,7 +260,6 @@ impl<R: Restitution> GhostEngine<R> {
         if self.stats.collisions.is_multiple_of(1024) {
             self.tidy_arena();
         }
-        Collision { time, gap, g, r }
     }
 
     /// Executes an elastic collision at `time` between train `a`'s top ghost and the
