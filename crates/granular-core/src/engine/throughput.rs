@@ -9,7 +9,7 @@
 //! and the median over repeats of the per-repeat ratio to each engine of the comparison
 //! (the first one is the baseline: normally the straightforward heap engine,
 //! [`super::heap`], which is what a speed-up should be quoted against; the reference
-//! engine is the tests' oracle, slower than a plain heap engine, and no yardstick): a
+//! engine is slower than a plain heap engine, and no yardstick): a
 //! ratio measured within one repeat is far less noisy than the ratio of two medians.
 //!
 //! [`compare_phased`] also splits each run at given times and reports every phase's
@@ -17,7 +17,7 @@
 //! by side (the engines' advantages differ between them).
 //!
 //! This module only times and returns numbers; printing is left to the caller (the
-//! `engines` example, the `granular bench` command).
+//! `granular bench` command).
 //!
 //! ```
 //! use granular_core::engine::{EngineKind, throughput::{Workload, compare}};
@@ -43,7 +43,7 @@ use std::time::Instant;
 
 /// Where times come from: a name for the report and a function returning seconds
 /// since some fixed origin. [`Clock::wall`] is the default; on a shared machine a
-/// caller may pass the CPU time of the measuring thread instead (the `engines` example
+/// caller may pass the CPU time of the measuring thread instead (`granular bench`
 /// reads it from `/proc/thread-self/schedstat`), which does not count the time other
 /// jobs hold the core. The library itself does no I/O.
 #[derive(Debug, Clone, Copy)]
