@@ -1,12 +1,13 @@
 //! The fast engine: one event slot per gap in a tournament tree.
 //!
-//! Same physics as [`super::reference`], bit for bit: the same [`predict`] (here in a
-//! branch-free form with identical results) and [`execute`], and the same event order
-//! `(time, gap)`. What differs is the queue: a complete binary tree over the gaps whose
-//! nodes hold the winner `(time, slot)` of their subtree, so the next event is the root
-//! and a collision at gap `k` rewrites the leaves `k - 1, k, k + 1` and one path to the
-//! root. The tree is tuned for what dominates a run, the `log2 N` levels of that path
-//! (see `docs/performance.md` for the measurements behind each choice):
+//! Same physics as the oracle ([`super::oracle`]) and the heap engine
+//! ([`super::heap`]), bit for bit: the same [`predict`] (here in a branch-free form
+//! with identical results) and [`execute`], and the same event order `(time, gap)`.
+//! What differs is the queue: a complete binary tree over the gaps whose nodes hold the
+//! winner `(time, slot)` of their subtree, so the next event is the root and a
+//! collision at gap `k` rewrites the leaves `k - 1, k, k + 1` and one path to the root.
+//! The tree is tuned for what dominates a run, the `log2 N` levels of that path (see
+//! `docs/performance.md` for the measurements behind each choice):
 //!
 //! - power-of-two padding, so neighbouring leaves' paths climb in lockstep;
 //! - times and slots in two arrays (indices are addressing modes);
@@ -40,7 +41,8 @@ use crate::ring::{Particle, Ring, Snapshot};
 /// sits at the same depth and two paths from neighbouring leaves climb in lockstep.
 /// Node `v` has children `2v` and `2v + 1`; leaves are `p..2p`. Every node holds the
 /// smallest time of its subtree (`time`) and the slot that has it (`win`), ties going
-/// to the smaller slot, which is exactly the reference engine's `(time, gap)` order.
+/// to the smaller slot, which is exactly the oracle's and the heap engine's `(time, gap)`
+/// order.
 ///
 /// Times are compared as `f64` (the `minsd` instruction, branch-free) and the winner
 /// is chosen by a conditional move off the critical path: which child wins is close

@@ -18,7 +18,7 @@
 //! ([`Particle`]: position at a time stamp, velocity), its mass and its momentum. The
 //! predicted contact of every gap between neighbours sits in a binary heap ordered by
 //! `(time, left aggregate)`, with lazy invalidation by version numbers as in
-//! [`super::reference`]. A merge re-predicts the two gaps next to the new aggregate, so
+//! [`super::heap`]. A merge re-predicts the two gaps next to the new aggregate, so
 //! a whole run costs `O(N log N)`: at most `N - 1` merges, each with two heap pushes and
 //! amortised pops. Predictions use the shared [`super::predict`], so a gap that rounding
 //! drove to zero or below while closing merges at once, at the current time, never
