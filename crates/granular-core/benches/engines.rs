@@ -3,14 +3,12 @@
 //! Each benchmark advances a fresh engine on the same realization of the paper's system
 //! (`N = 20000`, `r0 = 0.1`) from `t = 0` to `t_max` and reports collisions per second
 //! as divan's throughput ("items"). These are short runs for quick comparisons while
-//! working on an engine; the numbers that go into `docs/performance.md` come from the
-//! `engines` example (longer runs, interleaved repeats, ratios to the heap engine in
-//! the same process).
+//! working on an engine; the numbers that go into `docs/performance.md` come from
+//! `granular bench` (longer runs, interleaved repeats, ratios to the heap engine in the
+//! same process).
 
 use divan::{Bencher, counter::ItemsCount};
-use granular_core::engine::{
-    Engine, fast::FastEngine, heap::HeapEngine, reference::ReferenceEngine,
-};
+use granular_core::engine::{Engine, fast::FastEngine, heap::HeapEngine, heap::ReferenceEngine};
 use granular_core::init::InitialState;
 use granular_core::restitution::Step;
 use granular_core::ring::Ring;
@@ -48,7 +46,7 @@ fn bench<E: Engine>(bencher: Bencher, delta: f64, make: impl Fn(Ring, Step) -> E
 
 #[divan::bench(args = [0.004, 0.001], sample_count = 5, sample_size = 1)]
 fn reference(bencher: Bencher, delta: f64) {
-    bench(bencher, delta, ReferenceEngine::new);
+    bench(bencher, delta, ReferenceEngine::with_order);
 }
 
 #[divan::bench(args = [0.004, 0.001], sample_count = 5, sample_size = 1)]

@@ -39,9 +39,9 @@ pub enum RealizationError {
 /// Drives `engine` along the study's stops (its observation times and the ends of
 /// its transition intervals, `Study::plan`), observing at each. Between stops it
 /// advances in slices of `t/64` (at least 1) so a cancellation takes effect quickly.
-/// Neither slicing nor the stops change the trajectory (the engines settle nothing
-/// where they stop); `granular_api::system::System::advance` (`granular simulate`, the
-/// Python package) slices by the same rule.
+/// Neither slicing nor the stops change anything else (no engine's trajectory depends
+/// on where `advance` stops); `granular_api::system::System::advance` (`granular
+/// simulate`, the Python package) slices by the same rule.
 pub fn observe<E: Engine>(
     mut engine: E,
     study: &Study,

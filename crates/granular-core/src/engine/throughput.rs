@@ -9,7 +9,7 @@
 //! and the median over repeats of the per-repeat ratio to each engine of the comparison
 //! (the first one is the baseline: normally the straightforward heap engine,
 //! [`super::heap`], which is what a speed-up should be quoted against; the reference
-//! engine is the tests' oracle, slower than a plain heap engine, and no yardstick): a
+//! engine is slower than a plain heap engine, and no yardstick): a
 //! ratio measured within one repeat is far less noisy than the ratio of two medians.
 //!
 //! [`compare_phased`] also splits each run at given times and reports every phase's
@@ -21,7 +21,7 @@
 //! JSON), never a NaN or an infinity, and the phase or run says `resolved: false`.
 //!
 //! This module only times and returns numbers; printing is left to the caller (the
-//! `engines` example, the `granular bench` command).
+//! `granular bench` command).
 //!
 //! ```
 //! use granular_core::engine::{EngineKind, throughput::{Workload, compare}};
@@ -691,7 +691,7 @@ mod tests {
             assert_eq!(c.runs[2].ratio_to(EngineKind::Heap), Some(1.0));
             assert_eq!(c.runs[1].ratio_to(EngineKind::Fast), c.runs[1].ratio);
         }
-        assert_eq!(c.runs[1].ratio_to(EngineKind::Runs), None);
+        assert_eq!(c.runs[1].ratio_to(EngineKind::Ghost), None);
         assert_eq!(c.runs[0].counters, c.runs[1].counters);
         assert_eq!(c.runs[0].counters, c.runs[2].counters);
         assert_eq!(c.runs[0].events, c.runs[0].counters.collisions);
