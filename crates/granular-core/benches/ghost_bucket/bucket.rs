@@ -114,48 +114,62 @@ impl Bucket {
     }
 }
 
+/// The largest of `a` and its lane (the first of equal ones), by a tree of pairs.
 #[inline(always)]
-fn max16(a: &[f64; LANES]) -> f64 {
-    let mut m = [0.0; 8];
+fn argmax16(a: &[f64; LANES]) -> (f64, usize) {
+    let (mut m, mut k) = ([0.0; 8], [0usize; 8]);
     for i in 0..8 {
-        m[i] = if a[i] > a[i + 8] { a[i] } else { a[i + 8] };
+        let c = a[i + 8] > a[i];
+        m[i] = if a[i + 8] > a[i] { a[i + 8] } else { a[i] };
+        k[i] = pick(c, i + 8, i);
     }
-    for i in 0..4 {
-        m[i] = if m[i] > m[i + 4] { m[i] } else { m[i + 4] };
+    for w in [4, 2, 1] {
+        for i in 0..w {
+            let c = m[i + w] > m[i];
+            m[i] = if m[i + w] > m[i] { m[i + w] } else { m[i] };
+            k[i] = pick(c, k[i + w], k[i]);
+        }
     }
-    for i in 0..2 {
-        m[i] = if m[i] > m[i + 2] { m[i] } else { m[i + 2] };
+    (m[0], k[0])
+}
+
+/// The smallest of `a` and its lane (the first of equal ones).
+#[inline(always)]
+fn argmin16(a: &[f64; LANES]) -> (f64, usize) {
+    let (mut m, mut k) = ([0.0; 8], [0usize; 8]);
+    for i in 0..8 {
+        let c = a[i + 8] < a[i];
+        m[i] = if a[i + 8] < a[i] { a[i + 8] } else { a[i] };
+        k[i] = pick(c, i + 8, i);
     }
-    if m[0] > m[1] { m[0] } else { m[1] }
+    for w in [4, 2, 1] {
+        for i in 0..w {
+            let c = m[i + w] < m[i];
+            m[i] = if m[i + w] < m[i] { m[i + w] } else { m[i] };
+            k[i] = pick(c, k[i + w], k[i]);
+        }
+    }
+    (m[0], k[0])
 }
 
 #[inline(always)]
 fn min16(a: &[f64; LANES]) -> f64 {
-    let mut m = [0.0; 8];
-    for i in 0..8 {
-        m[i] = if a[i] < a[i + 8] { a[i] } else { a[i + 8] };
-    }
-    for i in 0..4 {
-        m[i] = if m[i] < m[i + 4] { m[i] } else { m[i + 4] };
-    }
-    for i in 0..2 {
-        m[i] = if m[i] < m[i + 2] { m[i] } else { m[i + 2] };
-    }
-    if m[0] < m[1] { m[0] } else { m[1] }
+    argmin16(a).0
 }
 
-/// The lanes whose value equals `m`, as bits.
 #[inline(always)]
-fn equal_bits(a: &[f64; LANES], m: f64) -> u32 {
-    let mut eq = [0u64; LANES];
-    for i in 0..LANES {
-        eq[i] = u64::from(a[i] == m) << i;
+fn max16(a: &[f64; LANES]) -> f64 {
+    argmax16(a).0
+}
+
+/// How many lanes equal `m`.
+#[inline(always)]
+fn count_equal(a: &[f64; LANES], m: f64) -> u64 {
+    let mut n = 0;
+    for &v in a {
+        n += u64::from(v == m);
     }
-    let mut bits = 0;
-    for e in eq {
-        bits |= e;
-    }
-    bits as u32
+    n
 }
 
 /// How a scan computes the change times.
@@ -178,32 +192,22 @@ pub enum Division {
 pub fn scan(b: &Bucket, now: f64, division: Division) -> Scan {
     debug_assert!(b.n > 0);
     let (mut pt, mut pb) = ([0.0; LANES], [0.0; LANES]);
-    for i in 0..LANES {
-        // NaN in the dead lanes, which `x > -inf` and `x < inf` turn into the sentinels
-        // (a maximum and a minimum, one instruction each)
-        let p = b.x[i] + b.u[i] * (now - b.t[i]);
-        pt[i] = if p > f64::NEG_INFINITY {
-            p
-        } else {
-            f64::NEG_INFINITY
-        };
-        pb[i] = if p < f64::INFINITY { p } else { f64::INFINITY };
-    }
-    let (tbits, bbits) = (equal_bits(&pt, max16(&pt)), equal_bits(&pb, min16(&pb)));
-    let (mut top, mut bot) = (
-        tbits.trailing_zeros() as usize,
-        bbits.trailing_zeros() as usize,
-    );
-    if tbits & (tbits - 1) != 0 {
-        top = level::<true>(b, tbits);
-    }
-    if bbits & (bbits - 1) != 0 {
-        bot = level::<false>(b, bbits);
-    }
     let (mut ul, mut uh) = ([0.0; LANES], [0.0; LANES]);
     for i in 0..LANES {
-        ul[i] = pick(b.u[i] < f64::INFINITY, b.u[i], f64::INFINITY);
-        uh[i] = pick(b.u[i] > f64::NEG_INFINITY, b.u[i], f64::NEG_INFINITY);
+        // NaN in the dead lanes, which the selects (on `is_nan`) turn into sentinels
+        let u = b.u[i];
+        let p = b.x[i] + u * (now - b.t[i]);
+        pt[i] = pick(p.is_nan(), f64::NEG_INFINITY, p);
+        pb[i] = pick(p.is_nan(), f64::INFINITY, p);
+        ul[i] = pick(u.is_nan(), f64::INFINITY, u);
+        uh[i] = pick(u.is_nan(), f64::NEG_INFINITY, u);
+    }
+    let ((mt, mut top), (mb, mut bot)) = (argmax16(&pt), argmin16(&pb));
+    if count_equal(&pt, mt) > 1 {
+        top = level::<true>(b, &pt, mt);
+    }
+    if count_equal(&pb, mb) > 1 {
+        bot = level::<false>(b, &pb, mb);
     }
     let (ut, ub) = (b.u[top], b.u[bot]);
     let (wt, wb) = (pt[top], pb[bot]);
@@ -251,15 +255,16 @@ pub fn scan(b: &Bucket, now: f64, division: Division) -> Scan {
     s
 }
 
-/// Of the lanes in `bits` (members exactly level at the scan's time), the one the
-/// matches pick for the top (`UP`) or bottom: the faster outwards, then the outer key.
+/// Of the lanes whose position `p` is `m` (members exactly level at the scan's time),
+/// the one the matches pick for the top (`UP`) or bottom: the faster outwards, then the
+/// outer key.
 #[cold]
 #[inline(never)]
-fn level<const UP: bool>(b: &Bucket, bits: u32) -> usize {
+fn level<const UP: bool>(b: &Bucket, p: &[f64; LANES], m: f64) -> usize {
     let s = if UP { 1.0 } else { -1.0 };
-    let mut w = bits.trailing_zeros() as usize;
-    for i in 0..LANES {
-        if bits >> i & 1 == 1 {
+    let mut w = p.iter().position(|&v| v == m).unwrap_or(0);
+    for (i, &pi) in p.iter().enumerate() {
+        if pi == m {
             let (ui, uw) = (s * b.u[i], s * b.u[w]);
             let outer = if UP {
                 b.key[i] > b.key[w]
