@@ -155,37 +155,50 @@ fn verify(s: &mut Setup) -> u64 {
         check::check_lean(&s.lean2, r, &s.members[r], now, true);
         check::check_today(&s.today, r, &s.members[r], now);
     }
-    for &(a, b) in &s.pairs {
-        let (slot, g) = s.today.move_down(a, b, now);
-        let (lslot, lg) = lean_move_down(&mut s.lean, a, b, s.kmin[b], now);
-        assert_eq!(g, lg, "the same ghost moves");
-        let mut moved = s.members[a].clone();
-        moved.retain(|x| x.key != g.key);
-        let mut into = s.members[b].clone();
-        let (_, passed) = (0, check::extreme(&s.members[b], now, false));
-        into.push(Line {
-            x: passed.at(now),
-            t: now,
-            key: s.kmin[b] - 1,
-            ..g
-        });
-        check::check_lean(&s.lean, a, &moved, now, false);
-        check::check_lean(&s.lean, b, &into, now, false);
-        check::check_today(&s.today, a, &moved, now);
-        check::check_today(&s.today, b, &into, now);
-        s.today.move_up(a, b, slot, g, now);
-        lean_move_up(&mut s.lean, a, b, lslot, lg, now);
-        for r in [a, b] {
-            check::check_lean(&s.lean, r, &s.members[r], now, false);
-            check::check_today(&s.today, r, &s.members[r], now);
-        }
+    for (a, b) in s.pairs.clone() {
+        verify_move(s, a, b);
     }
     let mut failures = 0;
-    let mut follow = s.lean.clone();
-    for r in 0..s.members.len() {
-        failures += check::follow(&mut follow, r, &s.members[r], now, 8);
+    for lean in [&s.lean, &s.lean2] {
+        let mut follow = lean.clone();
+        for r in 0..s.members.len() {
+            failures += check::follow(&mut follow, r, &s.members[r], now, 8);
+        }
     }
     failures
+}
+
+/// One boundary move and its way back, in all three structures, against the oracle.
+fn verify_move(s: &mut Setup, a: usize, b: usize) {
+    let now = s.now;
+    let (slot, g) = s.today.move_down(a, b, now);
+    let (lslot, lg) = lean_move_down(&mut s.lean, a, b, s.kmin[b], now);
+    let (lslot2, lg2) = lean_move_down(&mut s.lean2, a, b, s.kmin[b], now);
+    assert!(g == lg && g == lg2, "the same ghost moves");
+    let mut moved = s.members[a].clone();
+    moved.retain(|x| x.key != g.key);
+    let mut into = s.members[b].clone();
+    let passed = check::extreme(&s.members[b], now, false);
+    into.push(Line {
+        x: passed.at(now),
+        t: now,
+        key: s.kmin[b] - 1,
+        ..g
+    });
+    for lean in [&s.lean, &s.lean2] {
+        check::check_lean(lean, a, &moved, now, false);
+        check::check_lean(lean, b, &into, now, false);
+    }
+    check::check_today(&s.today, a, &moved, now);
+    check::check_today(&s.today, b, &into, now);
+    s.today.move_up(a, b, slot, g, now);
+    lean_move_up(&mut s.lean, a, b, lslot, lg, now);
+    lean_move_up(&mut s.lean2, a, b, lslot2, lg2, now);
+    for r in [a, b] {
+        check::check_lean(&s.lean, r, &s.members[r], now, false);
+        check::check_lean(&s.lean2, r, &s.members[r], now, false);
+        check::check_today(&s.today, r, &s.members[r], now);
+    }
 }
 
 /// Prototype: run `a`'s top leaves and joins `b` level with `b`'s bottom; returns its
@@ -372,11 +385,15 @@ fn main() {
     }
 }
 
-fn report(s: &mut Setup, a: &Args) {
+/// The three groups of operations timed: paths, moves, scans (`[repeat][op]`, ns).
+struct Timings {
+    paths: Vec<Vec<f64>>,
+    moves: Vec<Vec<f64>>,
+    scans: Vec<Vec<f64>>,
+}
+
+fn measure(s: &mut Setup, a: &Args, buckets: usize) -> Timings {
     let now = s.now;
-    let today_levels: u32 = s.treed.iter().map(|&r| s.today.levels(r)).sum();
-    let lean_levels: u32 = s.treed.iter().map(|&r| s.lean.levels(r)).sum();
-    let buckets: usize = s.lean.runs.iter().map(|ix| ix.nb).sum();
     let (treed, pairs, kmin) = (&s.treed, &s.pairs, &s.kmin);
     let (today, lean, lean2) = (&mut s.today, &mut s.lean, &mut s.lean2);
     let paths = {
@@ -409,28 +426,39 @@ fn report(s: &mut Setup, a: &Args) {
         ];
         time(&mut ops, a)
     };
-    let scans = {
-        let l = &*lean;
-        let mut ops = [
-            Op {
-                count: buckets,
-                run: Box::new(|| pass_scans_two_sided(l, now)),
-            },
-            Op {
-                count: buckets,
-                run: Box::new(|| pass_scans(l, now)),
-            },
-        ];
-        time(&mut ops, a)
-    };
+    let l = &*lean;
+    let mut ops = [
+        Op {
+            count: buckets,
+            run: Box::new(|| pass_scans_two_sided(l, now)),
+        },
+        Op {
+            count: buckets,
+            run: Box::new(|| pass_scans(l, now)),
+        },
+    ];
+    let scans = time(&mut ops, a);
+    Timings {
+        paths,
+        moves,
+        scans,
+    }
+}
+
+fn report(s: &mut Setup, a: &Args) {
+    let today_levels: u32 = s.treed.iter().map(|&r| s.today.levels(r)).sum();
+    let lean_levels: u32 = s.treed.iter().map(|&r| s.lean.levels(r)).sum();
+    let buckets: usize = s.lean.runs.iter().map(|ix| ix.nb).sum();
+    let t = measure(s, a, buckets);
     println!(
         "  {:<36} {:>9} {:>9} {:>11} {:>13}",
         "operation (median ns)", "each", "per pass", "baseline/it", "per level"
     );
+    let nt = s.treed.len();
     let per_level = |t: &[Vec<f64>], i: usize, levels: u32| {
         median(
             t.iter()
-                .map(|row| row[i] * treed.len() as f64 / f64::from(levels))
+                .map(|row| row[i] * nt as f64 / f64::from(levels))
                 .collect(),
         )
     };
@@ -446,27 +474,16 @@ fn report(s: &mut Setup, a: &Args) {
             median(col(t, i))
         );
     };
-    let nt = treed.len();
-    line(
-        "path, today",
-        &paths,
-        0,
-        nt,
-        Some(per_level(&paths, 0, today_levels)),
-    );
-    line(
-        "path, prototype (top and bottom)",
-        &paths,
-        1,
-        nt,
-        Some(per_level(&paths, 1, lean_levels)),
-    );
-    let np = 2 * pairs.len();
-    line("move across, today", &moves, 0, np, None);
-    line("move across, prototype", &moves, 1, np, None);
-    line("move across, prototype (two-sided)", &moves, 2, np, None);
-    line("bucket scan, two-sided division", &scans, 0, buckets, None);
-    line("bucket scan, shared division", &scans, 1, buckets, None);
+    let (p, m, sc) = (&t.paths, &t.moves, &t.scans);
+    line("path, today", p, 0, nt, Some(per_level(p, 0, today_levels)));
+    let lean_level = Some(per_level(p, 1, lean_levels));
+    line("path, prototype (top and bottom)", p, 1, nt, lean_level);
+    let np = 2 * s.pairs.len();
+    line("move across, today", m, 0, np, None);
+    line("move across, prototype", m, 1, np, None);
+    line("move across, prototype (two-sided)", m, 2, np, None);
+    line("bucket scan, two-sided division", sc, 0, buckets, None);
+    line("bucket scan, shared division", sc, 1, buckets, None);
     println!(
         "  buckets split during the passes: {} and {}",
         s.lean.splits, s.lean2.splits
