@@ -5,6 +5,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("quick", include_str!("../../../presets/quick.toml")),
     ("paper", include_str!("../../../presets/paper.toml")),
     ("study", include_str!("../../../presets/study.toml")),
+    ("deep", include_str!("../../../presets/deep.toml")),
     ("chi", include_str!("../../../presets/chi.toml")),
     (
         "chi-tabulated",

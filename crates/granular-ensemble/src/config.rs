@@ -16,6 +16,7 @@
 //! # r = 0.9           # constant: one case per value, 0..=1
 //! # chi = 2.0         # smooth (>= 1), soft, tabulated (> 0): exponent(s), one case per value
 //! # points = [[0.001, 0.99], [0.1, 0.5]]  # tabulated: (g, r) points instead of chi and delta
+//! # sticky_control = true  # one more case, "sticky": the sticky gas on the same states
 //! engine = "hybrid"    # hybrid (default) | fast | ghost | heap | reference (not for sticky); soft (only, and the default) for law soft
 //!
 //! # [dynamics.soft]    # soft (and tabulated from chi, delta): the contact model, all optional
@@ -235,6 +236,11 @@ pub struct DynamicsConfig {
     /// `soft`, `tabulated`: the contact model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub soft: Option<crate::soft::SoftConfig>,
+    /// The sticky gas as a control: one more case, `sticky`, on the same initial states
+    /// and times, through the same estimators (the corrections to scaling the inelastic
+    /// gas shares with it, SPEC §8).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub sticky_control: bool,
 }
 
 /// `[ensemble]`.
@@ -377,6 +383,11 @@ impl Config {
                 }
                 unused("chi", d.chi.is_some())?;
                 unused("engine", d.engine.is_some())?;
+                if d.sticky_control {
+                    return err(
+                        "dynamics.sticky_control: a study of law \"sticky\" is its own control",
+                    );
+                }
             }
             LawName::Soft | LawName::Tabulated => crate::soft::resolve(d)?,
         }
@@ -485,6 +496,12 @@ impl Config {
                 name: "sticky".into(),
                 law: Law::Sticky,
             }),
+        }
+        if d.sticky_control {
+            cases.push(Case {
+                name: "sticky".into(),
+                law: Law::Sticky,
+            });
         }
         for c in &cases {
             c.law
@@ -627,5 +644,24 @@ times = { kind = "powers_of_two", t_max = 64 }
         assert!(e.starts_with(&format!("bad.toml: line {line}: ")), "{e}");
         let e = error_of("version = 1\n\n\n[system]\nn = 1.5\n");
         assert!(e.starts_with("bad.toml: line 5: "), "{e}");
+    }
+
+    /// A sticky control adds one case, the sticky gas, after the others; its
+    /// realizations start from the same states (the same seed and indices).
+    #[test]
+    fn a_sticky_control_is_one_more_case() {
+        let text = GOOD.replace(
+            "delta = [0.004, 0.008]",
+            "delta = [0.004, 0.008]\nsticky_control = true",
+        );
+        let c = Config::from_toml(&text, "t").unwrap().resolve().unwrap();
+        let cases = c.cases().unwrap();
+        assert_eq!(cases.len(), 3);
+        assert_eq!(
+            (cases[2].name.as_str(), cases[2].law),
+            ("sticky", Law::Sticky)
+        );
+        let plain = Config::from_toml(GOOD, "t").unwrap().resolve().unwrap();
+        assert_eq!(plain.cases().unwrap().len(), 2);
     }
 }
