@@ -13,6 +13,7 @@
 pub mod clusters;
 pub mod correlations;
 pub mod exact;
+pub mod jackknife;
 pub mod observer;
 pub mod schedule;
 pub mod state;

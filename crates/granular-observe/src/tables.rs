@@ -4,15 +4,17 @@
 //! (for a per-realization mean, `b` counts realizations; for a per-cluster mean, `b`
 //! counts clusters). Its standard error is the jackknife over blocks:
 //! `θ_{-g} = c (A - a_g) / (B - b_g)`, `stderr^2 = (G-1)/G Σ_g (θ_{-g} - θ̄)^2` over the
-//! `G` blocks that hold at least one realization. The leave-one-out sums are formed
-//! exactly, so tables are a pure function of the block tallies. The file layout is
+//! `G` blocks that hold at least one realization ([`crate::jackknife`]). The
+//! leave-one-out sums are formed exactly, so tables are a pure function of the block
+//! tallies. The file layout is
 //! documented in `docs/run-directory.md`.
 
 use crate::correlations::tables::{CorrelationContext, correlation_tables};
 use crate::exact::ExactSum;
+use crate::jackknife;
 use crate::table::Table;
 use crate::table_id::{Layout, TableId};
-use crate::tally::{Tally, TimeTally, TransitionTally};
+use crate::tally::{SizeTally, Tally, TimeTally, TransitionTally};
 use std::collections::BTreeSet;
 
 /// Logarithmic bins of cluster sizes (or aggregate masses): bin edges at
@@ -81,35 +83,11 @@ fn exact_count(c: u64) -> ExactSum {
     s
 }
 
-/// A ratio estimate over blocks: `(mean, stderr)`.
+/// A ratio estimate over blocks, `scale * Σ a / Σ b`: `(mean, stderr)`
+/// ([`jackknife::ratio`]).
 fn ratio(blocks: &[&Tally], scale: f64, f: impl Fn(&Tally) -> (ExactSum, ExactSum)) -> (f64, f64) {
     let parts: Vec<(ExactSum, ExactSum)> = blocks.iter().map(|b| f(b)).collect();
-    let mut a = ExactSum::default();
-    let mut b = ExactSum::default();
-    for (x, y) in &parts {
-        a.merge(x);
-        b.merge(y);
-    }
-    let mean = if b.is_zero() {
-        f64::NAN
-    } else {
-        scale * a.value() / b.value()
-    };
-    let g = parts.len();
-    if g < 2 {
-        return (mean, f64::NAN);
-    }
-    let mut loo = Vec::with_capacity(g);
-    for (x, y) in &parts {
-        let d = b.minus(y);
-        if d.is_zero() {
-            return (mean, f64::NAN);
-        }
-        loo.push(scale * a.minus(x).value() / d.value());
-    }
-    let avg = loo.iter().sum::<f64>() / g as f64;
-    let var = loo.iter().map(|v| (v - avg).powi(2)).sum::<f64>() * (g as f64 - 1.0) / g as f64;
-    (mean, var.sqrt())
+    jackknife::ratio(&parts, |a, b| scale * a / b)
 }
 
 #[inline]
@@ -151,281 +129,318 @@ fn tables_of<'a>(
     blocks: impl Iterator<Item = &'a Tally>,
 ) -> Vec<(TableId, Table)> {
     let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
-    let nt = ctx.times.len();
-    let total =
-        |i: usize, f: &dyn Fn(&TimeTally) -> u64| -> u64 { live.iter().map(|b| f(tt(b, i))).sum() };
+    let live = &live[..];
+    let scalar = |id, scale, f: &dyn Fn(&TimeTally) -> ExactSum| scalar(ctx, live, id, scale, f);
+    let mut out = vec![
+        scalar(TableId::Energy, 1.0, &|x| x.energy),
+        scalar(TableId::CollisionsTotal, 1.0, &|x| {
+            exact_count(x.collisions[0])
+        }),
+        scalar(TableId::CollisionsElastic, 1.0, &|x| {
+            exact_count(x.collisions[1])
+        }),
+        scalar(TableId::CollisionsInelastic, 1.0, &|x| {
+            exact_count(x.collisions[2])
+        }),
+        scalar(TableId::ClusterCount, 1.0 / ctx.boxes as f64, &|x| {
+            exact_count(x.clusters)
+        }),
+        scalar(TableId::LargestSize, 1.0, &|x| exact_count(x.largest_size)),
+        scalar(TableId::LargestSigma, 1.0, &|x| x.largest_sigma),
+    ];
+    out.extend(size_tables(ctx, live));
+    out.extend(transition_tables(ctx, live));
+    // sticky gas aggregates
+    if live
+        .iter()
+        .any(|b| b.times.iter().any(|x| x.aggregates > 0))
+    {
+        out.push(scalar(TableId::AggregateDensity, 1.0 / ctx.length, &|x| {
+            exact_count(x.aggregates)
+        }));
+        out.extend(aggregate_tables(ctx, live));
+    }
+    if let Some(cc) = &ctx.correlations {
+        out.extend(correlation_tables(cc, ctx.times, live));
+    }
+    out
+}
+
+/// `Σ_g f(block g at time i)`.
+fn total(live: &[&Tally], i: usize, f: &dyn Fn(&TimeTally) -> u64) -> u64 {
+    live.iter().map(|b| f(tt(b, i))).sum()
+}
+
+/// A per-realization scalar: `scale * Σ f / Σ realizations` at every time with a
+/// realization.
+fn scalar(
+    ctx: &Context<'_>,
+    live: &[&Tally],
+    id: TableId,
+    scale: f64,
+    f: &dyn Fn(&TimeTally) -> ExactSum,
+) -> (TableId, Table) {
+    let mut t = Table::new(Layout::Time.columns());
+    for (i, &time) in ctx.times.iter().enumerate() {
+        let r = total(live, i, &|x| x.realizations);
+        if r == 0 {
+            continue;
+        }
+        let (m, s) = ratio(live, scale, |b| (f(tt(b, i)), realizations(tt(b, i))));
+        t.push(vec![time, m, s, r as f64]);
+    }
+    (id, t)
+}
+
+/// One logarithmic bin of keys (sizes, masses) at one time, with samples in it.
+struct Bin {
+    lo: u32,
+    hi: u32,
+    /// Samples (clusters, aggregates) in the bin, over all blocks.
+    count: u64,
+    /// The row's first columns: `t, m_lo, m_hi, m_mean` (the sample-weighted mean key).
+    head: [f64; 4],
+}
+
+impl Bin {
+    /// The row `head, mean, stderr, count`.
+    fn row(&self, (mean, se): (f64, f64)) -> Vec<f64> {
+        [&self.head[..], &[mean, se, self.count as f64]].concat()
+    }
+}
+
+/// The bins of keys `1..=max` at time `i` that hold samples: `in_bin(x, lo, hi)` lists
+/// the `(key, samples)` of a block's tally `x` with keys in `lo..=hi`.
+fn bins<'t, I>(
+    ctx: &Context<'_>,
+    live: &[&'t Tally],
+    i: usize,
+    max: u32,
+    in_bin: impl Fn(&'t TimeTally, u32, u32) -> I,
+) -> Vec<Bin>
+where
+    I: Iterator<Item = (u32, u64)>,
+{
     let mut out = Vec::new();
+    for (lo, hi) in ctx.bins.bins_up_to(max) {
+        let count: u64 = live
+            .iter()
+            .map(|b| in_bin(tt(b, i), lo, hi).map(|(_, c)| c).sum::<u64>())
+            .sum();
+        if count == 0 {
+            continue;
+        }
+        let weighted: f64 = live
+            .iter()
+            .flat_map(|b| in_bin(tt(b, i), lo, hi))
+            .map(|(m, c)| f64::from(m) * c as f64)
+            .sum();
+        let head = [
+            ctx.times[i],
+            f64::from(lo),
+            f64::from(hi),
+            weighted / count as f64,
+        ];
+        out.push(Bin {
+            lo,
+            hi,
+            count,
+            head,
+        });
+    }
+    out
+}
 
-    // per-realization scalars
-    let scalar =
-        |id: TableId, scale: f64, f: &dyn Fn(&TimeTally) -> ExactSum| -> (TableId, Table) {
-            let mut t = Table::new(Layout::Time.columns());
-            for i in 0..nt {
-                let r = total(i, &|x| x.realizations);
-                if r == 0 {
-                    continue;
-                }
-                let (m, s) = ratio(&live, scale, |b| (f(tt(b, i)), realizations(tt(b, i))));
-                t.push(vec![ctx.times[i], m, s, r as f64]);
-            }
-            (id, t)
-        };
-    out.push(scalar(TableId::Energy, 1.0, &|x| x.energy));
-    out.push(scalar(TableId::CollisionsTotal, 1.0, &|x| {
-        exact_count(x.collisions[0])
-    }));
-    out.push(scalar(TableId::CollisionsElastic, 1.0, &|x| {
-        exact_count(x.collisions[1])
-    }));
-    out.push(scalar(TableId::CollisionsInelastic, 1.0, &|x| {
-        exact_count(x.collisions[2])
-    }));
-    out.push(scalar(
-        TableId::ClusterCount,
-        1.0 / ctx.boxes as f64,
-        &|x| exact_count(x.clusters),
-    ));
-    out.push(scalar(TableId::LargestSize, 1.0, &|x| {
-        exact_count(x.largest_size)
-    }));
-    out.push(scalar(TableId::LargestSigma, 1.0, &|x| x.largest_sigma));
+/// The clusters of sizes `lo..=hi`, `(size, clusters)`.
+fn clusters_in(x: &TimeTally, lo: u32, hi: u32) -> impl Iterator<Item = (u32, u64)> + '_ {
+    x.by_size.range(lo..=hi).map(|(m, s)| (*m, s.clusters))
+}
 
-    // per-size tables
-    let sizes = |i: usize| -> BTreeSet<u32> {
-        live.iter()
-            .flat_map(|b| tt(b, i).by_size.keys().copied())
-            .collect()
-    };
+/// The clusters of sizes `lo..=hi` whose successor was seen, `(size, clusters)`.
+fn successors_in(x: &TimeTally, lo: u32, hi: u32) -> impl Iterator<Item = (u32, u64)> + '_ {
+    x.transitions.range(lo..=hi).map(|(m, tr)| (*m, seen(tr)))
+}
+
+/// The aggregates of masses `lo..=hi`, `(mass, aggregates)`.
+fn aggregates_in(x: &TimeTally, lo: u32, hi: u32) -> impl Iterator<Item = (u32, u64)> + '_ {
+    x.aggregate_masses.range(lo..=hi).map(|(m, c)| (*m, *c))
+}
+
+/// `N(m,t)`, `<sigma>(m,t)`, `<u_c^2>(m,t)`, exact and binned.
+fn size_tables(ctx: &Context<'_>, live: &[&Tally]) -> Vec<(TableId, Table)> {
+    let per_box = 1.0 / ctx.boxes as f64;
     let mut number = Table::new(Layout::Size.columns());
     let mut sigma = number.clone();
     let mut uc2 = number.clone();
-    let binned_cols = Layout::Binned.columns();
-    let mut number_b = Table::new(binned_cols);
+    let mut number_b = Table::new(Layout::Binned.columns());
     let mut sigma_b = number_b.clone();
     let mut uc2_b = number_b.clone();
-    for i in 0..nt {
-        let ms = sizes(i);
-        let t = ctx.times[i];
+    let pick = |s: &SizeTally, k: usize| if k == 0 { s.sigma } else { s.uc2 };
+    for (i, &t) in ctx.times.iter().enumerate() {
+        let ms: BTreeSet<u32> = live
+            .iter()
+            .flat_map(|b| tt(b, i).by_size.keys().copied())
+            .collect();
+        let clusters = |x: &TimeTally, m: u32| x.by_size.get(&m).map_or(0, |s| s.clusters);
         for &m in &ms {
-            let count = total(i, &|x| x.by_size.get(&m).map_or(0, |s| s.clusters));
-            let per_box = 1.0 / ctx.boxes as f64;
-            let (mean, se) = ratio(&live, per_box, |b| {
-                (
-                    exact_count(tt(b, i).by_size.get(&m).map_or(0, |s| s.clusters)),
-                    realizations(tt(b, i)),
-                )
+            let count = total(live, i, &|x| clusters(x, m)) as f64;
+            let (mean, se) = ratio(live, per_box, |b| {
+                (exact_count(clusters(tt(b, i), m)), realizations(tt(b, i)))
             });
-            number.push(vec![t, f64::from(m), mean, se, count as f64]);
-            for (table, pick) in [(&mut sigma, 0), (&mut uc2, 1)] {
-                let (mean, se) = ratio(&live, 1.0, |b| match tt(b, i).by_size.get(&m) {
-                    Some(s) => (
-                        if pick == 0 { s.sigma } else { s.uc2 },
-                        exact_count(s.clusters),
-                    ),
+            number.push(vec![t, f64::from(m), mean, se, count]);
+            for (k, table) in [&mut sigma, &mut uc2].into_iter().enumerate() {
+                let (mean, se) = ratio(live, 1.0, |b| match tt(b, i).by_size.get(&m) {
+                    Some(s) => (pick(s, k), exact_count(s.clusters)),
                     None => (ExactSum::default(), ExactSum::default()),
                 });
-                table.push(vec![t, f64::from(m), mean, se, count as f64]);
+                table.push(vec![t, f64::from(m), mean, se, count]);
             }
         }
         let Some(&max) = ms.iter().next_back() else {
             continue;
         };
-        for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let in_bin = |x: &TimeTally| {
-                x.by_size
-                    .range(lo..=hi)
-                    .map(|(_, s)| s.clusters)
-                    .sum::<u64>()
-            };
-            let count = total(i, &in_bin);
-            if count == 0 {
-                continue;
-            }
-            let weighted: f64 = live
-                .iter()
-                .flat_map(|b| tt(b, i).by_size.range(lo..=hi))
-                .map(|(m, s)| f64::from(*m) * s.clusters as f64)
-                .sum();
-            let m_mean = weighted / count as f64;
-            let width = f64::from(hi - lo + 1);
-            let (mean, se) = ratio(&live, 1.0 / (ctx.boxes as f64 * width), |b| {
+        for bin in bins(ctx, live, i, max, clusters_in) {
+            let in_bin =
+                |x: &TimeTally| clusters_in(x, bin.lo, bin.hi).map(|(_, c)| c).sum::<u64>();
+            let width = f64::from(bin.hi - bin.lo + 1);
+            number_b.push(bin.row(ratio(live, 1.0 / (ctx.boxes as f64 * width), |b| {
                 (exact_count(in_bin(tt(b, i))), realizations(tt(b, i)))
-            });
-            let head = [t, f64::from(lo), f64::from(hi), m_mean];
-            number_b.push([&head[..], &[mean, se, count as f64]].concat());
-            for (table, pick) in [(&mut sigma_b, 0), (&mut uc2_b, 1)] {
-                let (mean, se) = ratio(&live, 1.0, |b| {
+            })));
+            for (k, table) in [&mut sigma_b, &mut uc2_b].into_iter().enumerate() {
+                table.push(bin.row(ratio(live, 1.0, |b| {
                     let mut a = ExactSum::default();
-                    for (_, s) in tt(b, i).by_size.range(lo..=hi) {
-                        a.merge(if pick == 0 { &s.sigma } else { &s.uc2 });
+                    for (_, s) in tt(b, i).by_size.range(bin.lo..=bin.hi) {
+                        a.merge(&pick(s, k));
                     }
                     (a, exact_count(in_bin(tt(b, i))))
-                });
-                table.push([&head[..], &[mean, se, count as f64]].concat());
+                })));
             }
         }
     }
-    out.push((TableId::ClusterNumber, number));
-    out.push((TableId::Sigma, sigma));
-    out.push((TableId::Uc2, uc2));
-    out.push((TableId::ClusterNumberBinned, number_b));
-    out.push((TableId::SigmaBinned, sigma_b));
-    out.push((TableId::Uc2Binned, uc2_b));
+    vec![
+        (TableId::ClusterNumber, number),
+        (TableId::Sigma, sigma),
+        (TableId::Uc2, uc2),
+        (TableId::ClusterNumberBinned, number_b),
+        (TableId::SigmaBinned, sigma_b),
+        (TableId::Uc2Binned, uc2_b),
+    ]
+}
 
-    // transitions
+/// Clusters of size `m` at `t` whose successor was seen.
+fn seen(x: &TransitionTally) -> u64 {
+    x.to.values().sum()
+}
+
+/// Of those, the ones whose successor is smaller.
+fn fragmented(m: u32, x: &TransitionTally) -> u64 {
+    x.to.range(..m).map(|(_, c)| *c).sum()
+}
+
+/// `W(m -> m'; t)`, `W_f(m,t)` and the split fraction, exact and binned, at the base
+/// times with a `t + dt` partner.
+fn transition_tables(ctx: &Context<'_>, live: &[&Tally]) -> Vec<(TableId, Table)> {
     let mut trans = Table::new(Layout::Transitions.columns());
     let mut frag = Table::new(Layout::Size.columns());
     let mut split = frag.clone();
-    let mut frag_b = Table::new(binned_cols);
+    let mut frag_b = Table::new(Layout::Binned.columns());
     let mut split_b = frag_b.clone();
-    let seen = |x: &TransitionTally| x.to.values().sum::<u64>();
-    let fragmented = |m: u32, x: &TransitionTally| x.to.range(..m).map(|(_, c)| *c).sum::<u64>();
-    for i in 0..nt {
+    let rate = 1.0 / ctx.dt;
+    for (i, &t) in ctx.times.iter().enumerate() {
         if !ctx.has_partner[i] {
             continue;
         }
-        let t = ctx.times[i];
         let ms: BTreeSet<u32> = live
             .iter()
             .flat_map(|b| tt(b, i).transitions.keys().copied())
             .collect();
         let get = |b: &Tally, m: u32| tt(b, i).transitions.get(&m).cloned().unwrap_or_default();
         for &m in &ms {
-            let count = total(i, &|x| x.transitions.get(&m).map_or(0, seen));
+            let count = total(live, i, &|x| x.transitions.get(&m).map_or(0, seen)) as f64;
             let targets: BTreeSet<u32> =
                 live.iter().flat_map(|b| get(b, m).to.into_keys()).collect();
             for &to in &targets {
-                let (mean, se) = ratio(&live, 1.0 / ctx.dt, |b| {
+                let (mean, se) = ratio(live, rate, |b| {
                     let x = get(b, m);
-                    (
-                        exact_count(x.to.get(&to).copied().unwrap_or(0)),
-                        exact_count(seen(&x)),
-                    )
+                    let c = x.to.get(&to).copied().unwrap_or(0);
+                    (exact_count(c), exact_count(seen(&x)))
                 });
-                trans.push(vec![t, f64::from(m), f64::from(to), mean, se, count as f64]);
+                trans.push(vec![t, f64::from(m), f64::from(to), mean, se, count]);
             }
-            let (mean, se) = ratio(&live, 1.0 / ctx.dt, |b| {
+            let (mean, se) = ratio(live, rate, |b| {
                 let x = get(b, m);
                 (exact_count(fragmented(m, &x)), exact_count(seen(&x)))
             });
-            frag.push(vec![t, f64::from(m), mean, se, count as f64]);
-            let (mean, se) = ratio(&live, 1.0, |b| {
+            frag.push(vec![t, f64::from(m), mean, se, count]);
+            let (mean, se) = ratio(live, 1.0, |b| {
                 let x = get(b, m);
                 (exact_count(x.split), exact_count(seen(&x)))
             });
-            split.push(vec![t, f64::from(m), mean, se, count as f64]);
+            split.push(vec![t, f64::from(m), mean, se, count]);
         }
         let Some(&max) = ms.iter().next_back() else {
             continue;
         };
-        for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let sum_bin = |x: &TimeTally, f: &dyn Fn(u32, &TransitionTally) -> u64| -> u64 {
-                x.transitions.range(lo..=hi).map(|(m, tr)| f(*m, tr)).sum()
+        for bin in bins(ctx, live, i, max, successors_in) {
+            let sum = |x: &TimeTally, f: &dyn Fn(u32, &TransitionTally) -> u64| -> u64 {
+                let range = x.transitions.range(bin.lo..=bin.hi);
+                range.map(|(m, tr)| f(*m, tr)).sum()
             };
-            let count = total(i, &|x| sum_bin(x, &|_, tr| seen(tr)));
-            if count == 0 {
-                continue;
-            }
-            let weighted: f64 = live
-                .iter()
-                .flat_map(|b| tt(b, i).transitions.range(lo..=hi))
-                .map(|(m, tr)| f64::from(*m) * seen(tr) as f64)
-                .sum();
-            let head = [t, f64::from(lo), f64::from(hi), weighted / count as f64];
-            let (mean, se) = ratio(&live, 1.0 / ctx.dt, |b| {
+            let parts = |b: &Tally, f: &dyn Fn(u32, &TransitionTally) -> u64| {
                 let x = tt(b, i);
                 (
-                    exact_count(sum_bin(x, &fragmented)),
-                    exact_count(sum_bin(x, &|_, tr| seen(tr))),
+                    exact_count(sum(x, f)),
+                    exact_count(sum(x, &|_, tr| seen(tr))),
                 )
-            });
-            frag_b.push([&head[..], &[mean, se, count as f64]].concat());
-            let (mean, se) = ratio(&live, 1.0, |b| {
-                let x = tt(b, i);
-                (
-                    exact_count(sum_bin(x, &|_, tr| tr.split)),
-                    exact_count(sum_bin(x, &|_, tr| seen(tr))),
-                )
-            });
-            split_b.push([&head[..], &[mean, se, count as f64]].concat());
+            };
+            frag_b.push(bin.row(ratio(live, rate, |b| parts(b, &fragmented))));
+            split_b.push(bin.row(ratio(live, 1.0, |b| parts(b, &|_, tr| tr.split))));
         }
     }
-    out.push((TableId::Transitions, trans));
-    out.push((TableId::Fragmentation, frag));
-    out.push((TableId::Split, split));
-    out.push((TableId::FragmentationBinned, frag_b));
-    out.push((TableId::SplitBinned, split_b));
+    vec![
+        (TableId::Transitions, trans),
+        (TableId::Fragmentation, frag),
+        (TableId::Split, split),
+        (TableId::FragmentationBinned, frag_b),
+        (TableId::SplitBinned, split_b),
+    ]
+}
 
-    // sticky gas aggregates
-    let sticky = live
-        .iter()
-        .any(|b| b.times.iter().any(|x| x.aggregates > 0));
-    if sticky {
-        let per_length = 1.0 / ctx.length;
-        out.push(scalar(TableId::AggregateDensity, per_length, &|x| {
-            exact_count(x.aggregates)
-        }));
-        let mut agg = Table::new(Layout::Mass.columns());
-        let mut agg_b = Table::new(binned_cols);
-        for i in 0..nt {
-            let t = ctx.times[i];
-            let masses: BTreeSet<u32> = live
-                .iter()
-                .flat_map(|b| tt(b, i).aggregate_masses.keys().copied())
-                .collect();
-            for &m in &masses {
-                let count = total(i, &|x| x.aggregate_masses.get(&m).copied().unwrap_or(0));
-                let (mean, se) = ratio(&live, per_length, |b| {
-                    let x = tt(b, i);
-                    (
-                        exact_count(x.aggregate_masses.get(&m).copied().unwrap_or(0)),
-                        realizations(x),
-                    )
-                });
-                agg.push(vec![t, f64::from(m), mean, se, count as f64]);
-            }
-            let Some(&max) = masses.iter().next_back() else {
-                continue;
-            };
-            for (lo, hi) in ctx.bins.bins_up_to(max) {
-                let in_bin = |x: &TimeTally| {
-                    x.aggregate_masses
-                        .range(lo..=hi)
-                        .map(|(_, c)| *c)
-                        .sum::<u64>()
-                };
-                let count = total(i, &in_bin);
-                if count == 0 {
-                    continue;
-                }
-                let weighted: f64 = live
-                    .iter()
-                    .flat_map(|b| tt(b, i).aggregate_masses.range(lo..=hi))
-                    .map(|(m, c)| f64::from(*m) * *c as f64)
-                    .sum();
-                let width = f64::from(hi - lo + 1);
-                let (mean, se) = ratio(&live, per_length / width, |b| {
-                    let x = tt(b, i);
-                    (exact_count(in_bin(x)), realizations(x))
-                });
-                agg_b.push(vec![
-                    t,
-                    f64::from(lo),
-                    f64::from(hi),
-                    weighted / count as f64,
-                    mean,
-                    se,
-                    count as f64,
-                ]);
-            }
+/// Sticky gas: `N(M,t)` of aggregates per unit length, exact and binned.
+fn aggregate_tables(ctx: &Context<'_>, live: &[&Tally]) -> Vec<(TableId, Table)> {
+    let per_length = 1.0 / ctx.length;
+    let mut agg = Table::new(Layout::Mass.columns());
+    let mut agg_b = Table::new(Layout::Binned.columns());
+    for (i, &t) in ctx.times.iter().enumerate() {
+        let masses: BTreeSet<u32> = live
+            .iter()
+            .flat_map(|b| tt(b, i).aggregate_masses.keys().copied())
+            .collect();
+        let of_mass = |x: &TimeTally, m: u32| x.aggregate_masses.get(&m).copied().unwrap_or(0);
+        for &m in &masses {
+            let count = total(live, i, &|x| of_mass(x, m));
+            let (mean, se) = ratio(live, per_length, |b| {
+                let x = tt(b, i);
+                (exact_count(of_mass(x, m)), realizations(x))
+            });
+            agg.push(vec![t, f64::from(m), mean, se, count as f64]);
         }
-        out.push((TableId::AggregateNumber, agg));
-        out.push((TableId::AggregateNumberBinned, agg_b));
+        let Some(&max) = masses.iter().next_back() else {
+            continue;
+        };
+        for bin in bins(ctx, live, i, max, aggregates_in) {
+            let width = f64::from(bin.hi - bin.lo + 1);
+            agg_b.push(bin.row(ratio(live, per_length / width, |b| {
+                let x = tt(b, i);
+                let c: u64 = aggregates_in(x, bin.lo, bin.hi).map(|(_, c)| c).sum();
+                (exact_count(c), realizations(x))
+            })));
+        }
     }
-    if let Some(cc) = &ctx.correlations {
-        out.extend(correlation_tables(cc, ctx.times, &live));
-    }
-    out
+    vec![
+        (TableId::AggregateNumber, agg),
+        (TableId::AggregateNumberBinned, agg_b),
+    ]
 }
 
 #[cfg(test)]

@@ -1,11 +1,12 @@
 //! From block tallies to the correlation tables, with delete-one-block jackknife
-//! errors as in [`crate::tables`]. Layouts and definitions: `docs/run-directory.md`
+//! errors ([`crate::jackknife`]) as in [`crate::tables`]. Layouts and definitions: `docs/run-directory.md`
 //! and `docs/correlations.md`.
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::{CorrelationSpec, CorrelationTally, SpacingBin};
 use crate::exact::ExactSum;
+use crate::jackknife::{self, BlockSum};
 use crate::table::Table;
 use crate::table_id::TableId;
 use crate::tables::SizeBins;
@@ -22,66 +23,9 @@ pub struct CorrelationContext {
     pub length: f64,
 }
 
-/// A sum that subtracts exactly (for leave-one-out estimates).
-trait Exact: Copy {
-    fn zero() -> Self;
-    fn plus(self, o: Self) -> Self;
-    fn minus(self, o: Self) -> Self;
-    fn to_f64(self) -> f64;
-}
-
-impl Exact for i128 {
-    fn zero() -> Self {
-        0
-    }
-    fn plus(self, o: Self) -> Self {
-        self + o
-    }
-    fn minus(self, o: Self) -> Self {
-        self - o
-    }
-    fn to_f64(self) -> f64 {
-        self as f64
-    }
-}
-
-impl Exact for ExactSum {
-    fn zero() -> Self {
-        ExactSum::default()
-    }
-    fn plus(mut self, o: Self) -> Self {
-        self.merge(&o);
-        self
-    }
-    fn minus(self, o: Self) -> Self {
-        ExactSum::minus(&self, &o)
-    }
-    fn to_f64(self) -> f64 {
-        self.value()
-    }
-}
-
 /// `theta = scale * a / b + offset` over blocks, with its jackknife standard error.
-fn ratio<A: Exact>(parts: &[(A, i128)], scale: f64, offset: f64) -> (f64, f64) {
-    let (a, b) = parts
-        .iter()
-        .fold((A::zero(), 0i128), |(x, y), (p, q)| (x.plus(*p), y + q));
-    let theta = |x: A, y: i128| scale * x.to_f64() / y as f64 + offset;
-    let mean = if b == 0 { f64::NAN } else { theta(a, b) };
-    let g = parts.len();
-    if g < 2 {
-        return (mean, f64::NAN);
-    }
-    let mut loo = Vec::with_capacity(g);
-    for (p, q) in parts {
-        if b - q == 0 {
-            return (mean, f64::NAN);
-        }
-        loo.push(theta(a.minus(*p), b - q));
-    }
-    let avg = loo.iter().sum::<f64>() / g as f64;
-    let var = loo.iter().map(|v| (v - avg).powi(2)).sum::<f64>() * (g as f64 - 1.0) / g as f64;
-    (mean, var.sqrt())
+fn ratio<A: BlockSum>(parts: &[(A, i128)], scale: f64, offset: f64) -> (f64, f64) {
+    jackknife::ratio(parts, |a, b| scale * a / b + offset)
 }
 
 fn count_of(c: u64) -> i128 {
@@ -97,11 +41,7 @@ pub fn correlation_tables(
     live: &[&Tally],
 ) -> Vec<(TableId, Table)> {
     let spec = &ctx.spec;
-    let b = spec.boxes as f64;
     let n = ctx.particles as f64;
-    let width = ctx.length / b;
-    let lags = spec.lag_bins();
-    let modes = spec.mode_bins();
     let mut out: BTreeMap<TableId, Table> = BTreeMap::new();
     for id in TableId::CORRELATIONS {
         out.insert(id, Table::new(id.layout().columns()));
@@ -115,57 +55,8 @@ pub fn correlation_tables(
         if blocks.is_empty() {
             continue;
         }
-        let r = blocks.iter().map(|c| c.realizations).sum::<u64>() as f64;
-        let reals = |c: &CorrelationTally| count_of(c.realizations);
-        // correlations
-        for (k, &(lo, hi)) in lags.iter().enumerate() {
-            let nl = (hi - lo + 1) as f64;
-            let head = [t, lo as f64, hi as f64, 0.5 * (lo + hi) as f64 * width];
-            let dens: Vec<(i128, i128)> = blocks
-                .iter()
-                .map(|c| (c.density_acf[k] as i128, reals(c)))
-                .collect();
-            let (m, s) = ratio(&dens, b / (n * n * nl), -1.0);
-            push(&mut out, TableId::CorrelationDensity, &head, m, s, r);
-            // B A_phi - nl K^2 over B^2 nl R
-            let occ: Vec<(i128, i128)> = blocks
-                .iter()
-                .map(|c| {
-                    let a = c.occupation_acf[k] as i128 * spec.boxes as i128;
-                    let k2 = c.occupied_sq as i128 * (hi - lo + 1) as i128;
-                    (a - k2, reals(c))
-                })
-                .collect();
-            let (m, s) = ratio(&occ, 1.0 / (b * b * nl), 0.0);
-            push(&mut out, TableId::CorrelationOccupation, &head, m, s, r);
-            let vel: Vec<(ExactSum, i128)> = blocks
-                .iter()
-                .map(|c| (c.velocity_acf[k], reals(c)))
-                .collect();
-            let (m, s) = ratio(&vel, 1.0 / nl, 0.0);
-            push(&mut out, TableId::CorrelationVelocity, &head, m, s, r);
-        }
-        // structure factors
-        for (k, &(lo, hi)) in modes.iter().enumerate() {
-            let nm = (hi - lo + 1) as f64;
-            let kw = std::f64::consts::TAU * 0.5 * (lo + hi) as f64 / ctx.length;
-            let head = [t, lo as f64, hi as f64, kw];
-            for (id, scale, pick) in [
-                (TableId::StructureDensity, (b / n).powi(2), 0),
-                (TableId::StructureOccupation, 1.0, 1),
-                (TableId::StructureVelocity, 1.0, 2),
-            ] {
-                let parts: Vec<(ExactSum, i128)> = blocks
-                    .iter()
-                    .map(|c| {
-                        let v = [&c.density_s, &c.occupation_s, &c.velocity_s][pick];
-                        (v[k], reals(c))
-                    })
-                    .collect();
-                let (m, s) = ratio(&parts, scale / nm, 0.0);
-                push(&mut out, id, &head, m, s, r);
-            }
-        }
+        two_point(&mut out, &blocks, t, ctx);
+        structure(&mut out, &blocks, t, ctx);
         box_density(&mut out, &blocks, t, spec, n);
         spacing(&mut out, &blocks, t, ctx);
         for (exact, binned, pick) in [
@@ -186,6 +77,87 @@ pub fn correlation_tables(
         }
     }
     out.into_iter().collect()
+}
+
+fn realizations(blocks: &[&CorrelationTally]) -> f64 {
+    blocks.iter().map(|c| c.realizations).sum::<u64>() as f64
+}
+
+fn reals(c: &CorrelationTally) -> i128 {
+    count_of(c.realizations)
+}
+
+/// `C(r,t)` of the density, occupation and velocity fields at one time.
+fn two_point(
+    out: &mut BTreeMap<TableId, Table>,
+    blocks: &[&CorrelationTally],
+    t: f64,
+    ctx: &CorrelationContext,
+) {
+    let spec = &ctx.spec;
+    let b = spec.boxes as f64;
+    let n = ctx.particles as f64;
+    let width = ctx.length / b;
+    let r = realizations(blocks);
+    for (k, &(lo, hi)) in spec.lag_bins().iter().enumerate() {
+        let nl = (hi - lo + 1) as f64;
+        let head = [t, lo as f64, hi as f64, 0.5 * (lo + hi) as f64 * width];
+        let dens: Vec<(i128, i128)> = blocks
+            .iter()
+            .map(|c| (c.density_acf[k] as i128, reals(c)))
+            .collect();
+        let (m, s) = ratio(&dens, b / (n * n * nl), -1.0);
+        push(out, TableId::CorrelationDensity, &head, m, s, r);
+        // B A_phi - nl K^2 over B^2 nl R
+        let occ: Vec<(i128, i128)> = blocks
+            .iter()
+            .map(|c| {
+                let a = c.occupation_acf[k] as i128 * spec.boxes as i128;
+                let k2 = c.occupied_sq as i128 * (hi - lo + 1) as i128;
+                (a - k2, reals(c))
+            })
+            .collect();
+        let (m, s) = ratio(&occ, 1.0 / (b * b * nl), 0.0);
+        push(out, TableId::CorrelationOccupation, &head, m, s, r);
+        let vel: Vec<(ExactSum, i128)> = blocks
+            .iter()
+            .map(|c| (c.velocity_acf[k], reals(c)))
+            .collect();
+        let (m, s) = ratio(&vel, 1.0 / nl, 0.0);
+        push(out, TableId::CorrelationVelocity, &head, m, s, r);
+    }
+}
+
+/// `S(k,t)` of the three fields at one time.
+fn structure(
+    out: &mut BTreeMap<TableId, Table>,
+    blocks: &[&CorrelationTally],
+    t: f64,
+    ctx: &CorrelationContext,
+) {
+    let b = ctx.spec.boxes as f64;
+    let n = ctx.particles as f64;
+    let r = realizations(blocks);
+    for (k, &(lo, hi)) in ctx.spec.mode_bins().iter().enumerate() {
+        let nm = (hi - lo + 1) as f64;
+        let kw = std::f64::consts::TAU * 0.5 * (lo + hi) as f64 / ctx.length;
+        let head = [t, lo as f64, hi as f64, kw];
+        for (id, scale, pick) in [
+            (TableId::StructureDensity, (b / n).powi(2), 0),
+            (TableId::StructureOccupation, 1.0, 1),
+            (TableId::StructureVelocity, 1.0, 2),
+        ] {
+            let parts: Vec<(ExactSum, i128)> = blocks
+                .iter()
+                .map(|c| {
+                    let v = [&c.density_s, &c.occupation_s, &c.velocity_s][pick];
+                    (v[k], reals(c))
+                })
+                .collect();
+            let (m, s) = ratio(&parts, scale / nm, 0.0);
+            push(out, id, &head, m, s, r);
+        }
+    }
 }
 
 fn push(out: &mut BTreeMap<TableId, Table>, id: TableId, head: &[f64], m: f64, s: f64, c: f64) {
@@ -336,21 +308,5 @@ fn spacing(
             s,
             total.count as f64,
         );
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ratio_leaves_one_block_out_exactly() {
-        // blocks with values 1, 2, 4 (one realization each): mean 7/3, jackknife SE
-        let parts = [(1i128, 1i128), (2, 1), (4, 1)];
-        let (m, s) = ratio(&parts, 1.0, 0.0);
-        assert!((m - 7.0 / 3.0).abs() < 1e-15);
-        let xs = [1.0f64, 2.0, 4.0];
-        let sd = (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 2.0).sqrt();
-        assert!((s - sd / 3f64.sqrt()).abs() < 1e-12);
     }
 }
