@@ -17,82 +17,11 @@ use crate::error::{Error, failed, input};
 use granular_core::engine::soft::{SoftLaw, SoftSettings, two_body};
 use granular_core::engine::{Counters, Engine, EngineError, EngineKind, EngineVisitor};
 use granular_core::init::InitialState;
-use granular_core::restitution::Law;
+use granular_core::restitution::{Law, LawKind};
 use granular_core::ring::Snapshot;
 use granular_ensemble::soft::TABLE_POINTS;
 use granular_observe::clusters::Frame;
-use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// The restitution laws by name (`--law`); their parameters come separately.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LawName {
-    /// `r = r0` above `delta`, elastic below (the paper's law).
-    #[default]
-    Step,
-    /// A fixed `r`.
-    Constant,
-    /// `r(g) = 1 - (1 - r0) min(1, (g/delta)^chi)`.
-    Smooth,
-    /// Ballistic aggregation.
-    Sticky,
-    /// Soft contacts, `1 - r ≈ (v/delta)^chi` (the soft engine; see docs/soft.md).
-    Soft,
-    /// The soft contact's measured two-body `r(v)`, for an event-driven engine.
-    Tabulated,
-}
-
-impl LawName {
-    /// Every law, in the order messages list them.
-    pub const ALL: &'static [LawName] = &[
-        LawName::Step,
-        LawName::Constant,
-        LawName::Smooth,
-        LawName::Sticky,
-        LawName::Soft,
-        LawName::Tabulated,
-    ];
-
-    /// The name on the command line.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            LawName::Step => "step",
-            LawName::Constant => "constant",
-            LawName::Smooth => "smooth",
-            LawName::Sticky => "sticky",
-            LawName::Soft => "soft",
-            LawName::Tabulated => "tabulated",
-        }
-    }
-
-    /// The names in words: `step, constant, smooth, sticky, soft or tabulated`.
-    #[must_use]
-    pub fn names() -> String {
-        let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
-        match names.split_last() {
-            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
-            _ => names.join(""),
-        }
-    }
-}
-
-impl std::fmt::Display for LawName {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for LawName {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown law '{s}' (expected {})", Self::names()))
-    }
-}
 
 /// One realization as a front end asked for it, before any check. The defaults are
 /// the paper's parameters (`N = 20000`, step law, `r0 = 0.1`, `delta = 0.004`).
@@ -101,7 +30,7 @@ pub struct SystemRequest {
     /// Number of particles.
     pub n: u64,
     /// Restitution law.
-    pub law: LawName,
+    pub law: LawKind,
     /// Restitution above delta (step, smooth).
     pub r0: f64,
     /// Velocity scale below which collisions are elastic (step, smooth).
@@ -126,7 +55,7 @@ impl SystemRequest {
     /// The defaults, as a constant (for flag defaults).
     pub const DEFAULT: SystemRequest = SystemRequest {
         n: 20000,
-        law: LawName::Step,
+        law: LawKind::Step,
         r0: 0.1,
         delta: 0.004,
         r: None,
@@ -140,28 +69,28 @@ impl SystemRequest {
 
     /// Checks the values and builds the law; errors name the flag.
     pub fn resolve(&self) -> Result<SystemPlan, Error> {
-        if self.r.is_some() && self.law != LawName::Constant {
+        if self.r.is_some() && self.law != LawKind::Constant {
             return Err(input(format!(
                 "--r is the constant law's restitution; --law {} does not take it",
                 self.law.name()
             )));
         }
         let law = match self.law {
-            LawName::Step => Law::Step {
+            LawKind::Step => Law::Step {
                 r0: self.r0,
                 delta: self.delta,
             },
-            LawName::Smooth => Law::Smooth {
+            LawKind::Smooth => Law::Smooth {
                 r0: self.r0,
                 delta: self.delta,
                 chi: self.chi,
             },
-            LawName::Constant => Law::Constant {
+            LawKind::Constant => Law::Constant {
                 r: self.r.ok_or_else(|| input("--law constant needs --r"))?,
             },
-            LawName::Sticky => Law::Sticky,
-            LawName::Soft => Law::Soft(self.soft_law()?),
-            LawName::Tabulated => Law::Tabulated(
+            LawKind::Sticky => Law::Sticky,
+            LawKind::Soft => Law::Soft(self.soft_law()?),
+            LawKind::Tabulated => Law::Tabulated(
                 two_body::tabulate(&self.soft_law()?, TABLE_POINTS)
                     .map_err(|e| input(format!("--law tabulated: {e}")))?,
             ),
@@ -389,9 +318,9 @@ mod tests {
 
     #[test]
     fn laws_parse_by_name_and_say_what_they_expect() {
-        assert_eq!("smooth".parse::<LawName>(), Ok(LawName::Smooth));
+        assert_eq!("smooth".parse::<LawKind>(), Ok(LawKind::Smooth));
         assert_eq!(
-            "warp".parse::<LawName>().unwrap_err(),
+            "warp".parse::<LawKind>().unwrap_err(),
             "unknown law 'warp' (expected step, constant, smooth, sticky, soft or tabulated)"
         );
     }
@@ -413,7 +342,7 @@ mod tests {
         );
         assert_eq!(
             bad(SystemRequest {
-                law: LawName::Constant,
+                law: LawKind::Constant,
                 ..d.clone()
             }),
             "--law constant needs --r"

@@ -79,7 +79,7 @@ impl Names for granular_core::engine::EngineKind {
     }
 }
 
-impl Names for granular_api::system::LawName {
+impl Names for granular_core::restitution::LawKind {
     fn all() -> &'static [Self] {
         Self::ALL
     }

@@ -2,7 +2,8 @@
 //!
 //! A law is anything that implements [`Restitution`]; engines are generic over it, so a
 //! new law costs nothing at run time. [`Law`] is the closed set a configuration file can
-//! name, and dispatches to the concrete laws.
+//! name, and dispatches to the concrete laws; [`LawKind`] is its name alone (the
+//! `law` key of a configuration, the `--law` flag), the one list of law names.
 //!
 //! ```
 //! use granular_core::restitution::{Restitution, Step, Smooth};
@@ -142,6 +143,86 @@ pub enum Law {
     Soft(crate::engine::soft::SoftLaw),
 }
 
+/// A law's name without its parameters: what a configuration's `law = "..."` and the
+/// `--law` flag say ([`Law::kind`] of a law). Parameters come separately, so a name
+/// alone is no [`Law`].
+///
+/// ```
+/// use granular_core::restitution::{Law, LawKind};
+/// assert_eq!("smooth".parse::<LawKind>(), Ok(LawKind::Smooth));
+/// assert_eq!(Law::Sticky.kind().name(), "sticky");
+/// assert_eq!(LawKind::names(), "step, constant, smooth, sticky, soft or tabulated");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// [`Law::Step`], the paper's law.
+    #[default]
+    Step,
+    /// [`Law::Constant`].
+    Constant,
+    /// [`Law::Smooth`].
+    Smooth,
+    /// [`Law::Sticky`].
+    Sticky,
+    /// [`Law::Soft`].
+    Soft,
+    /// [`Law::Tabulated`].
+    Tabulated,
+}
+
+impl LawKind {
+    /// Every law, in the order messages list them.
+    pub const ALL: &'static [LawKind] = &[
+        LawKind::Step,
+        LawKind::Constant,
+        LawKind::Smooth,
+        LawKind::Sticky,
+        LawKind::Soft,
+        LawKind::Tabulated,
+    ];
+
+    /// The name in configurations and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            LawKind::Step => "step",
+            LawKind::Constant => "constant",
+            LawKind::Smooth => "smooth",
+            LawKind::Sticky => "sticky",
+            LawKind::Soft => "soft",
+            LawKind::Tabulated => "tabulated",
+        }
+    }
+
+    /// The names in words: `step, constant, smooth, sticky, soft or tabulated`.
+    #[must_use]
+    pub fn names() -> String {
+        let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
+        match names.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => names.join(""),
+        }
+    }
+}
+
+impl std::fmt::Display for LawKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for LawKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("unknown law '{s}' (expected {})", Self::names()))
+    }
+}
+
 /// Why a set of law parameters is not acceptable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{key} = {value} is out of range: {allowed}")]
@@ -172,6 +253,19 @@ impl Law {
             Law::Smooth { r0, delta, chi } => Some(visitor.visit(Smooth { r0, delta, chi })),
             Law::Tabulated(t) => Some(visitor.visit(t)),
             Law::Sticky | Law::Soft(_) => None,
+        }
+    }
+
+    /// The law's name.
+    #[must_use]
+    pub fn kind(&self) -> LawKind {
+        match self {
+            Law::Step { .. } => LawKind::Step,
+            Law::Constant { .. } => LawKind::Constant,
+            Law::Smooth { .. } => LawKind::Smooth,
+            Law::Sticky => LawKind::Sticky,
+            Law::Tabulated(_) => LawKind::Tabulated,
+            Law::Soft(_) => LawKind::Soft,
         }
     }
 

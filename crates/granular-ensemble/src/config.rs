@@ -50,7 +50,7 @@
 //! into each run directory, runs again as input.
 
 use granular_core::engine::EngineKind;
-use granular_core::restitution::Law;
+use granular_core::restitution::{Law, LawKind};
 use granular_observe::schedule::{Schedule, ScheduleError, Times};
 use serde::{Deserialize, Serialize};
 
@@ -150,37 +150,6 @@ pub struct SystemConfig {
     pub zero_momentum: Option<bool>,
 }
 
-/// The name of a restitution law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LawName {
-    /// Paper eq. 2.
-    Step,
-    /// Constant `r`.
-    Constant,
-    /// Smooth `r(g)`.
-    Smooth,
-    /// Ballistic aggregation.
-    Sticky,
-    /// Soft contacts (the soft engine).
-    Soft,
-    /// `r(g)` from points, or measured from a soft contact.
-    Tabulated,
-}
-
-impl LawName {
-    pub(crate) fn as_str(self) -> &'static str {
-        match self {
-            LawName::Step => "step",
-            LawName::Constant => "constant",
-            LawName::Smooth => "smooth",
-            LawName::Sticky => "sticky",
-            LawName::Soft => "soft",
-            LawName::Tabulated => "tabulated",
-        }
-    }
-}
-
 /// One number or a list of numbers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -205,7 +174,7 @@ impl OneOrMany {
 #[serde(deny_unknown_fields)]
 pub struct DynamicsConfig {
     /// Which law.
-    pub law: LawName,
+    pub law: LawKind,
     /// `step`, `smooth`: restitution above `delta`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub r0: Option<f64>,
@@ -268,6 +237,136 @@ fn err<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
     Err(ConfigError(msg.into()))
 }
 
+impl SystemConfig {
+    /// Checks `n` and the density and fills the defaults.
+    fn resolve(&mut self) -> Result<(), ConfigError> {
+        if !(2..=100_000_000).contains(&self.n) {
+            return err(format!(
+                "system.n = {} is out of range: 2 <= n <= 100000000",
+                self.n
+            ));
+        }
+        let density = *self.density.get_or_insert(1.0);
+        if !(density.is_finite() && density > 0.0) {
+            return err(format!(
+                "system.density = {density} is out of range: density > 0, finite"
+            ));
+        }
+        self.zero_momentum.get_or_insert(true);
+        Ok(())
+    }
+}
+
+impl DynamicsConfig {
+    /// Checks that the law has the keys it needs and none it does not use, and fills
+    /// the engine.
+    fn resolve(&mut self) -> Result<(), ConfigError> {
+        let d = self;
+        let law = d.law.name();
+        let unused = |key: &str, present: bool| {
+            if present {
+                err(format!(
+                    "dynamics.{key} is not used by law \"{law}\"; remove it"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        match d.law {
+            LawKind::Step | LawKind::Smooth => {
+                unused("r", d.r.is_some())?;
+                if d.law == LawKind::Step {
+                    unused("chi", d.chi.is_some())?;
+                }
+                if d.r0.is_none() {
+                    return err(format!("dynamics.r0 is required by law \"{law}\""));
+                }
+                if d.delta.is_none() {
+                    return err(format!("dynamics.delta is required by law \"{law}\""));
+                }
+                if d.law == LawKind::Smooth && d.chi.is_none() {
+                    return err("dynamics.chi is required by law \"smooth\"");
+                }
+            }
+            LawKind::Constant => {
+                unused("r0", d.r0.is_some())?;
+                unused("delta", d.delta.is_some())?;
+                unused("chi", d.chi.is_some())?;
+                if d.r.is_none() {
+                    return err("dynamics.r is required by law \"constant\"");
+                }
+            }
+            LawKind::Sticky => {
+                for (k, p) in [
+                    ("r0", d.r0.is_some()),
+                    ("delta", d.delta.is_some()),
+                    ("r", d.r.is_some()),
+                    ("chi", d.chi.is_some()),
+                    ("engine", d.engine.is_some()),
+                ] {
+                    unused(k, p)?;
+                }
+            }
+            LawKind::Soft | LawKind::Tabulated => crate::soft::resolve(d)?,
+        }
+        if !matches!(d.law, LawKind::Soft | LawKind::Tabulated) {
+            unused("points", d.points.is_some())?;
+            unused("soft", d.soft.is_some())?;
+        }
+        if d.law != LawKind::Sticky {
+            let engine = *d.engine.get_or_insert(EngineKind::Hybrid);
+            if engine == EngineKind::Soft && d.law != LawKind::Soft {
+                return err(format!(
+                    "dynamics.engine = \"soft\" cannot run law \"{law}\": the soft engine runs \
+                     contact forces, law = \"soft\" (or use engine fast, heap, reference or runs)"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl EnsembleConfig {
+    /// Checks the realizations and blocks and fills the defaults.
+    fn resolve(&mut self) -> Result<(), ConfigError> {
+        if !(1..=1_000_000_000).contains(&self.realizations) {
+            return err(format!(
+                "ensemble.realizations = {} is out of range: 1 <= realizations <= 1000000000",
+                self.realizations
+            ));
+        }
+        let blocks = *self.blocks.get_or_insert(16);
+        if !(1..=1024).contains(&blocks) {
+            return err(format!(
+                "ensemble.blocks = {blocks} is out of range: 1 <= blocks <= 1024"
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl ObserveConfig {
+    /// Checks the schedule, boxes and bins and fills the defaults (`boxes`: the
+    /// number of particles `n`); returns the boxes.
+    fn resolve(&mut self, n: u64) -> Result<u64, ConfigError> {
+        let dt = *self.dt.get_or_insert(1.0);
+        let boxes = *self.boxes.get_or_insert(n);
+        if !(1..=1_000_000_000).contains(&boxes) {
+            return err(format!(
+                "observe.boxes = {boxes} is out of range: 1 <= boxes <= 1000000000"
+            ));
+        }
+        let bins = *self.bins_per_octave.get_or_insert(4);
+        if !(1..=64).contains(&bins) {
+            return err(format!(
+                "observe.bins_per_octave = {bins} is out of range: 1 <= bins_per_octave <= 64"
+            ));
+        }
+        Schedule::new(&self.times, dt).map_err(schedule_error)?;
+        Ok(boxes)
+    }
+}
+
 /// One case of a study: a named restitution law.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Case {
@@ -275,6 +374,21 @@ pub struct Case {
     pub name: String,
     /// The law.
     pub law: Law,
+    /// The soft contact the law was made from, for `law = "soft"` and for
+    /// `law = "tabulated"` from a soft contact given by `chi` and `delta`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactScale>,
+}
+
+/// The `chi` and `delta` of a soft contact as the configuration gives them: a soft
+/// law's own `chi()` and `delta()` are derived from its force constants (a few ulps
+/// off), and a tabulated law's points do not say which contact they came from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactScale {
+    /// `1 - r ≈ (v/delta)^chi` at small `v`.
+    pub chi: f64,
+    /// The velocity scale.
+    pub delta: f64,
 }
 
 impl Config {
@@ -322,114 +436,10 @@ impl Config {
                 ));
             }
         }
-        let s = &mut c.system;
-        if !(2..=100_000_000).contains(&s.n) {
-            return err(format!(
-                "system.n = {} is out of range: 2 <= n <= 100000000",
-                s.n
-            ));
-        }
-        let density = *s.density.get_or_insert(1.0);
-        if !(density.is_finite() && density > 0.0) {
-            return err(format!(
-                "system.density = {density} is out of range: density > 0, finite"
-            ));
-        }
-        s.zero_momentum.get_or_insert(true);
-
-        let d = &mut c.dynamics;
-        let law = d.law.as_str();
-        let unused = |key: &str, present: bool| {
-            if present {
-                err(format!(
-                    "dynamics.{key} is not used by law \"{law}\"; remove it"
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        let need = |key: &str, v: Option<f64>| match v {
-            Some(v) => Ok(v),
-            None => err(format!("dynamics.{key} is required by law \"{law}\"")),
-        };
-        match d.law {
-            LawName::Step | LawName::Smooth => {
-                unused("r", d.r.is_some())?;
-                if d.law == LawName::Step {
-                    unused("chi", d.chi.is_some())?;
-                }
-                need("r0", d.r0)?;
-                if d.delta.is_none() {
-                    return err(format!("dynamics.delta is required by law \"{law}\""));
-                }
-                if d.law == LawName::Smooth && d.chi.is_none() {
-                    return err("dynamics.chi is required by law \"smooth\"");
-                }
-            }
-            LawName::Constant => {
-                unused("r0", d.r0.is_some())?;
-                unused("delta", d.delta.is_some())?;
-                unused("chi", d.chi.is_some())?;
-                if d.r.is_none() {
-                    return err("dynamics.r is required by law \"constant\"");
-                }
-            }
-            LawName::Sticky => {
-                for (k, p) in [
-                    ("r0", d.r0.is_some()),
-                    ("delta", d.delta.is_some()),
-                    ("r", d.r.is_some()),
-                ] {
-                    unused(k, p)?;
-                }
-                unused("chi", d.chi.is_some())?;
-                unused("engine", d.engine.is_some())?;
-            }
-            LawName::Soft | LawName::Tabulated => crate::soft::resolve(d)?,
-        }
-        if !matches!(d.law, LawName::Soft | LawName::Tabulated) {
-            unused("points", d.points.is_some())?;
-            unused("soft", d.soft.is_some())?;
-        }
-        if d.law != LawName::Sticky {
-            let engine = *d.engine.get_or_insert(EngineKind::Hybrid);
-            if engine == EngineKind::Soft && d.law != LawName::Soft {
-                return err(format!(
-                    "dynamics.engine = \"soft\" cannot run law \"{law}\": the soft engine runs \
-                     contact forces, law = \"soft\" (or use engine fast, heap, reference or runs)"
-                ));
-            }
-        }
-
-        let e = &mut c.ensemble;
-        if !(1..=1_000_000_000).contains(&e.realizations) {
-            return err(format!(
-                "ensemble.realizations = {} is out of range: 1 <= realizations <= 1000000000",
-                e.realizations
-            ));
-        }
-        let blocks = *e.blocks.get_or_insert(16);
-        if !(1..=1024).contains(&blocks) {
-            return err(format!(
-                "ensemble.blocks = {blocks} is out of range: 1 <= blocks <= 1024"
-            ));
-        }
-
-        let o = &mut c.observe;
-        let dt = *o.dt.get_or_insert(1.0);
-        let boxes = *o.boxes.get_or_insert(c.system.n);
-        if !(1..=1_000_000_000).contains(&boxes) {
-            return err(format!(
-                "observe.boxes = {boxes} is out of range: 1 <= boxes <= 1000000000"
-            ));
-        }
-        let bins = *o.bins_per_octave.get_or_insert(4);
-        if !(1..=64).contains(&bins) {
-            return err(format!(
-                "observe.bins_per_octave = {bins} is out of range: 1 <= bins_per_octave <= 64"
-            ));
-        }
-        Schedule::new(&o.times, dt).map_err(schedule_error)?;
+        c.system.resolve()?;
+        c.dynamics.resolve()?;
+        c.ensemble.resolve()?;
+        let boxes = c.observe.resolve(c.system.n)?;
         if let Some(k) = c.correlations.as_mut() {
             k.resolve(boxes)?;
         }
@@ -455,40 +465,44 @@ impl Config {
         let fmt = |v: f64| format!("{v}");
         let mut cases = Vec::new();
         match d.law {
-            LawName::Step => {
+            LawKind::Step => {
                 let r0 = d.r0.unwrap_or(f64::NAN);
                 for delta in list("delta", &d.delta)? {
                     cases.push(Case {
                         name: format!("delta_{}", fmt(delta)),
                         law: Law::Step { r0, delta },
+                        contact: None,
                     });
                 }
             }
-            LawName::Smooth => {
+            LawKind::Smooth => {
                 let r0 = d.r0.unwrap_or(f64::NAN);
                 for chi in list("chi", &d.chi)? {
                     for delta in list("delta", &d.delta)? {
                         cases.push(Case {
                             name: format!("smooth_delta_{}_chi_{}", fmt(delta), fmt(chi)),
                             law: Law::Smooth { r0, delta, chi },
+                            contact: None,
                         });
                     }
                 }
             }
-            LawName::Soft | LawName::Tabulated => {
+            LawKind::Soft | LawKind::Tabulated => {
                 cases = crate::soft::cases(d, &list)?;
             }
-            LawName::Constant => {
+            LawKind::Constant => {
                 for r in list("r", &d.r)? {
                     cases.push(Case {
                         name: format!("constant_r_{}", fmt(r)),
                         law: Law::Constant { r },
+                        contact: None,
                     });
                 }
             }
-            LawName::Sticky => cases.push(Case {
+            LawKind::Sticky => cases.push(Case {
                 name: "sticky".into(),
                 law: Law::Sticky,
+                contact: None,
             }),
         }
         for c in &cases {

@@ -21,12 +21,12 @@
 //! the soft engine when the study is set up
 //! ([`granular_core::engine::soft::two_body::tabulate`], 48 points).
 
-use crate::config::{Case, ConfigError, DynamicsConfig, LawName, OneOrMany};
+use crate::config::{Case, ConfigError, ContactScale, DynamicsConfig, OneOrMany};
 use granular_core::engine::EngineKind;
 use granular_core::engine::soft::contact::{Contact, ContactError};
 use granular_core::engine::soft::two_body::tabulate;
 use granular_core::engine::soft::{SoftLaw, SoftSettings};
-use granular_core::restitution::{Law, Tabulated};
+use granular_core::restitution::{Law, LawKind, Tabulated};
 use serde::{Deserialize, Serialize};
 
 /// Points of a table measured from a soft contact.
@@ -106,7 +106,7 @@ fn contact_error(e: &ContactError) -> ConfigError {
 
 /// Checks the keys of a soft or tabulated law and fills the defaults.
 pub(crate) fn resolve(d: &mut DynamicsConfig) -> Result<(), ConfigError> {
-    let law = d.law.as_str();
+    let law = d.law.name();
     let unused = |key: &str, present: bool| {
         if present {
             err(format!(
@@ -118,7 +118,7 @@ pub(crate) fn resolve(d: &mut DynamicsConfig) -> Result<(), ConfigError> {
     };
     unused("r", d.r.is_some())?;
     unused("r0", d.r0.is_some())?;
-    if d.law == LawName::Soft {
+    if d.law == LawKind::Soft {
         unused("points", d.points.is_some())?;
         match d.engine {
             None | Some(EngineKind::Soft) => d.engine = Some(EngineKind::Soft),
@@ -145,58 +145,73 @@ pub(crate) fn resolve(d: &mut DynamicsConfig) -> Result<(), ConfigError> {
         }
         return Ok(());
     }
-    let soft = d.soft.get_or_insert_with(SoftConfig::default);
-    if soft.explicit() {
-        for key in ["b", "k", "gamma"] {
-            let present = match key {
-                "b" => soft.b.is_some(),
-                "k" => soft.k.is_some(),
-                _ => soft.gamma.is_some(),
-            };
-            if !present {
-                return err(format!(
-                    "dynamics.soft.{key} is required with an explicit force (b, k and gamma)"
-                ));
+    let (chi, delta) = (d.chi.is_some(), d.delta.is_some());
+    d.soft
+        .get_or_insert_with(SoftConfig::default)
+        .resolve(law, chi, delta)
+}
+
+impl SoftConfig {
+    /// Checks `[dynamics.soft]` of a soft contact (an explicit force, or `chi` and
+    /// `delta`, whose presence is given) and fills the defaults.
+    fn resolve(&mut self, law: &str, chi: bool, delta: bool) -> Result<(), ConfigError> {
+        let soft = self;
+        if soft.explicit() {
+            for key in ["b", "k", "gamma"] {
+                let present = match key {
+                    "b" => soft.b.is_some(),
+                    "k" => soft.k.is_some(),
+                    _ => soft.gamma.is_some(),
+                };
+                if !present {
+                    return err(format!(
+                        "dynamics.soft.{key} is required with an explicit force (b, k and gamma)"
+                    ));
+                }
             }
-        }
-        for (key, present) in [
-            ("chi", d.chi.is_some()),
-            ("delta", d.delta.is_some()),
-            ("soft.contact_time", soft.contact_time.is_some()),
-        ] {
-            if present {
-                return err(format!(
-                    "dynamics.{key} is not used with an explicit force (dynamics.soft.b, k, \
+            for (key, present) in [
+                ("chi", chi),
+                ("delta", delta),
+                ("soft.contact_time", soft.contact_time.is_some()),
+            ] {
+                if present {
+                    return err(format!(
+                        "dynamics.{key} is not used with an explicit force (dynamics.soft.b, k, \
                      gamma); give either chi and delta or the force"
-                ));
+                    ));
+                }
             }
-        }
-    } else {
-        for (key, present) in [("chi", d.chi.is_some()), ("delta", d.delta.is_some())] {
-            if !present {
-                return err(format!(
-                    "dynamics.{key} is required by law \"{law}\" (or an explicit force: \
+        } else {
+            for (key, present) in [("chi", chi), ("delta", delta)] {
+                if !present {
+                    return err(format!(
+                        "dynamics.{key} is required by law \"{law}\" (or an explicit force: \
                      dynamics.soft.b, k and gamma)"
-                ));
+                    ));
+                }
             }
+            let s = SoftSettings::default();
+            soft.contact_time.get_or_insert(s.contact_time);
         }
         let s = SoftSettings::default();
-        soft.contact_time.get_or_insert(s.contact_time);
+        soft.a.get_or_insert(s.a);
+        soft.diameter.get_or_insert(s.diameter);
+        soft.steps_per_contact.get_or_insert(s.steps_per_contact);
+        soft.elastic_restitution
+            .get_or_insert(s.elastic_restitution);
+        Ok(())
     }
-    let s = SoftSettings::default();
-    soft.a.get_or_insert(s.a);
-    soft.diameter.get_or_insert(s.diameter);
-    soft.steps_per_contact.get_or_insert(s.steps_per_contact);
-    soft.elastic_restitution
-        .get_or_insert(s.elastic_restitution);
-    Ok(())
 }
 
 type List<'a> = &'a dyn Fn(&str, &Option<OneOrMany>) -> Result<Vec<f64>, ConfigError>;
 
+/// A soft law of a configuration with its case-name stem and, when given by `chi` and
+/// `delta`, those values.
+type SoftCase = (String, Option<ContactScale>, SoftLaw);
+
 /// The soft laws of a (resolved) soft or tabulated configuration, with their case-name
 /// stems: one per (chi, delta), or the explicit force.
-fn soft_laws(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<(String, SoftLaw)>, ConfigError> {
+fn soft_laws(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<SoftCase>, ConfigError> {
     let soft = d.soft.clone().unwrap_or_default();
     let settings = soft.settings();
     let fmt = |v: f64| format!("{v}");
@@ -208,14 +223,15 @@ fn soft_laws(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<(String, SoftLaw)
             gamma: soft.gamma.unwrap_or(f64::NAN),
         };
         let law = SoftLaw::with_contact(c, &settings).map_err(|e| contact_error(&e))?;
-        return Ok(vec![(String::new(), law)]);
+        return Ok(vec![(String::new(), None, law)]);
     }
     let mut out = Vec::new();
     for chi in list("chi", &d.chi)? {
         for delta in list("delta", &d.delta)? {
             let law =
                 SoftLaw::from_chi_delta(chi, delta, &settings).map_err(|e| contact_error(&e))?;
-            out.push((format!("_chi_{}_delta_{}", fmt(chi), fmt(delta)), law));
+            let stem = format!("_chi_{}_delta_{}", fmt(chi), fmt(delta));
+            out.push((stem, Some(ContactScale { chi, delta }), law));
         }
     }
     Ok(out)
@@ -223,7 +239,7 @@ fn soft_laws(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<(String, SoftLaw)
 
 /// The cases of a (resolved) soft or tabulated configuration.
 pub(crate) fn cases(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<Case>, ConfigError> {
-    if d.law == LawName::Tabulated
+    if d.law == LawKind::Tabulated
         && let Some(points) = &d.points
     {
         let g: Vec<f64> = points.iter().map(|p| p[0]).collect();
@@ -232,14 +248,16 @@ pub(crate) fn cases(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<Case>, Con
         return Ok(vec![Case {
             name: "tabulated".into(),
             law: Law::Tabulated(t),
+            contact: None,
         }]);
     }
     let mut cases = Vec::new();
-    for (stem, law) in soft_laws(d, list)? {
-        let case = if d.law == LawName::Soft {
+    for (stem, contact, law) in soft_laws(d, list)? {
+        let case = if d.law == LawKind::Soft {
             Case {
                 name: format!("soft{stem}"),
                 law: Law::Soft(law),
+                contact,
             }
         } else {
             let t = tabulate(&law, TABLE_POINTS).map_err(|e| {
@@ -251,6 +269,7 @@ pub(crate) fn cases(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<Case>, Con
             Case {
                 name: format!("tabulated{stem}"),
                 law: Law::Tabulated(t),
+                contact,
             }
         };
         cases.push(case);
@@ -328,6 +347,9 @@ mod tests {
         assert_eq!(c.dynamics.engine, Some(EngineKind::Hybrid));
         let cases = c.cases().unwrap();
         assert_eq!(cases[0].name, "tabulated_chi_2_delta_0.5");
+        // the contact it tabulates, as given (the points do not say)
+        let contact = cases[0].contact.expect("a contact");
+        assert_eq!((contact.chi, contact.delta), (2.0, 0.5));
         let Law::Tabulated(t) = cases[0].law else {
             panic!("not tabulated")
         };
@@ -341,5 +363,6 @@ mod tests {
         let c = config("law = \"tabulated\"\npoints = [[0.01, 0.9], [0.1, 0.5]]").unwrap();
         assert!(c.dynamics.soft.is_none());
         assert_eq!(c.cases().unwrap()[0].name, "tabulated");
+        assert_eq!(c.cases().unwrap()[0].contact, None);
     }
 }

@@ -4,9 +4,10 @@ use crate::errors::{count, to_py};
 use crate::options::Options;
 use crate::wait::cancellable;
 use granular_api::simulate::{SimulatePlan, SimulateRequest};
-use granular_api::system::{LawName, System, SystemRequest};
+use granular_api::system::{System, SystemRequest};
 use granular_core::engine::EngineKind;
 use granular_core::engine::soft::SoftSettings;
+use granular_core::restitution::LawKind;
 use granular_core::ring::Snapshot;
 use granular_observe::clusters::Cluster;
 use numpy::{IntoPyArray, PyArrayMethods};
@@ -26,10 +27,10 @@ fn system_request(o: &mut Options<'_>) -> PyResult<SystemRequest> {
     };
     let law = match o.get::<String>("law")? {
         // the soft engine runs the soft law, as `granular simulate --engine soft`
-        None if engine == EngineKind::Soft => LawName::Soft,
+        None if engine == EngineKind::Soft => LawKind::Soft,
         None => d.law,
         Some(s) => s
-            .parse::<LawName>()
+            .parse::<LawKind>()
             .map_err(|e| PyValueError::new_err(format!("--law: {e}")))?,
     };
     let int = |o: &mut Options<'_>, key: &str, default: u64| -> PyResult<u64> {

@@ -2,10 +2,11 @@
 
 use crate::flags::named;
 use granular_api::simulate::{SimulatePlan, SimulateRequest};
-use granular_api::system::{LawName, SystemRequest};
+use granular_api::system::SystemRequest;
 use granular_core::engine::EngineKind;
 use granular_core::engine::soft::SoftSettings;
 use granular_core::restitution::Law;
+use granular_core::restitution::LawKind;
 use serde::Serialize;
 
 const DEFAULT: SystemRequest = SimulateRequest::DEFAULT.system;
@@ -18,8 +19,8 @@ pub struct Args {
     /// Restitution law (default: step; soft with --engine soft). soft: contact forces,
     /// run by the soft engine; tabulated: the soft contact's measured two-body r(v), run
     /// by an event-driven engine.
-    #[arg(long, value_parser = named::<LawName>())]
-    pub law: Option<LawName>,
+    #[arg(long, value_parser = named::<LawKind>())]
+    pub law: Option<LawKind>,
     /// Restitution above delta (step, smooth).
     #[arg(long, default_value_t = DEFAULT.r0)]
     pub r0: f64,
@@ -80,8 +81,8 @@ impl Args {
             system: SystemRequest {
                 n: self.n,
                 law: self.law.unwrap_or(match self.engine {
-                    EngineKind::Soft => LawName::Soft,
-                    _ => LawName::Step,
+                    EngineKind::Soft => LawKind::Soft,
+                    _ => LawKind::Step,
                 }),
                 r0: self.r0,
                 delta: self.delta,

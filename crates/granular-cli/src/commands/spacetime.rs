@@ -3,8 +3,9 @@
 
 use crate::flags::named;
 use granular_api::spacetime::{SpacetimePlan, SpacetimeRequest};
-use granular_api::system::{LawName, SystemRequest};
+use granular_api::system::SystemRequest;
 use granular_core::engine::EngineKind;
+use granular_core::restitution::LawKind;
 use std::path::PathBuf;
 
 const DEFAULT: SpacetimeRequest = SpacetimeRequest::DEFAULT;
@@ -16,8 +17,8 @@ pub struct Args {
     #[arg(long, default_value_t = SYSTEM.n)]
     pub n: u64,
     /// Restitution law.
-    #[arg(long, default_value = SYSTEM.law.name(), value_parser = named::<LawName>())]
-    pub law: LawName,
+    #[arg(long, default_value = SYSTEM.law.name(), value_parser = named::<LawKind>())]
+    pub law: LawKind,
     /// Restitution above delta (step, smooth).
     #[arg(long, default_value_t = SYSTEM.r0)]
     pub r0: f64,
