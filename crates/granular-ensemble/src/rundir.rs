@@ -47,6 +47,14 @@ pub enum RunDirError {
         /// What is wrong.
         message: String,
     },
+    /// A table file is not a numeric CSV table.
+    #[error("{path}: {error}")]
+    Table {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        error: granular_observe::table::TableError,
+    },
     /// An accumulator file is unusable.
     #[error("{path}: {error}")]
     State {
