@@ -6,7 +6,7 @@
 
 mod errors;
 mod options;
-mod runs;
+mod studies;
 mod system;
 mod wait;
 
@@ -47,7 +47,7 @@ mod _native {
     #[pymodule_export]
     use super::errors::GranularError;
     #[pymodule_export]
-    use super::runs::{analyze, figures, load, merge, presets, run};
+    use super::studies::{analyze, figures, load, merge, presets, run};
     #[pymodule_export]
     use super::system::{PySystem, simulate};
     #[pymodule_export]

@@ -2,6 +2,7 @@
 
 use crate::failure::input;
 use granular_ensemble::rundir::{RunDir, Status};
+use granular_ensemble::saved::SavedRun;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
@@ -14,13 +15,13 @@ pub struct Args {
 /// One line about the run in `dir`: status, realizations done per case (from the state
 /// files, which are the record), share.
 fn run_line(dir: &Path) -> anyhow::Result<(Status, bool, String)> {
-    let (rundir, m) = RunDir::open(dir).map_err(|e| input(e.to_string()))?;
-    let cases = m.config.cases().map_err(|e| input(e.0))?;
+    let run = SavedRun::open(dir).map_err(|e| input(e.to_string()))?;
+    let m = run.manifest();
     let [lo, hi] = m.realizations.range;
     let mut parts = Vec::new();
     let mut complete = true;
-    for case in &cases {
-        let done = match rundir.read_state(case) {
+    for case in run.cases() {
+        let done = match run.state(case) {
             Ok(Some(s)) => s.done.len(),
             Ok(None) => 0,
             Err(e) => return Err(input(e.to_string())),

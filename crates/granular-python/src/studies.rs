@@ -1,5 +1,5 @@
-//! `run`, `merge`, `load`, `analyze`, `figures`: studies and run directories, on the
-//! same plans as the command line (same directories, progress, Ctrl-C and resume).
+//! Studies and their run directories: `run`, `merge`, `load`, `analyze`, `figures`, on
+//! the same plans as the command line (same directories, progress, Ctrl-C and resume).
 
 use crate::errors::{threads, to_py};
 use crate::options::Options;
@@ -12,6 +12,7 @@ use granular_api::run::{CHECKPOINT_SECONDS, Resume, RunPlan, RunRequest, parse_s
 use granular_api::study::StudySource;
 use granular_ensemble::driver::Summary;
 use granular_ensemble::run::Silent;
+use granular_observe::table::Table;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
@@ -121,25 +122,37 @@ pub fn merge<'py>(
     summary(py, &s)
 }
 
+/// A case's name, law and tables as `load` returns them.
+type LoadedCase = (String, String, Vec<(String, Table)>);
+
 /// `load(dir)`: `(manifest JSON, [(case, law label, [(table, columns, rows x columns
-/// array)])])`.
+/// array)])])`; the manifest is the typed one the reader parsed, as JSON.
 #[pyfunction]
 pub fn load<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<(String, Bound<'py, PyList>)> {
-    let data = py
-        .detach(|| granular_api::load::load(&dir))
+    let (manifest, loaded) = py
+        .detach(|| -> Result<(String, Vec<LoadedCase>), Error> {
+            let run = granular_api::load::load(&dir)?;
+            let manifest = serde_json::to_string(run.manifest())
+                .map_err(|e| Error::Failed(Box::new(e)))?;
+            let cases = granular_api::load::tables(&run)?
+                .into_iter()
+                .map(|(case, tables)| (case.name.clone(), case.law.label(), tables))
+                .collect();
+            Ok((manifest, cases))
+        })
         .map_err(to_py)?;
     let cases = PyList::empty(py);
-    for case in data.cases {
+    for (name, law, list) in loaded {
         let tables = PyList::empty(py);
-        for (name, table) in case.tables {
+        for (stem, table) in list {
             let (rows, cols) = (table.rows.len(), table.columns.len());
             let flat: Vec<f64> = table.rows.into_iter().flatten().collect();
             let array = flat.into_pyarray(py).reshape([rows, cols])?;
-            tables.append((name, table.columns, array))?;
+            tables.append((stem, table.columns, array))?;
         }
-        cases.append((case.name, case.law.label(), tables))?;
+        cases.append((name, law, tables))?;
     }
-    Ok((data.manifest_json, cases))
+    Ok((manifest, cases))
 }
 
 /// `analyze(dir, progress)`: the analysis output as JSON text.
