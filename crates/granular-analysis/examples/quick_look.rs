@@ -13,7 +13,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let dir = PathBuf::from(args.next().ok_or("usage: quick_look RUN_DIR [--figures]")?);
     let figures = args.any(|a| a == "--figures");
-    let (data, _) = granular_analysis::data::load_study(&dir)?;
+    let data = granular_analysis::data::Dataset::open(&dir)?.data;
     let est = granular_analysis::estimate_all(&data);
     for e in &est.items {
         println!(

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use granular_observe::table::TableError;
+use granular_ensemble::rundir::RunDirError;
 
 /// Everything that can go wrong while loading a run directory, analysing it, or
 /// writing its report and figures. Every variant names the file or the figure.
@@ -16,14 +16,10 @@ pub enum AnalysisError {
         /// The underlying error.
         error: std::io::Error,
     },
-    /// A table file is not a numeric CSV table.
-    #[error("{}: {error}", path.display())]
-    Table {
-        /// The table file.
-        path: PathBuf,
-        /// What is wrong with it.
-        error: TableError,
-    },
+    /// The run directory cannot be read: not a run, or a manifest, state or table
+    /// file that does not parse (named in the message).
+    #[error(transparent)]
+    RunDir(#[from] RunDirError),
     /// A table file lacks a column the run-directory format requires.
     #[error("{}: missing column '{column}'", path.display())]
     MissingColumn {
@@ -31,28 +27,6 @@ pub enum AnalysisError {
         path: PathBuf,
         /// The column name.
         column: String,
-    },
-    /// `manifest.json` is not JSON, or its `cases` entries are malformed.
-    #[error("{}: {message}", path.display())]
-    Manifest {
-        /// The manifest file.
-        path: PathBuf,
-        /// What is wrong with it.
-        message: String,
-    },
-    /// The run directory names no case (no manifest cases and no `tables/<case>/`).
-    #[error("{}: no cases found (neither manifest.json cases nor tables/<case>/ folders)", dir.display())]
-    NoCases {
-        /// The run directory.
-        dir: PathBuf,
-    },
-    /// A granular run directory whose study or accumulator states cannot be used.
-    #[error("{}: {message}", dir.display())]
-    Run {
-        /// The run directory.
-        dir: PathBuf,
-        /// What is wrong.
-        message: String,
     },
     /// A jackknife replica does not match the full data set.
     #[error("jackknife replica {index}: {message}")]

@@ -1,57 +1,54 @@
 //! Analysis of a granular run directory: typed series, power-law fits, data-collapse
 //! exponents with jackknife (or fit-based) errors, the report and the paper's figures.
 //!
-//! The pipeline, in module order:
+//! # Layers
 //!
-//! 1. [`data`]: `DIR/manifest.json` and `DIR/tables/<case>/*.csv` -> [`data::StudyData`].
-//! 2. [`regime`]: where each scaling form holds (transient `t_c`, crossover `t1`,
-//!    fragmenting sizes `m*`), located by stated rules.
-//! 3. [`fit`] and [`collapse`]: weighted power-law fits with an automatic fit-range
-//!    rule; the collapse-quality measure and its minimisation.
-//! 4. [`estimate`]: every exponent of SPEC §4 from a `StudyData` ([`estimate::estimate_all`]).
-//! 5. [`jackknife`](mod@jackknife): the same estimates on delete-one-block replicas -> uncertainties.
-//! 6. [`output`]: `analysis.json` and `report.md`; [`figures`]: the paper's nine figures
-//!    and the energy figure, PNG and SVG.
+//! The crate is a pipeline of layers, each a folder; a module imports only from its own
+//! layer or the layers below it (a unit test reads every `crate::` path of the sources
+//! and fails on an upward one):
+//!
+//! | layer | folders | what |
+//! | --- | --- | --- |
+//! | 0 | [`theory`] (and [`error`]) | exact sticky-gas results (Airy functions, FMP's `f(z)`, constants) |
+//! | 1 | [`data`] | a run directory read into typed tables ([`data::Dataset`], [`StudyData`]), families of cases, numbers as text |
+//! | 2 | [`fit`], [`collapse`] | weighted power-law fits with a fit-range rule, the Porod measurements; the collapse measure and its minimisers |
+//! | 3 | [`regime`] | the analysis's knobs ([`AnalysisConfig`]), series selection, and the rules that locate each regime (`t_c`, `t1`, `m*`, ...) |
+//! | 4 | [`estimate`] | every exponent of SPEC §4 inside its regime, with its status; jackknife uncertainties and systematic errors |
+//! | 5 | [`figures`], [`output`] | the paper's figures (PNG, SVG); `analysis.json` and `report.md` |
 //!
 //! Entry points for the command line: [`analyze_dir`] (`granular analyze DIR`: the run
-//! directory loaded by [`run::RunData`], with jackknife replicas from its accumulator
+//! directory read by [`data::Dataset`], with jackknife replicas from its accumulator
 //! states) and [`draw_figures`] (`granular figures DIR`).
-//!
-//! The exact sticky-gas results are computed in [`theory`] (Airy functions, FMP's
-//! scaling function); the figures reach them through [`exact`].
 
 pub mod collapse;
-pub mod correlations;
 pub mod data;
 pub mod error;
 pub mod estimate;
-pub mod exact;
-pub mod family;
 pub mod figures;
 pub mod fit;
-pub mod jackknife;
 pub mod output;
-pub mod paper;
 pub mod regime;
-pub mod run;
-pub mod series;
 pub mod theory;
 
-use std::path::{Path, PathBuf};
+#[cfg(test)]
+mod layers;
 
-pub use data::StudyData;
+use std::path::PathBuf;
+
+pub use data::{Dataset, StudyData};
 pub use error::AnalysisError;
-pub use estimate::{AnalysisConfig, Estimate, Estimates, estimate_all};
-pub use jackknife::{Uncertainties, jackknife};
+pub use estimate::jackknife::Uncertainties;
+pub use estimate::{Estimate, Estimates, estimate_all};
 pub use output::AnalysisOutput;
-pub use run::RunData;
+pub use regime::AnalysisConfig;
 
-/// Jackknife replicas for [`analyze_run`].
+use data::families;
+
+/// The jackknife replicas of an analysis.
 #[derive(Clone, Copy)]
 pub enum Replicas<'a> {
-    /// Replica directories, each with the run-directory layout
-    /// (`<replica>/tables/<case>/*.csv`), replica `g` = block `g` left out.
-    Dirs(&'a [PathBuf]),
+    /// None: fit-based errors.
+    None,
     /// Replicas already loaded.
     Data(&'a [StudyData]),
     /// `count` replicas made one at a time by `make(g)` (only one is in memory at once).
@@ -66,85 +63,76 @@ pub enum Replicas<'a> {
 impl std::fmt::Debug for Replicas<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Replicas::Dirs(d) => f.debug_tuple("Dirs").field(d).finish(),
+            Replicas::None => f.write_str("None"),
             Replicas::Data(d) => write!(f, "Data({} replicas)", d.len()),
             Replicas::Generated { count, .. } => write!(f, "Generated({count} replicas)"),
         }
     }
 }
 
-/// `granular analyze DIR`: loads the run directory, estimates every exponent (with
-/// jackknife errors when `replicas` are given, fit-based errors otherwise), and writes
-/// `DIR/analysis.json` and `DIR/report.md` atomically (and the same under
-/// `DIR/families/<key>/` for each family when the study has several, see [`family`]).
-/// Returns what it wrote for the whole study.
-///
-/// Errors: unreadable or malformed manifest or table files, a run directory without
-/// cases, an unwritable directory. Thin data are not errors: the affected estimates
-/// carry a reason instead of a value.
-pub fn analyze_run(
-    dir: &Path,
-    replicas: Option<Replicas<'_>>,
-) -> Result<AnalysisOutput, AnalysisError> {
-    analyze_run_with(dir, replicas, &AnalysisConfig::default())
-}
-
-/// [`analyze_run`] with a configuration.
-pub fn analyze_run_with(
-    dir: &Path,
-    replicas: Option<Replicas<'_>>,
-    cfg: &AnalysisConfig,
-) -> Result<AnalysisOutput, AnalysisError> {
-    let (full, manifest) = data::load_study(dir)?;
-    analyze_data(dir, &full, manifest.as_ref(), replicas, cfg)
-}
-
-/// `granular analyze DIR`: loads the run directory with [`RunData::open`] (from its
-/// accumulator states when it has them, so an unfinished run is analysed from its
-/// last checkpoint), estimates every exponent with jackknife errors from the replicas
-/// of its blocks (fit-based errors without states), and writes `DIR/analysis.json`
-/// and `DIR/report.md` atomically.
-pub fn analyze_dir(dir: &Path) -> Result<AnalysisOutput, AnalysisError> {
-    analyze_loaded(&RunData::open(dir)?, &AnalysisConfig::default())
-}
-
-/// [`analyze_dir`] on a run directory already loaded, with a configuration.
-pub fn analyze_loaded(
-    run: &RunData,
-    cfg: &AnalysisConfig,
-) -> Result<AnalysisOutput, AnalysisError> {
-    let make = |k: usize| run.replica(k);
-    let replicas = (run.replica_count() >= 2).then_some(Replicas::Generated {
-        count: run.replica_count(),
-        make: &make,
-    });
-    analyze_data(&run.dir, &run.data, run.manifest.as_ref(), replicas, cfg)
-}
-
-fn analyze_data(
-    dir: &Path,
-    full: &StudyData,
-    manifest: Option<&data::ManifestInfo>,
-    replicas: Option<Replicas<'_>>,
-    cfg: &AnalysisConfig,
-) -> Result<AnalysisOutput, AnalysisError> {
-    let est = estimate::estimate_with(full, cfg);
-    let check = |i: usize, r: &StudyData| -> Result<(), AnalysisError> {
-        match full.cases.iter().find(|c| r.case(&c.name).is_none()) {
-            Some(c) => Err(AnalysisError::Replica {
-                index: i,
-                message: format!("case '{}' is missing", c.name),
-            }),
-            None => Ok(()),
+impl Replicas<'_> {
+    /// Calls `each(g, replica)` for every replica, in order.
+    fn for_each(
+        self,
+        mut each: impl FnMut(usize, &StudyData) -> Result<(), AnalysisError>,
+    ) -> Result<(), AnalysisError> {
+        match self {
+            Replicas::None => Ok(()),
+            Replicas::Data(d) => d.iter().enumerate().try_for_each(|(g, r)| each(g, r)),
+            Replicas::Generated { count, make } => (0..count).try_for_each(|g| each(g, &make(g)?)),
         }
+    }
+}
+
+/// `granular analyze DIR`: reads the run directory with [`Dataset::open`] (from its
+/// accumulator states when it has them, so an unfinished run is analysed from its last
+/// checkpoint), estimates every exponent with jackknife errors from the replicas of
+/// its blocks (fit-based errors without states), and writes `DIR/analysis.json` and
+/// `DIR/report.md` atomically.
+pub fn analyze_dir(dir: &std::path::Path) -> Result<AnalysisOutput, AnalysisError> {
+    analyze_loaded(&Dataset::open(dir)?, &AnalysisConfig::default())
+}
+
+/// [`analyze_dir`] on a run directory already read, with a configuration.
+pub fn analyze_loaded(
+    set: &Dataset,
+    cfg: &AnalysisConfig,
+) -> Result<AnalysisOutput, AnalysisError> {
+    let make = |k: usize| set.replica(k);
+    let replicas = if set.replica_count() >= 2 {
+        Replicas::Generated {
+            count: set.replica_count(),
+            make: &make,
+        }
+    } else {
+        Replicas::None
     };
+    analyze(set, &set.data, replicas, cfg)
+}
+
+/// Estimates every exponent of `full` (the tables of the run `set`, or any data of
+/// its cases) with jackknife errors from `replicas` (fit-based errors without), and
+/// writes `analysis.json` and `report.md` into the run directory (and the same under
+/// `DIR/families/<key>/` for each family when the study has several, see
+/// [`data::families`]). Returns what it wrote for the whole study.
+///
+/// Errors: a replica without a case of `full`, an unwritable directory. Thin data are
+/// not errors: the affected estimates carry a reason instead of a value.
+pub fn analyze(
+    set: &Dataset,
+    full: &StudyData,
+    replicas: Replicas<'_>,
+    cfg: &AnalysisConfig,
+) -> Result<AnalysisOutput, AnalysisError> {
+    let dir = set.dir();
+    let est = estimate::estimate_with(full, cfg);
     // with several families (soft contacts at several chi, say), each is also analysed
     // on its own; every replica is made once and serves them all
-    let fams = family::families(full);
+    let fams = families::families(full);
     let fams = if fams.len() > 1 { fams } else { Vec::new() };
     let fam_full: Vec<StudyData> = fams
         .iter()
-        .map(|f| family::subset(full, &f.cases))
+        .map(|f| families::subset(full, &f.cases))
         .collect();
     let fam_est: Vec<Estimates> = fam_full
         .iter()
@@ -152,65 +140,50 @@ fn analyze_data(
         .collect();
     let mut reps = Vec::new();
     let mut fam_reps: Vec<Vec<_>> = fams.iter().map(|_| Vec::new()).collect();
-    let mut each = |r: &StudyData| {
+    replicas.for_each(|g, r| {
+        if let Some(c) = full.cases.iter().find(|c| r.case(&c.name).is_none()) {
+            return Err(AnalysisError::Replica {
+                index: g,
+                message: format!("case '{}' is missing", c.name),
+            });
+        }
         reps.push(est.selection.replay(r, cfg));
         for (k, f) in fams.iter().enumerate() {
-            let sub = family::subset(r, &f.cases);
+            let sub = families::subset(r, &f.cases);
             fam_reps[k].push(fam_est[k].selection.replay(&sub, cfg));
         }
-    };
-    match replicas {
-        None => {}
-        Some(Replicas::Data(d)) => {
-            for (i, r) in d.iter().enumerate() {
-                check(i, r)?;
-                each(r);
-            }
-        }
-        Some(Replicas::Dirs(dirs)) => {
-            for (i, r) in data::load_replicas(dirs)?.iter().enumerate() {
-                check(i, r)?;
-                each(r);
-            }
-        }
-        Some(Replicas::Generated { count, make }) => {
-            for g in 0..count {
-                let r = make(g)?;
-                check(g, &r)?;
-                each(&r);
-            }
-        }
-    }
+        Ok(())
+    })?;
     for (k, f) in fams.iter().enumerate() {
         let syst = estimate::systematic::systematics(&fam_full[k], cfg, &fam_est[k]);
-        let (e, u) = jackknife::combine(fam_est[k].clone(), &fam_reps[k]);
-        let out = output::assemble(dir, &fam_full[k], manifest, &e, &u, &syst);
+        let (e, u) = estimate::jackknife::combine(fam_est[k].clone(), &fam_reps[k]);
+        let out = output::assemble(&set.run, &fam_full[k], &e, &u, &syst);
         let fdir = dir.join("families").join(&f.key);
         std::fs::create_dir_all(&fdir).map_err(|e| AnalysisError::io(&fdir, e))?;
         output::write_outputs(&fdir, &out)?;
     }
     let syst = estimate::systematic::systematics(full, cfg, &est);
-    let (est, unc) = jackknife::combine(est, &reps);
-    let out = output::assemble(dir, full, manifest, &est, &unc, &syst);
+    let (est, unc) = estimate::jackknife::combine(est, &reps);
+    let out = output::assemble(&set.run, full, &est, &unc, &syst);
     output::write_outputs(dir, &out)?;
     Ok(out)
 }
 
-/// `granular figures DIR`: loads the run directory, estimates the exponents the
+/// `granular figures DIR`: reads the run directory, estimates the exponents the
 /// figures draw as lines, and writes `DIR/figures/<name>.png` and `.svg` for each
 /// figure of [`figures::catalog`] (and the same under `DIR/families/<key>/figures/`
-/// for each family when the study has several, see [`family`]). Returns the files
-/// written. A panel whose data are missing says so inside the figure instead of
+/// for each family when the study has several, see [`data::families`]). Returns the
+/// files written. A panel whose data are missing says so inside the figure instead of
 /// failing.
-pub fn draw_figures(dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
-    let run = RunData::open(dir)?;
-    let data = &run.data;
+pub fn draw_figures(dir: &std::path::Path) -> Result<Vec<PathBuf>, AnalysisError> {
+    let set = Dataset::open(dir)?;
+    let data = &set.data;
     let est = estimate_all(data);
     let mut files = figures::draw_all(data, &est, &dir.join("figures"))?;
-    let fams = family::families(data);
+    let fams = families::families(data);
     if fams.len() > 1 {
         for f in &fams {
-            let sub = family::subset(data, &f.cases);
+            let sub = families::subset(data, &f.cases);
             let est = estimate_all(&sub);
             let fdir = dir.join("families").join(&f.key).join("figures");
             files.extend(figures::draw_all(&sub, &est, &fdir)?);

@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 
 use common::{Truth, write_study};
-use granular_analysis::data::load_study;
+use granular_analysis::data::Dataset;
 use granular_analysis::estimate_all;
 use granular_analysis::figures::{Style, build_figures, catalog};
 use granular_observe::table_id::TableId;
@@ -38,7 +38,7 @@ fn all_figures_are_valid_png_and_svg_with_their_series() {
     write_study(dir.path(), &truth, 2, 1.0);
     let files = granular_analysis::draw_figures(dir.path()).unwrap();
     assert_eq!(files.len(), 2 * catalog().len());
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
     let figs = build_figures(&data, &est);
     for f in &figs {
@@ -190,12 +190,12 @@ fn all_figures_are_valid_png_and_svg_with_their_series() {
 fn fitted_lines_are_drawn_over_their_fit_ranges() {
     let dir = tempfile::tempdir().unwrap();
     write_study(dir.path(), &Truth::default(), 2, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
     let figs = build_figures(&data, &est);
     let f1 = &figs[0];
     let ranges: Vec<(f64, f64)> = est
-        .get(granular_analysis::estimate::EstimateId::X1Slope)
+        .get(granular_analysis::estimate::EstimateId::X1_SLOPE)
         .unwrap()
         .parts
         .iter()
@@ -237,7 +237,7 @@ fn missing_data_makes_a_panel_that_says_so() {
     }
     let files = granular_analysis::draw_figures(dir.path()).unwrap();
     assert_eq!(files.len(), 2 * catalog().len());
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let figs = build_figures(&data, &estimate_all(&data));
     let f1 = &figs[0];
     assert_eq!(f1.panels[0].data_series(), 0);

@@ -3,9 +3,8 @@
 //! `k^-2` tail, and its occupation field is a gas of points (correlation length below
 //! one box, all white noise). Small: N = 4000, 12 realizations, t = 200, unit boxes.
 
-use granular_analysis::correlations::BinnedRow;
-use granular_analysis::correlations::Field;
-use granular_analysis::correlations::porod::{cusp_free, first_zero, floor_tail, length};
+use granular_analysis::data::correlations::{BinnedRow, Field};
+use granular_analysis::fit::porod::{cusp_free, first_zero, floor_tail, length};
 use granular_core::engine::{Engine, sticky::StickyEngine};
 use granular_core::init::InitialState;
 use granular_observe::correlations::{CorrelationSpec, Correlator};

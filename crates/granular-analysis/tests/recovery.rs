@@ -8,7 +8,7 @@ mod common;
 
 use common::{Truth, write_study};
 use granular_analysis::collapse::{CollapseCurve, ParamRange, optimise};
-use granular_analysis::data::load_study;
+use granular_analysis::data::Dataset;
 use granular_analysis::estimate::{EstimateId as I, Status, estimate_all};
 use granular_analysis::fit::{Anchor, LogPoint, WindowRule, select_window};
 use rand::SeedableRng;
@@ -112,7 +112,8 @@ fn sticky_mass_collapse_recovers_four_thirds_and_two_thirds() {
             .filter_map(|i| {
                 let m = (1.2f64.powi(i)).round();
                 let z = m / t.powf(2.0 / 3.0);
-                let f = granular_analysis::exact::sticky_mass_scaling(z)?;
+                let f = Some(granular_analysis::theory::sticky_mass_scaling(z))
+                    .filter(|f| z <= 6.0 && f.is_finite())?;
                 Some(LogPoint {
                     lx: m.ln(),
                     ..noisy(&mut rng, t.powf(-4.0 / 3.0) * f, rel)
@@ -149,7 +150,7 @@ fn estimate_all_recovers_the_synthetic_exponents() {
     let dir = tempfile::tempdir().unwrap();
     let truth = Truth::default();
     write_study(dir.path(), &truth, 3, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
     let check = |id: I, want: f64, rel_tol: f64| {
         let e = est.get(id).unwrap();
@@ -163,36 +164,36 @@ fn estimate_all_recovers_the_synthetic_exponents() {
     };
     // collapse and fit estimates on exact scaling forms: 3 SE + 0.5%
     check(I::X1, truth.x1, 0.005);
-    check(I::X2OverX1, truth.c(), 0.005);
+    check(I::X2_OVER_X1, truth.c(), 0.005);
     check(I::X2, truth.x2, 0.005);
-    check(I::Eta, truth.eta, 0.005);
-    check(I::Uc2Slope, -2.0 / 3.0, 0.005);
-    check(I::X1Slope, truth.x1, 0.005);
+    check(I::ETA, truth.eta, 0.005);
+    check(I::UC2_SLOPE, -2.0 / 3.0, 0.005);
+    check(I::X1_SLOPE, truth.x1, 0.005);
     // N(m,t) of the synthetic model has a sticky cutoff that breaks the small-m forms
     // by ~1%: 3 SE + 2%
-    check(I::Alpha, 1.0 + truth.x1 / (2.0 * truth.x2), 0.02);
-    check(I::Beta, 1.0 / truth.x2, 0.02);
-    check(I::Tau, truth.tau, 0.02);
-    check(I::LargeMAmplitude, 4.0 / 3.0, 0.02);
-    check(I::LargeMExponent, 2.0 / 3.0, 0.02);
+    check(I::ALPHA, 1.0 + truth.x1 / (2.0 * truth.x2), 0.02);
+    check(I::BETA, 1.0 / truth.x2, 0.02);
+    check(I::TAU, truth.tau, 0.02);
+    check(I::LARGE_M_AMPLITUDE, 4.0 / 3.0, 0.02);
+    check(I::LARGE_M_EXPONENT, 2.0 / 3.0, 0.02);
     // sigma_max bends towards the delta^2/2 plateau before the crossing: 3 SE + 3%
-    check(I::SigmaMaxSlope, 2.0 * truth.x2 / 3.0 - truth.x1, 0.03);
-    check(I::T1DeltaExponent, -2.0 / truth.x1, 0.03);
-    check(I::Eta, truth.eta, 0.005);
+    check(I::SIGMA_MAX_SLOPE, 2.0 * truth.x2 / 3.0 - truth.x1, 0.03);
+    check(I::T1_DELTA_EXPONENT, -2.0 / truth.x1, 0.03);
+    check(I::ETA, truth.eta, 0.005);
     // nothing is taken from the paper: the estimates differ from its values
     assert!((est.value(I::X1).unwrap() - 3.0).abs() > 0.2);
     // the primary exponents are results, not just numbers
     for id in [
         I::X1,
-        I::X2OverX1,
+        I::X2_OVER_X1,
         I::X2,
-        I::Uc2Slope,
-        I::Eta,
-        I::Alpha,
-        I::Tau,
-        I::Beta,
-        I::LargeMAmplitude,
-        I::LargeMExponent,
+        I::UC2_SLOPE,
+        I::ETA,
+        I::ALPHA,
+        I::TAU,
+        I::BETA,
+        I::LARGE_M_AMPLITUDE,
+        I::LARGE_M_EXPONENT,
     ] {
         let e = est.get(id).unwrap();
         assert_eq!(e.status, Status::Ok, "{id}: {:?}", e.reason);
@@ -208,9 +209,9 @@ fn sigma_fits_exclude_the_early_transient() {
     let truth = Truth::default();
     assert!(truth.transient);
     write_study(dir.path(), &truth, 3, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
-    let e = est.get(I::X1Slope).unwrap();
+    let e = est.get(I::X1_SLOPE).unwrap();
     assert!(!e.parts.is_empty());
     for p in &e.parts {
         let r = p.range.as_ref().unwrap();
@@ -247,10 +248,10 @@ fn sigma_fits_exclude_the_early_transient() {
 fn large_m_collapse_excludes_the_transient_and_small_sizes() {
     let dir = tempfile::tempdir().unwrap();
     write_study(dir.path(), &Truth::default(), 4, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
-    let a = est.get(I::LargeMAmplitude).unwrap();
-    let b = est.get(I::LargeMExponent).unwrap();
+    let a = est.get(I::LARGE_M_AMPLITUDE).unwrap();
+    let b = est.get(I::LARGE_M_EXPONENT).unwrap();
     for p in &a.parts {
         for r in &p.regions {
             assert!(r.param > 4.0, "time {} is in the transient", r.param);
@@ -276,9 +277,9 @@ fn two_deltas_make_the_delta_collapses_unreliable() {
         ..Truth::default()
     };
     write_study(dir.path(), &truth, 5, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
-    for id in [I::X1, I::Beta, I::T1DeltaExponent] {
+    for id in [I::X1, I::BETA, I::T1_DELTA_EXPONENT] {
         let e = est.get(id).unwrap();
         assert!(e.value.is_some(), "{id}");
         assert_eq!(e.status, Status::Unreliable, "{id}");
@@ -301,7 +302,7 @@ fn short_ranges_and_edge_minima_are_unreliable() {
         ..Truth::default()
     };
     write_study(dir.path(), &truth, 6, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
     for e in &est.items {
         for p in &e.parts {
@@ -334,16 +335,16 @@ fn thin_data_give_reasons_not_numbers() {
         ..Truth::default()
     };
     write_study(dir.path(), &truth, 1, 1.0);
-    let (data, _) = load_study(dir.path()).unwrap();
+    let data = Dataset::open(dir.path()).unwrap().data;
     let est = estimate_all(&data);
-    for id in [I::X1, I::Beta, I::DeltaSizeExponent] {
+    for id in [I::X1, I::BETA, I::DELTA_SIZE_EXPONENT] {
         let e = est.get(id).unwrap();
         assert_eq!(e.status, Status::InsufficientData, "{id}");
         assert!(e.value.is_none());
         let why = e.reason.clone().unwrap_or_default();
         assert!(why.contains("at least two deltas"), "{id}: {why}");
     }
-    let t1 = est.get(I::T1DeltaExponent).unwrap();
+    let t1 = est.get(I::T1_DELTA_EXPONENT).unwrap();
     assert!(t1.value.is_none() && t1.reason.is_some());
     // every estimate without a value has a reason
     for e in &est.items {

@@ -5,15 +5,16 @@
 mod common;
 
 use common::{Truth, write_study};
+use granular_analysis::data::Dataset;
 use granular_analysis::estimate::EstimateId;
-use granular_analysis::jackknife::UncertaintyMethod;
-use granular_analysis::{Replicas, analyze_run};
+use granular_analysis::estimate::jackknife::UncertaintyMethod;
+use granular_analysis::{AnalysisConfig, Replicas, analyze, analyze_dir};
 
 #[test]
 fn synthetic_run_directory_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     write_study(dir.path(), &Truth::default(), 7, 1.0);
-    let out = analyze_run(dir.path(), None).unwrap();
+    let out = analyze_dir(dir.path()).unwrap();
     // analysis.json parses and has every exponent of SPEC §4
     let text = std::fs::read_to_string(dir.path().join("analysis.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -82,7 +83,13 @@ fn jackknife_replicas_give_jackknife_errors() {
             d
         })
         .collect();
-    let out = analyze_run(&full, Some(Replicas::Dirs(&reps))).unwrap();
+    let set = Dataset::open(&full).unwrap();
+    let reps: Vec<_> = reps
+        .iter()
+        .map(|d| Dataset::open(d).unwrap().data)
+        .collect();
+    let cfg = AnalysisConfig::default();
+    let out = analyze(&set, &set.data, Replicas::Data(&reps), &cfg).unwrap();
     assert_eq!(out.replicas, g);
     let x1 = out.row(EstimateId::X1).unwrap();
     assert_eq!(x1.uncertainty_method, UncertaintyMethod::Jackknife);
@@ -108,13 +115,13 @@ fn malformed_table_is_an_error_naming_the_file() {
     );
     let bad = dir.path().join("tables/delta_0.004/sigma.csv");
     std::fs::write(&bad, "t,m,mean,stderr,count\n1,2,abc,0.1,3\n").unwrap();
-    let e = analyze_run(dir.path(), None).unwrap_err().to_string();
+    let e = analyze_dir(dir.path()).unwrap_err().to_string();
     assert!(e.contains("sigma.csv") && e.contains("abc"), "{e}");
     std::fs::write(&bad, "t,m,mean,count\n1,2,0.5,3\n").unwrap();
-    let e = analyze_run(dir.path(), None).unwrap_err().to_string();
+    let e = analyze_dir(dir.path()).unwrap_err().to_string();
     assert!(e.contains("missing column 'stderr'"), "{e}");
     let empty = tempfile::tempdir().unwrap();
-    assert!(analyze_run(empty.path(), None).is_err());
+    assert!(analyze_dir(empty.path()).is_err());
 }
 
 /// A jackknife replica replays the full data's fit ranges and collapse regions, even
@@ -122,10 +129,10 @@ fn malformed_table_is_an_error_naming_the_file() {
 /// t_c): the replica's estimate differs from the full one only through the data.
 #[test]
 fn replicas_replay_the_full_data_regions() {
-    use granular_analysis::estimate::{AnalysisConfig, estimate_with};
+    use granular_analysis::estimate::estimate_with;
     let dir = tempfile::tempdir().unwrap();
     write_study(dir.path(), &Truth::default(), 8, 1.0);
-    let (full, _) = granular_analysis::data::load_study(dir.path()).unwrap();
+    let full = Dataset::open(dir.path()).unwrap().data;
     let cfg = AnalysisConfig::default();
     let plan = estimate_with(&full, &cfg);
     let mut replica = full.clone();
@@ -135,16 +142,16 @@ fn replicas_replay_the_full_data_regions() {
     }
     // on its own the replica has no t_c, hence no sigma fits
     let alone = estimate_with(&replica, &cfg);
-    assert!(alone.value(EstimateId::X1Slope).is_none());
+    assert!(alone.value(EstimateId::X1_SLOPE).is_none());
     let replayed = plan.selection.replay(&replica, &cfg);
     use EstimateId as I;
     for id in [
         I::X1,
-        I::X1Slope,
-        I::X2OverX1,
-        I::LargeMAmplitude,
-        I::Alpha,
-        I::Tau,
+        I::X1_SLOPE,
+        I::X2_OVER_X1,
+        I::LARGE_M_AMPLITUDE,
+        I::ALPHA,
+        I::TAU,
     ] {
         let a = plan.value(id).unwrap();
         let b = *replayed.get(&id.into()).unwrap();

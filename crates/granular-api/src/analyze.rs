@@ -3,7 +3,7 @@
 
 use crate::error::{Error, input};
 use granular_analysis::output::AnalysisOutput;
-use granular_analysis::{AnalysisConfig, RunData};
+use granular_analysis::{AnalysisConfig, Dataset};
 use granular_ensemble::rundir::RunDir;
 use std::path::PathBuf;
 
@@ -29,20 +29,20 @@ impl AnalyzePlan {
         if !self.dir.exists() {
             return Err(input(format!("{} does not exist", self.dir.display())));
         }
-        let run = RunData::open(&self.dir)?;
-        let replicas = if run.replica_count() >= 2 {
-            run.replica_count()
+        let set = Dataset::open(&self.dir)?;
+        let replicas = if set.replica_count() >= 2 {
+            set.replica_count()
         } else {
             0
         };
         note(&format!(
             "granular: analysing {} ({} case(s), {} jackknife replicas)",
             self.dir.display(),
-            run.data.cases.len(),
+            set.data.cases.len(),
             replicas
         ));
         Ok(granular_analysis::analyze_loaded(
-            &run,
+            &set,
             &AnalysisConfig::default(),
         )?)
     }
@@ -71,9 +71,9 @@ impl FiguresPlan {
     /// [`AnalysisOutput::warnings`]): a run that is not complete, cases with too few
     /// realizations for some panels.
     pub fn warnings(&self) -> Result<Vec<String>, Error> {
-        let run = RunData::open(&self.dir)?;
+        let set = Dataset::open(&self.dir)?;
         Ok(granular_analysis::output::run_warnings(
-            &run,
+            &set,
             &AnalysisConfig::default(),
         ))
     }

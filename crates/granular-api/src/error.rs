@@ -6,6 +6,7 @@
 
 use granular_analysis::AnalysisError;
 use granular_ensemble::driver::{DriverError, Summary};
+use granular_ensemble::rundir::RunDirError;
 
 /// An error of the library API.
 #[derive(Debug, thiserror::Error)]
@@ -82,7 +83,9 @@ impl From<DriverError> for Error {
 impl From<AnalysisError> for Error {
     fn from(e: AnalysisError) -> Self {
         match e {
-            AnalysisError::Io { .. } | AnalysisError::Figure { .. } => Error::Failed(Box::new(e)),
+            AnalysisError::Io { .. }
+            | AnalysisError::Figure { .. }
+            | AnalysisError::RunDir(RunDirError::Io { .. }) => Error::Failed(Box::new(e)),
             other => Error::Input(other.to_string()),
         }
     }

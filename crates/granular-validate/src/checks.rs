@@ -4,13 +4,13 @@
 use crate::ValidateError;
 use crate::studies::Tier;
 use granular_analysis::data::CaseData;
-use granular_analysis::jackknife::jackknife_se;
-use granular_analysis::run::RunData;
+use granular_analysis::data::Dataset;
 use granular_analysis::theory;
 use granular_core::engine::Engine;
 use granular_core::engine::hybrid::HybridEngine;
 use granular_core::restitution::{Law, Step};
 use granular_ensemble::study::Study;
+use granular_observe::jackknife::standard_error;
 use serde::Serialize;
 use std::path::Path;
 
@@ -155,15 +155,15 @@ fn percent(tolerance: f64) -> String {
     format!("{p:.digits$}%")
 }
 
-/// A run directory loaded by the analysis loader: the full tables and jackknife
-/// replicas from the accumulator states.
-struct Run(RunData);
+/// A run directory read by the analysis: the full tables and jackknife replicas from
+/// the accumulator states.
+struct Run(Dataset);
 
 impl Run {
     fn load(dir: &Path) -> Result<Self, ValidateError> {
-        let run = RunData::open(dir)
+        let run = Dataset::open(dir)
             .map_err(|e| ValidateError::Table(format!("{}: {e}", dir.display())))?;
-        if run.study().is_none() {
+        if !run.has_states() {
             return Err(ValidateError::Table(format!(
                 "{}: no accumulator states",
                 dir.display()
@@ -173,7 +173,7 @@ impl Run {
     }
 
     fn study(&self) -> &Study {
-        self.0.study().expect("checked when loaded")
+        self.0.study()
     }
 
     /// `f` on the first case of the full data, with its delete-one-block jackknife
@@ -207,7 +207,7 @@ fn paired_ratio(a: &Run, b: &Run, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64,
     let se = match (a.replica_values(f), b.replica_values(f)) {
         (Some(x), Some(y)) if x.len() == y.len() => {
             let ratios: Vec<f64> = x.iter().zip(&y).map(|(p, q)| p / q).collect();
-            jackknife_se(&ratios).unwrap_or(f64::NAN)
+            standard_error(&ratios).unwrap_or(f64::NAN)
         }
         _ => f64::NAN,
     };

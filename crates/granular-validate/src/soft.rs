@@ -15,15 +15,15 @@
 use crate::ValidateError;
 use crate::checks::Check;
 use crate::studies::Tier;
+use granular_analysis::data::Dataset;
 use granular_analysis::data::{CaseData, StudyData};
-use granular_analysis::jackknife::jackknife_se;
-use granular_analysis::run::RunData;
 use granular_core::engine::Engine;
 use granular_core::engine::soft::contact::Contact;
 use granular_core::engine::soft::two_body::{measure, reference, reference_at};
 use granular_core::engine::soft::{SoftEngine, SoftLaw, SoftSettings};
 use granular_core::init::InitialState;
 use granular_core::ring::Ring;
+use granular_observe::jackknife::standard_error;
 use std::path::Path;
 
 /// The soft-versus-tabulated study of a tier (`law` is `soft` or `tabulated`).
@@ -57,7 +57,7 @@ dt = 0
 /// A ratio of one quantity of the first case between two runs with the same blocks,
 /// with its paired delete-one-block jackknife error (replica `k` of both runs leaves
 /// out the same block: the same seeds).
-fn paired_ratio(a: &RunData, b: &RunData, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64, f64) {
+fn paired_ratio(a: &Dataset, b: &Dataset, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64, f64) {
     let ratio = |x: &StudyData, y: &StudyData| -> Option<f64> {
         Some(f(x.cases.first()?)? / f(y.cases.first()?)?)
     };
@@ -76,11 +76,11 @@ fn paired_ratio(a: &RunData, b: &RunData, f: &dyn Fn(&CaseData) -> Option<f64>) 
             None => return (full, f64::NAN),
         }
     }
-    (full, jackknife_se(&reps).unwrap_or(f64::NAN))
+    (full, standard_error(&reps).unwrap_or(f64::NAN))
 }
 
-fn open(dir: &Path) -> Result<RunData, ValidateError> {
-    RunData::open(dir).map_err(|e| ValidateError::Table(format!("{}: {e}", dir.display())))
+fn open(dir: &Path) -> Result<Dataset, ValidateError> {
+    Dataset::open(dir).map_err(|e| ValidateError::Table(format!("{}: {e}", dir.display())))
 }
 
 /// The tabulated run (in `dir`) against the soft run (`all/soft`).

@@ -1,288 +1,50 @@
-//! Typed series read from a run directory (`docs/run-directory.md`).
+//! The data layer: a run directory read into typed tables, the bottom of the analysis.
 //!
-//! A run directory holds `manifest.json` and `tables/<case>/<name>.csv`. This module
-//! turns those numeric tables into typed series: a [`Curve`] is one sequence of
-//! samples along one variable (time `t` at fixed size, or size `m` at fixed time), a
-//! [`SizeTable`] holds a quantity of `(t, m)` such as `N(m,t)` or `<sigma>(m,t)`, a
-//! [`BinnedTable`] the same per logarithmic size bin, a [`TransitionTable`] the sparse
-//! rates `W(m -> m'; t)`.
+//! A run directory holds `manifest.json`, `state/<case>.acc` and `tables/<case>/*.csv`
+//! (`docs/run-directory.md`). [`Dataset`] reads one through the one reader of run
+//! directories (`granular_ensemble::saved::SavedRun`): the full tables of every case
+//! ([`StudyData`] of [`CaseData`]) and, from the accumulator states, its jackknife
+//! replicas. The modules:
+//!
+//! | module | what |
+//! | --- | --- |
+//! | [`tables`] | typed tables: [`Curve`], [`TimeSeries`], [`SizeTable`], [`BinnedTable`], [`TransitionTable`] |
+//! | [`correlations`] | typed correlation tables (`C(r,t)`, `S(k,t)`, `P(rho)`, distances, run lengths) |
+//! | [`read`] | a case's typed tables from numeric tables (files or memory) |
+//! | [`dataset`] | [`Dataset`]: a run directory with its jackknife replicas |
+//! | [`families`] | families of cases that differ only in `delta` |
+//! | [`format`] | numbers as text (reports, family names) |
 //!
 //! A missing table file is not an error (the field is `None`, and the analyses that
 //! need it say so); a table that exists but cannot be parsed, or lacks a column, is.
 //!
 //! ```
-//! use granular_analysis::data::{Law, SizeTable};
-//! use granular_observe::table::Table;
-//! let mut t = Table::new(&["t", "m", "mean", "stderr", "count"]);
-//! t.push(vec![1.0, 19.0, 0.5, 0.01, 100.0]);
-//! t.push(vec![2.0, 19.0, 0.25, 0.01, 90.0]);
-//! let sigma = SizeTable::from_table(&t, "sigma.csv".as_ref()).unwrap();
-//! assert_eq!(sigma.at_size(19.0).len(), 2);
-//! assert_eq!(Law::from_case_name("delta_0.004").delta(), Some(0.004));
+//! use granular_analysis::data::CaseData;
+//! use granular_core::restitution::Law;
+//! let case = CaseData::empty("delta_0.004", Law::Step { r0: 0.1, delta: 0.004 });
+//! assert_eq!(case.delta(), Some(0.004));
+//! assert!(case.tables().is_empty());
 //! ```
 
-use std::collections::BTreeSet;
-use std::path::Path;
+pub mod correlations;
+pub mod dataset;
+pub mod families;
+pub mod format;
+pub mod read;
+pub mod tables;
 
-use granular_observe::table::Table;
+use granular_core::restitution::Law;
+use granular_ensemble::config::ContactScale;
 use granular_observe::table_id::TableId;
-use serde::Serialize;
 
-use crate::error::AnalysisError;
+pub use dataset::Dataset;
+pub use families::CaseFamily;
+pub use tables::{
+    BinRow, BinnedTable, Curve, Sample, SizeRow, SizeTable, TimeSeries, TransitionRow,
+    TransitionTable, same,
+};
 
-/// One sample of an averaged quantity: `mean`, its standard error, and the number of
-/// samples behind it, at the abscissa `x` (a time or a size).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Sample {
-    /// Abscissa: `t` for a time series, `m` for a size distribution.
-    pub x: f64,
-    /// Ensemble estimate.
-    pub mean: f64,
-    /// Its standard error (`NaN` when undefined).
-    pub stderr: f64,
-    /// Number of samples behind it (realizations or clusters).
-    pub count: f64,
-}
-
-impl Sample {
-    /// True when the sample can be drawn on log-log axes and has at least
-    /// `min_count` samples behind it.
-    #[must_use]
-    pub fn usable(&self, min_count: f64) -> bool {
-        self.x.is_finite()
-            && self.x > 0.0
-            && self.mean.is_finite()
-            && self.mean > 0.0
-            && self.count >= min_count
-    }
-}
-
-/// A sequence of samples along one variable, sorted by `x`.
-pub type Curve = Vec<Sample>;
-
-/// A time series `t, mean, stderr, count` (energy, `M_max`, `sigma_max`, ...).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TimeSeries {
-    /// Samples sorted by `t` (`x = t`).
-    pub samples: Curve,
-}
-
-/// One row of a `t, m, mean, stderr, count` table.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SizeRow {
-    /// Observation time.
-    pub t: f64,
-    /// Cluster size.
-    pub m: f64,
-    /// Ensemble estimate.
-    pub mean: f64,
-    /// Standard error.
-    pub stderr: f64,
-    /// Samples behind it.
-    pub count: f64,
-}
-
-/// A quantity of time and exact cluster size: `N(m,t)`, `<sigma>(m,t)`, `<u_c^2>(m,t)`,
-/// `W_f(m,t)`, split fraction.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct SizeTable {
-    /// Rows sorted by `t`, then `m`.
-    pub rows: Vec<SizeRow>,
-}
-
-/// One row of a `*_binned.csv` table.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BinRow {
-    /// Observation time.
-    pub t: f64,
-    /// Smallest size in the bin.
-    pub m_lo: f64,
-    /// Largest size in the bin (inclusive).
-    pub m_hi: f64,
-    /// Cluster-weighted mean size in the bin.
-    pub m_mean: f64,
-    /// Ensemble estimate (per unit `m` for `cluster_number_binned`).
-    pub mean: f64,
-    /// Standard error.
-    pub stderr: f64,
-    /// Samples behind it.
-    pub count: f64,
-}
-
-/// A quantity per logarithmic size bin.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct BinnedTable {
-    /// Rows sorted by `t`, then `m_lo`.
-    pub rows: Vec<BinRow>,
-}
-
-/// One row of `transitions.csv`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TransitionRow {
-    /// Base time of the pair `(t, t + dt)`.
-    pub t: f64,
-    /// Size at `t`.
-    pub m: f64,
-    /// Size of the successor at `t + dt`.
-    pub m_to: f64,
-    /// Rate `W(m -> m_to; t)` per unit time.
-    pub mean: f64,
-    /// Standard error.
-    pub stderr: f64,
-    /// Clusters of size `m` at `t`.
-    pub count: f64,
-}
-
-/// The sparse transition rates `W(m -> m'; t)`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TransitionTable {
-    /// Rows sorted by `t`, `m`, `m_to`.
-    pub rows: Vec<TransitionRow>,
-}
-
-/// `x` to 12 significant digits.
-fn round12(x: f64) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return x;
-    }
-    format!("{x:.11e}").parse().unwrap_or(x)
-}
-
-/// The restitution law of a case, as far as the analysis needs it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "law", rename_all = "lowercase")]
-pub enum Law {
-    /// `r = r0` above `delta`, elastic below (the paper's law).
-    Step {
-        /// Restitution of fast collisions.
-        r0: Option<f64>,
-        /// Velocity scale.
-        delta: f64,
-    },
-    /// `r -> 1` smoothly below `delta`.
-    Smooth {
-        /// Restitution of fast collisions.
-        r0: Option<f64>,
-        /// Velocity scale.
-        delta: f64,
-        /// Exponent of the approach to 1.
-        chi: Option<f64>,
-    },
-    /// Constant restitution.
-    Constant {
-        /// The restitution coefficient.
-        r: Option<f64>,
-    },
-    /// Ballistic aggregation.
-    Sticky,
-    /// Soft contacts with `1 - r ≈ (v/delta)^chi` at small `v` (the soft engine).
-    Soft {
-        /// Velocity scale (none for a contact whose `r` does not go to 1).
-        delta: Option<f64>,
-        /// Exponent of the approach to 1.
-        chi: Option<f64>,
-    },
-    /// A tabulated `r(g)`; `delta` and `chi` when it is a soft contact's curve (read
-    /// from the case name).
-    Tabulated {
-        /// Velocity scale of the soft contact it tabulates.
-        delta: Option<f64>,
-        /// Its exponent.
-        chi: Option<f64>,
-    },
-    /// A law this version does not know (kept by name).
-    Other {
-        /// The `law` field as written.
-        name: String,
-    },
-}
-
-impl Law {
-    /// The velocity scale `delta` of a step, smooth, soft or tabulated-soft law.
-    #[must_use]
-    pub fn delta(&self) -> Option<f64> {
-        match self {
-            Law::Step { delta, .. } | Law::Smooth { delta, .. } => Some(*delta),
-            Law::Soft { delta, .. } | Law::Tabulated { delta, .. } => *delta,
-            _ => None,
-        }
-    }
-
-    /// Parses the manifest's `cases[i].law` object leniently; `None` when it is not an
-    /// object with a string `law` field.
-    #[must_use]
-    pub fn from_json(v: &serde_json::Value) -> Option<Law> {
-        let name = v.get("law")?.as_str()?;
-        let num = |k: &str| v.get(k).and_then(serde_json::Value::as_f64);
-        Some(match name {
-            "step" => Law::Step {
-                r0: num("r0"),
-                delta: num("delta")?,
-            },
-            "smooth" => Law::Smooth {
-                r0: num("r0"),
-                delta: num("delta")?,
-                chi: num("chi"),
-            },
-            "constant" => Law::Constant { r: num("r") },
-            "sticky" => Law::Sticky,
-            // derived from the contact's constants, so a few ulps off the value asked for
-            "soft" => Law::Soft {
-                delta: num("delta").map(round12),
-                chi: num("chi").map(round12),
-            },
-            "tabulated" => Law::Tabulated {
-                delta: None,
-                chi: None,
-            },
-            other => Law::Other {
-                name: other.to_string(),
-            },
-        })
-    }
-
-    /// Infers the law from a case directory name (`delta_0.004`, `sticky`, ...), for
-    /// run directories without a usable manifest.
-    #[must_use]
-    pub fn from_case_name(name: &str) -> Law {
-        if name == "sticky" {
-            return Law::Sticky;
-        }
-        if let Some(rest) = name.strip_prefix("smooth_delta_") {
-            let mut parts = rest.split("_chi_");
-            let delta = parts.next().and_then(|d| d.parse().ok());
-            let chi = parts.next().and_then(|c| c.parse().ok());
-            if let Some(delta) = delta {
-                return Law::Smooth {
-                    r0: None,
-                    delta,
-                    chi,
-                };
-            }
-        }
-        if let Some(d) = name.strip_prefix("delta_").and_then(|d| d.parse().ok()) {
-            return Law::Step { r0: None, delta: d };
-        }
-        if let Some(r) = name.strip_prefix("constant_r_") {
-            return Law::Constant { r: r.parse().ok() };
-        }
-        for (prefix, soft) in [("soft", true), ("tabulated", false)] {
-            if let Some(rest) = name.strip_prefix(prefix) {
-                let (chi, delta) = crate::family::chi_delta_of_name(rest);
-                if rest.is_empty() || delta.is_some() {
-                    return if soft {
-                        Law::Soft { delta, chi }
-                    } else {
-                        Law::Tabulated { delta, chi }
-                    };
-                }
-            }
-        }
-        Law::Other {
-            name: name.to_string(),
-        }
-    }
-}
+use tables::distinct;
 
 /// All tables of one case, typed. A table the run did not write is `None`.
 #[derive(Debug, Clone, PartialEq)]
@@ -291,6 +53,9 @@ pub struct CaseData {
     pub name: String,
     /// Its restitution law.
     pub law: Law,
+    /// The soft contact the law was made from (soft and tabulated cases given by
+    /// `chi` and `delta`).
+    pub contact: Option<ContactScale>,
     /// `E(t)`.
     pub energy: Option<TimeSeries>,
     /// Cumulative collisions per realization.
@@ -334,8 +99,8 @@ pub struct CaseData {
     /// Sticky gas: `N(M,t)` per unit mass in bins.
     pub aggregate_number_binned: Option<BinnedTable>,
     /// Correlation functions, structure factors and their distributions
-    /// ([`crate::correlations`]), for a study that measures them.
-    pub correlations: Option<crate::correlations::CorrelationData>,
+    /// ([`crate::data::correlations`]), for a study that measures them.
+    pub correlations: Option<crate::data::correlations::CorrelationData>,
 }
 
 impl CaseData {
@@ -345,6 +110,7 @@ impl CaseData {
         CaseData {
             name: name.to_string(),
             law,
+            contact: None,
             energy: None,
             collisions_total: None,
             collisions_elastic: None,
@@ -370,10 +136,28 @@ impl CaseData {
         }
     }
 
-    /// The velocity scale of a step or smooth law.
+    /// The velocity scale `delta` of a step, smooth or soft law, or of the soft contact
+    /// a tabulated law measures; `None` for the others.
     #[must_use]
     pub fn delta(&self) -> Option<f64> {
-        self.law.delta()
+        match self.law {
+            Law::Step { delta, .. } | Law::Smooth { delta, .. } => Some(delta),
+            Law::Soft(s) => self.contact.map(|c| c.delta).or_else(|| s.delta()),
+            Law::Tabulated(_) => self.contact.map(|c| c.delta),
+            Law::Constant { .. } | Law::Sticky => None,
+        }
+    }
+
+    /// The exponent `chi` of a smooth or soft law, or of the soft contact a tabulated
+    /// law measures.
+    #[must_use]
+    pub fn chi(&self) -> Option<f64> {
+        match self.law {
+            Law::Smooth { chi, .. } => Some(chi),
+            Law::Soft(s) => Some(self.contact.map_or_else(|| s.chi(), |c| c.chi)),
+            Law::Tabulated(_) => self.contact.map(|c| c.chi),
+            Law::Step { .. } | Law::Constant { .. } | Law::Sticky => None,
+        }
     }
 
     /// Every observation time of any table of this case, sorted.
@@ -541,13 +325,13 @@ impl StudyData {
     /// The step-law cases sorted by `delta`: the paper's family. When cases with
     /// several `r0` are present, the `r0` shared by the most cases is taken. A study
     /// without step cases analyses its largest family of other cases that differ only
-    /// in `delta` (soft contacts of one `chi`, say; see [`crate::family`]).
+    /// in `delta` (soft contacts of one `chi`, say; see [`families`]).
     #[must_use]
     pub fn step_cases(&self) -> Vec<(&CaseData, f64)> {
         if !self.cases.iter().any(|c| matches!(c.law, Law::Step { .. })) {
-            return crate::family::largest(self);
+            return families::largest(self);
         }
-        let step: Vec<(&CaseData, f64, Option<f64>)> = self
+        let step: Vec<(&CaseData, f64, f64)> = self
             .cases
             .iter()
             .filter_map(|c| match c.law {
@@ -555,8 +339,8 @@ impl StudyData {
                 _ => None,
             })
             .collect();
-        let key = |r: Option<f64>| r.map(f64::to_bits);
-        let mut best: Option<(Option<u64>, usize)> = None;
+        let key = f64::to_bits;
+        let mut best: Option<(u64, usize)> = None;
         for (_, _, r0) in &step {
             let n = step.iter().filter(|(_, _, s)| key(*s) == key(*r0)).count();
             if best.is_none_or(|(_, b)| n > b) {
@@ -572,265 +356,6 @@ impl StudyData {
         out
     }
 }
-
-// ---------------------------------------------------------------- typed tables
-
-fn col(table: &Table, path: &Path, name: &str) -> Result<usize, AnalysisError> {
-    table
-        .column_index(name)
-        .ok_or_else(|| AnalysisError::MissingColumn {
-            path: path.to_path_buf(),
-            column: name.to_string(),
-        })
-}
-
-impl TimeSeries {
-    /// Reads a `t, mean, stderr, count` table.
-    pub fn from_table(table: &Table, path: &Path) -> Result<Self, AnalysisError> {
-        let [t, mean, se, n] = ["t", "mean", "stderr", "count"].map(|c| col(table, path, c));
-        let (t, mean, se, n) = (t?, mean?, se?, n?);
-        let mut samples: Curve = table
-            .rows
-            .iter()
-            .map(|r| Sample {
-                x: r[t],
-                mean: r[mean],
-                stderr: r[se],
-                count: r[n],
-            })
-            .collect();
-        samples.sort_by(|a, b| a.x.total_cmp(&b.x));
-        Ok(TimeSeries { samples })
-    }
-
-    /// The sample at time `t` (exact match up to a relative 1e-9).
-    #[must_use]
-    pub fn at(&self, t: f64) -> Option<Sample> {
-        self.samples.iter().copied().find(|s| same(s.x, t))
-    }
-}
-
-impl SizeTable {
-    /// Reads a `t, m, mean, stderr, count` table; `size_column` is `m` (or `mass`).
-    pub fn from_table_with(
-        table: &Table,
-        path: &Path,
-        size_column: &str,
-    ) -> Result<Self, AnalysisError> {
-        let t = col(table, path, "t")?;
-        let m = col(table, path, size_column)?;
-        let mean = col(table, path, "mean")?;
-        let se = col(table, path, "stderr")?;
-        let n = col(table, path, "count")?;
-        let mut rows: Vec<SizeRow> = table
-            .rows
-            .iter()
-            .map(|r| SizeRow {
-                t: r[t],
-                m: r[m],
-                mean: r[mean],
-                stderr: r[se],
-                count: r[n],
-            })
-            .collect();
-        rows.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.m.total_cmp(&b.m)));
-        Ok(SizeTable { rows })
-    }
-
-    /// Reads a `t, m, mean, stderr, count` table.
-    pub fn from_table(table: &Table, path: &Path) -> Result<Self, AnalysisError> {
-        Self::from_table_with(table, path, "m")
-    }
-
-    /// The time series at exact size `m` (`x = t`).
-    #[must_use]
-    pub fn at_size(&self, m: f64) -> Curve {
-        self.rows
-            .iter()
-            .filter(|r| same(r.m, m))
-            .map(|r| Sample {
-                x: r.t,
-                mean: r.mean,
-                stderr: r.stderr,
-                count: r.count,
-            })
-            .collect()
-    }
-
-    /// The size distribution at time `t` (`x = m`).
-    #[must_use]
-    pub fn at_time(&self, t: f64) -> Curve {
-        let mut c: Curve = self
-            .rows
-            .iter()
-            .filter(|r| same(r.t, t))
-            .map(|r| Sample {
-                x: r.m,
-                mean: r.mean,
-                stderr: r.stderr,
-                count: r.count,
-            })
-            .collect();
-        c.sort_by(|a, b| a.x.total_cmp(&b.x));
-        c
-    }
-
-    /// The observation times present, ascending.
-    #[must_use]
-    pub fn times(&self) -> Vec<f64> {
-        distinct(self.rows.iter().map(|r| r.t))
-    }
-
-    /// The sizes present, ascending.
-    #[must_use]
-    pub fn sizes(&self) -> Vec<f64> {
-        distinct(self.rows.iter().map(|r| r.m))
-    }
-}
-
-impl BinnedTable {
-    /// Reads a `t, m_lo, m_hi, m_mean, mean, stderr, count` table.
-    pub fn from_table(table: &Table, path: &Path) -> Result<Self, AnalysisError> {
-        let t = col(table, path, "t")?;
-        let lo = col(table, path, "m_lo")?;
-        let hi = col(table, path, "m_hi")?;
-        let mm = col(table, path, "m_mean")?;
-        let mean = col(table, path, "mean")?;
-        let se = col(table, path, "stderr")?;
-        let n = col(table, path, "count")?;
-        let mut rows: Vec<BinRow> = table
-            .rows
-            .iter()
-            .map(|r| BinRow {
-                t: r[t],
-                m_lo: r[lo],
-                m_hi: r[hi],
-                m_mean: r[mm],
-                mean: r[mean],
-                stderr: r[se],
-                count: r[n],
-            })
-            .collect();
-        rows.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.m_lo.total_cmp(&b.m_lo)));
-        Ok(BinnedTable { rows })
-    }
-
-    /// The binned distribution at time `t`, with `x = m_mean` (or the geometric bin
-    /// centre when `m_mean` is not a positive number).
-    #[must_use]
-    pub fn at_time(&self, t: f64) -> Curve {
-        self.rows
-            .iter()
-            .filter(|r| same(r.t, t))
-            .map(|r| Sample {
-                x: bin_x(r),
-                mean: r.mean,
-                stderr: r.stderr,
-                count: r.count,
-            })
-            .collect()
-    }
-
-    /// The time series of the bin that contains size `m` (`x = t`).
-    #[must_use]
-    pub fn containing(&self, m: f64) -> Curve {
-        self.rows
-            .iter()
-            .filter(|r| r.m_lo <= m && m <= r.m_hi)
-            .map(|r| Sample {
-                x: r.t,
-                mean: r.mean,
-                stderr: r.stderr,
-                count: r.count,
-            })
-            .collect()
-    }
-
-    /// The observation times present, ascending.
-    #[must_use]
-    pub fn times(&self) -> Vec<f64> {
-        distinct(self.rows.iter().map(|r| r.t))
-    }
-}
-
-fn bin_x(r: &BinRow) -> f64 {
-    if r.m_mean.is_finite() && r.m_mean > 0.0 {
-        r.m_mean
-    } else {
-        (r.m_lo.max(1.0) * r.m_hi.max(1.0)).sqrt()
-    }
-}
-
-impl TransitionTable {
-    /// Reads a `t, m, m_to, mean, stderr, count` table.
-    pub fn from_table(table: &Table, path: &Path) -> Result<Self, AnalysisError> {
-        let t = col(table, path, "t")?;
-        let m = col(table, path, "m")?;
-        let to = col(table, path, "m_to")?;
-        let mean = col(table, path, "mean")?;
-        let se = col(table, path, "stderr")?;
-        let n = col(table, path, "count")?;
-        let rows = table
-            .rows
-            .iter()
-            .map(|r| TransitionRow {
-                t: r[t],
-                m: r[m],
-                m_to: r[to],
-                mean: r[mean],
-                stderr: r[se],
-                count: r[n],
-            })
-            .collect();
-        Ok(TransitionTable { rows })
-    }
-
-    /// `W_f(m,t) = Σ_{m'<m} W(m -> m'; t)` recomputed from the transitions (the
-    /// standard error is not recoverable from the sparse table and is `NaN`).
-    #[must_use]
-    pub fn fragmentation(&self) -> SizeTable {
-        let mut rows: Vec<SizeRow> = Vec::new();
-        for r in &self.rows {
-            let gain = if r.m_to < r.m { r.mean } else { 0.0 };
-            match rows.iter_mut().find(|s| same(s.t, r.t) && same(s.m, r.m)) {
-                Some(s) => s.mean += gain,
-                None => rows.push(SizeRow {
-                    t: r.t,
-                    m: r.m,
-                    mean: gain,
-                    stderr: f64::NAN,
-                    count: r.count,
-                }),
-            }
-        }
-        rows.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.m.total_cmp(&b.m)));
-        SizeTable { rows }
-    }
-}
-
-/// Equality of two table abscissae (times and sizes are written in shortest
-/// round-trip form, so this is exact in practice; the tolerance absorbs rounding in
-/// hand-made files).
-#[must_use]
-pub fn same(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
-}
-
-fn distinct(values: impl Iterator<Item = f64>) -> Vec<f64> {
-    let set: BTreeSet<u64> = values
-        .filter(|v| v.is_finite())
-        .map(|v| v.to_bits())
-        .collect();
-    let mut out: Vec<f64> = set.into_iter().map(f64::from_bits).collect();
-    out.sort_by(f64::total_cmp);
-    out.dedup_by(|a, b| same(*a, *b));
-    out
-}
-
-mod load;
-pub use load::{
-    ManifestInfo, case_from_tables, load_case, load_replicas, load_study, parse_manifest,
-};
 
 #[cfg(test)]
 mod tests {
@@ -859,7 +384,11 @@ mod tests {
             .collect();
         let mut all: Vec<f64> = base.iter().flat_map(|t| [*t, t + 1.0]).collect();
         all.sort_by(f64::total_cmp);
-        let mut c = CaseData::empty("delta_0.004", Law::from_case_name("delta_0.004"));
+        let law = Law::Step {
+            r0: 0.1,
+            delta: 0.004,
+        };
+        let mut c = CaseData::empty("delta_0.004", law);
         c.energy = Some(series(&all));
         let mut known = StudyData {
             cases: vec![c.clone()],

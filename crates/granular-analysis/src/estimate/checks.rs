@@ -3,9 +3,98 @@
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
+use super::id::{Declaration, EstimateId, paper};
 use super::pass::{Pass, derived};
 use super::sigma::x1_used;
 use super::types::Kind;
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// `alpha - (1 + x1/(2 x2))`.
+    pub const CHECK_ALPHA: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_alpha",
+        symbol: "check_alpha",
+        relation: "alpha - (1 + x1/(2 x2)) = 0",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "eq. (9)"),
+        form: None,
+    });
+    /// `beta - 1/x2`.
+    pub const CHECK_BETA: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_beta",
+        symbol: "check_beta",
+        relation: "beta - 1/x2 = 0",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "eq. (11)"),
+        form: None,
+    });
+    /// `sigma_max` slope `- (2 x2/3 - x1)`.
+    pub const CHECK_SIGMA_MAX: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_sigma_max",
+        symbol: "check_sigma_max",
+        relation: "sigma_max slope - (2 x2/3 - x1) = 0",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "section III, sigma_max ~ M_max^x2 t^-x1"),
+        form: None,
+    });
+    /// Free small-m size exponent `- x1/x2`.
+    pub const CHECK_SMALL_M_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_small_m_exponent",
+        symbol: "check_small_m_exponent",
+        relation: "b (small-m collapse) - x1/x2 = 0",
+        kind: Kind::Check,
+        paper: None,
+        form: None,
+    });
+    /// Free delta size exponent `- 2/x2`.
+    pub const CHECK_DELTA_SIZE_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_delta_size_exponent",
+        symbol: "check_delta_size_exponent",
+        relation: "b' (delta collapse) - 2/x2 = 0",
+        kind: Kind::Check,
+        paper: None,
+        form: None,
+    });
+    /// `a - 2 b` of the large-m collapse.
+    pub const CHECK_LARGE_M: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_large_m",
+        symbol: "check_large_m",
+        relation: "a - 2 b (large-m collapse; mass conservation) = 0",
+        kind: Kind::Check,
+        paper: None,
+        form: None,
+    });
+    /// `t1` delta exponent `+ 2/x1`.
+    pub const CHECK_T1: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_t1",
+        symbol: "check_t1",
+        relation: "t1 delta exponent - (-2/x1) = 0",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "section III, t1 ~ delta^(-2/x1)"),
+        form: None,
+    });
+    /// `x1` (slope) `- x1` (collapse).
+    pub const CHECK_X1_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_x1_slope",
+        symbol: "check_x1_slope",
+        relation: "x1 (slope) - x1 (collapse) = 0",
+        kind: Kind::Check,
+        paper: None,
+        form: None,
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 8] = [
+    EstimateId::CHECK_ALPHA,
+    EstimateId::CHECK_BETA,
+    EstimateId::CHECK_SIGMA_MAX,
+    EstimateId::CHECK_SMALL_M_EXPONENT,
+    EstimateId::CHECK_DELTA_SIZE_EXPONENT,
+    EstimateId::CHECK_LARGE_M,
+    EstimateId::CHECK_T1,
+    EstimateId::CHECK_X1_SLOPE,
+];
 
 /// One relation: its id, its inputs and the difference.
 struct Relation {
@@ -19,25 +108,25 @@ pub(crate) const CLAIMS: [Claim; 4] = [
     Claim {
         statement: "alpha = 1 + x1/(2 x2) with the x1, x2 of sigma",
         figure: "eq. 9",
-        estimate: I::CheckAlpha,
+        estimate: I::CHECK_ALPHA,
         test: None,
     },
     Claim {
         statement: "beta = 1/x2 with the x2 of sigma",
         figure: "eq. 11",
-        estimate: I::CheckBeta,
+        estimate: I::CHECK_BETA,
         test: None,
     },
     Claim {
         statement: "the sigma_max exponent is 2 x2/3 - x1",
         figure: "Fig. 4",
-        estimate: I::CheckSigmaMax,
+        estimate: I::CHECK_SIGMA_MAX,
         test: None,
     },
     Claim {
         statement: "the t1 exponent is -2/x1 with the x1 of sigma",
         figure: "section III",
-        estimate: I::CheckT1,
+        estimate: I::CHECK_T1,
         test: None,
     },
 ];
@@ -47,43 +136,43 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
     let x1 = x1_used(a);
     let relations = [
         Relation {
-            id: I::CheckAlpha,
-            inputs: [Some(I::Alpha), Some(I::X2OverX1), None],
+            id: I::CHECK_ALPHA,
+            inputs: [Some(I::ALPHA), Some(I::X2_OVER_X1), None],
             f: |v| v[0] - (1.0 + 1.0 / (2.0 * v[1])),
         },
         Relation {
-            id: I::CheckBeta,
-            inputs: [Some(I::Beta), Some(I::X2), None],
+            id: I::CHECK_BETA,
+            inputs: [Some(I::BETA), Some(I::X2), None],
             f: |v| v[0] - 1.0 / v[1],
         },
         Relation {
-            id: I::CheckSigmaMax,
-            inputs: [Some(I::SigmaMaxSlope), Some(x1), Some(I::X2)],
+            id: I::CHECK_SIGMA_MAX,
+            inputs: [Some(I::SIGMA_MAX_SLOPE), Some(x1), Some(I::X2)],
             f: |v| v[0] - (2.0 * v[2] / 3.0 - v[1]),
         },
         Relation {
-            id: I::CheckSmallMExponent,
-            inputs: [Some(I::SmallMExponent), Some(I::X2OverX1), None],
+            id: I::CHECK_SMALL_M_EXPONENT,
+            inputs: [Some(I::SMALL_M_EXPONENT), Some(I::X2_OVER_X1), None],
             f: |v| v[0] - 1.0 / v[1],
         },
         Relation {
-            id: I::CheckDeltaSizeExponent,
-            inputs: [Some(I::DeltaSizeExponent), Some(I::X2), None],
+            id: I::CHECK_DELTA_SIZE_EXPONENT,
+            inputs: [Some(I::DELTA_SIZE_EXPONENT), Some(I::X2), None],
             f: |v| v[0] - 2.0 / v[1],
         },
         Relation {
-            id: I::CheckLargeM,
-            inputs: [Some(I::LargeMAmplitude), Some(I::LargeMExponent), None],
+            id: I::CHECK_LARGE_M,
+            inputs: [Some(I::LARGE_M_AMPLITUDE), Some(I::LARGE_M_EXPONENT), None],
             f: |v| v[0] - 2.0 * v[1],
         },
         Relation {
-            id: I::CheckT1,
-            inputs: [Some(I::T1DeltaExponent), Some(x1), None],
+            id: I::CHECK_T1,
+            inputs: [Some(I::T1_DELTA_EXPONENT), Some(x1), None],
             f: |v| v[0] + 2.0 / v[1],
         },
         Relation {
-            id: I::CheckX1Slope,
-            inputs: [Some(I::X1Slope), Some(I::X1), None],
+            id: I::CHECK_X1_SLOPE,
+            inputs: [Some(I::X1_SLOPE), Some(I::X1), None],
             f: |v| v[0] - v[1],
         },
     ];

@@ -3,7 +3,7 @@
 //! A [`Claim`] names a statement of the paper, the figure that shows it, the
 //! program's own free estimate of the quantity it is about, and (for a scaling form)
 //! the paper's own test: the collapse measure with the paper's exponents
-//! ([`crate::paper::paper_form`]), beside the best free collapse on the same curves.
+//! ([`EstimateId::form`]), beside the best free collapse on the same curves.
 //! Each family module lists its claims (`CLAIMS`); [`verdict`] compares the estimate
 //! with the paper's value in combined standard deviations:
 //!
@@ -24,8 +24,8 @@
 use serde::Serialize;
 
 use super::id::EstimateId;
+use super::id::PaperValue;
 use super::types::{Estimate, Flaw, Status};
-use crate::paper::PaperValue;
 
 /// One claim of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,10 +106,10 @@ pub fn verdict(e: &Estimate, stat: Option<f64>, syst: Option<f64>) -> Verdict {
     if d.abs() <= 2.0 && c > wide {
         return not(format!(
             "the combined uncertainty {} (statistical {}, systematic {}) exceeds max(25% of the paper's value, 0.1) = {}: agreement within it would mean nothing",
-            super::types::short(c),
-            stat.map_or("—".into(), super::types::short),
-            syst.map_or("—".into(), super::types::short),
-            super::types::short(wide)
+            crate::data::format::short(c),
+            stat.map_or("—".into(), crate::data::format::short),
+            syst.map_or("—".into(), crate::data::format::short),
+            crate::data::format::short(wide)
         ));
     }
     if d.abs() <= 2.0 {

@@ -23,22 +23,143 @@
 //! its cusp and tail are then not measurable on the grid, which is the finding).
 
 use super::claims::Claim;
+use super::id::{Declaration, EstimateId, paper};
 use super::id::{EstimateId as I, Key};
 use super::pass::{Draft, FitRequest, Pass, derived};
 use super::selection::{CurveRef, Measure, Rule};
+use super::types::Kind;
 use super::types::{Flaw, Part, Range};
-use crate::correlations::porod::{
-    crossing, cusp_fit, cusp_free, floor_tail, length, length_curve, length_rule,
-};
-use crate::correlations::{BinnedRow, BinnedRows, Field};
+use crate::data::correlations::{BinnedRow, BinnedRows, Field};
+use crate::data::format::short;
 use crate::data::{CaseData, StudyData};
 use crate::fit::Anchor;
+use crate::fit::porod::{
+    crossing, cusp_fit, cusp_free, floor_tail, length, length_curve, length_rule,
+};
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// Slope of the velocity correlation length `L_v(t)`.
+    pub const CORR_LENGTH_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "corr_length_slope",
+        symbol: "d ln L_v/d ln t",
+        relation: "L(t) ~ t^(2/3), the cluster scale (L_v: half-height of the velocity C)",
+        kind: Kind::Exponent,
+        paper: paper(2.0 / 3.0, None, "sticky-gas cluster scale t^(2/3)"),
+        form: None,
+    });
+    /// Cusp exponent of the velocity correlation (per case and window).
+    pub const CUSP_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "cusp_exponent",
+        symbol: "cusp exponent of C_v",
+        relation: "C_v(r) = c - a r^alpha at r << L (Porod: alpha = 1)",
+        kind: Kind::Exponent,
+        paper: paper(1.0, None, "Porod law (earlier papers: t < t1)"),
+        form: None,
+    });
+    /// Tail exponent of the velocity structure factor above its floor.
+    pub const TAIL_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "tail_exponent",
+        symbol: "tail exponent of S_v",
+        relation: "S_v(k) - floor ~ k^-theta at kL >> 1 (Porod: theta = 2)",
+        kind: Kind::Exponent,
+        paper: paper(2.0, None, "Porod law S ~ k^-2 (earlier papers: t < t1)"),
+        form: None,
+    });
+    /// Cusp exponent of the occupation correlation.
+    pub const OCCUPATION_CUSP_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "occupation_cusp_exponent",
+        symbol: "cusp exponent of C_phi",
+        relation: "C_phi(r) = c - a r^alpha at 0 < r << L_phi (Porod: alpha = 1)",
+        kind: Kind::Exponent,
+        paper: paper(1.0, None, "Porod law (earlier papers: t < t1)"),
+        form: None,
+    });
+    /// The plain (floor-blind) cusp exponent of the occupation correlation.
+    pub const OCCUPATION_CUSP_NAIVE: EstimateId = EstimateId::declare(&Declaration {
+        name: "occupation_cusp_naive",
+        symbol: "plain cusp exponent of C_phi",
+        relation: "slope of C_phi(0) - C_phi(r) vs r with the r = 0 spike of the floor included",
+        kind: Kind::Exponent,
+        paper: None,
+        form: None,
+    });
+    /// Tail exponent of the occupation structure factor above its floor.
+    pub const OCCUPATION_TAIL_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "occupation_tail_exponent",
+        symbol: "tail exponent of S_phi",
+        relation: "S_phi(k) - floor ~ k^-theta at kL_phi >> 1 (Porod: theta = 2)",
+        kind: Kind::Exponent,
+        paper: paper(2.0, None, "Porod law S ~ k^-2 (earlier papers: t < t1)"),
+        form: None,
+    });
+    /// White-noise floor of the occupation structure factor over `C_phi(0)`.
+    pub const OCCUPATION_FLOOR: EstimateId = EstimateId::declare(&Declaration {
+        name: "occupation_floor",
+        symbol: "floor of S_phi / C_phi(0)",
+        relation: "white-noise floor of the occupation structure factor, over C_phi(0)",
+        kind: Kind::Exponent,
+        paper: None,
+        form: None,
+    });
+    /// Porod breakdown time of a case.
+    pub const POROD_BREAKDOWN: EstimateId = EstimateId::declare(&Declaration {
+        name: "porod_breakdown",
+        symbol: "t_P",
+        relation: "Porod breakdown: the occupation length leaves the point-cluster (sticky) form",
+        kind: Kind::Crossover,
+        paper: None,
+        form: None,
+    });
+    /// `t_P / t1` of a case.
+    pub const POROD_BREAKDOWN_RATIO: EstimateId = EstimateId::declare(&Declaration {
+        name: "porod_breakdown_ratio",
+        symbol: "t_P/t1",
+        relation: "t_P / t1 = O(1) if the macroscopic and mesoscopic crossovers coincide",
+        kind: Kind::Crossover,
+        paper: None,
+        form: None,
+    });
+    /// Slope of `ln t_P` against `ln delta`.
+    pub const POROD_BREAKDOWN_DELTA_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "porod_breakdown_delta_exponent",
+        symbol: "d ln t_P/d ln delta",
+        relation: "t_P ~ delta^p (earlier papers: p = -1)",
+        kind: Kind::Exponent,
+        paper: paper(-1.0, None, "t1 ~ 1/delta (arXiv 0811.0231)"),
+        form: None,
+    });
+    /// `porod_breakdown_delta_exponent - t1_delta_exponent`.
+    pub const CHECK_POROD_T1_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_porod_t1_exponent",
+        symbol: "check_porod_t1_exponent",
+        relation: "d ln t_P/d ln delta - d ln t1/d ln delta = 0",
+        kind: Kind::Check,
+        paper: None,
+        form: None,
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 11] = [
+    EstimateId::CORR_LENGTH_SLOPE,
+    EstimateId::CUSP_EXPONENT,
+    EstimateId::TAIL_EXPONENT,
+    EstimateId::OCCUPATION_CUSP_EXPONENT,
+    EstimateId::OCCUPATION_CUSP_NAIVE,
+    EstimateId::OCCUPATION_TAIL_EXPONENT,
+    EstimateId::OCCUPATION_FLOOR,
+    EstimateId::POROD_BREAKDOWN,
+    EstimateId::POROD_BREAKDOWN_RATIO,
+    EstimateId::POROD_BREAKDOWN_DELTA_EXPONENT,
+    EstimateId::CHECK_POROD_T1_EXPONENT,
+];
 
 /// The claims this family tests.
 pub(crate) const CLAIMS: [Claim; 1] = [Claim {
     statement: "t1 ~ 1/delta from the correlation functions (arXiv 0811.0231)",
     figure: "Fig. 11",
-    estimate: I::PorodBreakdownDeltaExponent,
+    estimate: I::POROD_BREAKDOWN_DELTA_EXPONENT,
     test: None,
 }];
 
@@ -199,7 +320,7 @@ impl Window {
     /// Its upper end for a report: "the end" when it runs to the last time.
     fn end(&self) -> String {
         if self.hi.is_finite() {
-            super::short(self.hi)
+            short(self.hi)
         } else {
             "the end".into()
         }
@@ -234,7 +355,7 @@ fn windows(a: &Pass<'_>, case: &CaseData) -> Vec<Window> {
 
 /// Base times of a table in `[lo, hi]` (drops each base time's `t + dt` partner).
 fn times_in(c: &BinnedRows, lo: f64, hi: f64, dt: Option<f64>) -> Vec<f64> {
-    crate::correlations::base_times(&c.times(), dt.unwrap_or(1.0))
+    crate::data::correlations::base_times(&c.times(), dt.unwrap_or(1.0))
         .into_iter()
         .filter(|&t| t >= lo * (1.0 - 1e-9) && t <= hi * (1.0 + 1e-9))
         .collect()
@@ -251,13 +372,13 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
     for case in &cases {
         length_slope(a, case);
         for w in windows(a, case) {
-            cusp(a, case, &w, Field::Velocity, I::CuspExponent, true);
+            cusp(a, case, &w, Field::Velocity, I::CUSP_EXPONENT, true);
             cusp(
                 a,
                 case,
                 &w,
                 Field::Occupation,
-                I::OccupationCuspExponent,
+                I::OCCUPATION_CUSP_EXPONENT,
                 true,
             );
             cusp(
@@ -265,19 +386,19 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
                 case,
                 &w,
                 Field::Occupation,
-                I::OccupationCuspNaive,
+                I::OCCUPATION_CUSP_NAIVE,
                 false,
             );
-            tail(a, case, &w, Field::Velocity, I::TailExponent, false);
+            tail(a, case, &w, Field::Velocity, I::TAIL_EXPONENT, false);
             tail(
                 a,
                 case,
                 &w,
                 Field::Occupation,
-                I::OccupationTailExponent,
+                I::OCCUPATION_TAIL_EXPONENT,
                 false,
             );
-            tail(a, case, &w, Field::Occupation, I::OccupationFloor, true);
+            tail(a, case, &w, Field::Occupation, I::OCCUPATION_FLOOR, true);
         }
     }
     breakdowns(a);
@@ -285,10 +406,10 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
 
 fn length_slope(a: &mut Pass<'_>, case: &CaseData) {
     let mut d = Draft::new(
-        Key::of_case(I::CorrLengthSlope, &case.name),
+        Key::of_case(I::CORR_LENGTH_SLOPE, &case.name),
         "power-law fit of L_v(t), the half-height of the velocity correlation (C_v(L_v) = C_v(0)/2, linear interpolation between lags), for t >= 8, fit-range rule",
     );
-    d.e.symbol = format!("{} ({})", I::CorrLengthSlope.symbol(), case.name);
+    d.e.symbol = format!("{} ({})", I::CORR_LENGTH_SLOPE.symbol(), case.name);
     match a.power_fit(FitRequest {
         case: Some(&case.name),
         size: None,
@@ -326,7 +447,7 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
         &format!(
             "weighted mean over the window's base times {how} of the {} field, r from one box to {} L (L: {}); times whose range spans fewer than {MIN_CUSP_BOXES} boxes are left out",
             field.name(),
-            super::short(span),
+            short(span),
             length_rule(field)
         ),
     );
@@ -335,7 +456,7 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
         d.skip(format!("{}: no {} table", case.name, field.name()));
         return a.finish(d);
     };
-    let mut short = 0;
+    let mut too_short = 0;
     for t in times_in(c, w.lo, w.hi, a.data.dt) {
         let rows = c.at(t);
         let (Some(width), Some((l, _))) = (box_width(&rows), length(field, &rows)) else {
@@ -343,7 +464,7 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
         };
         let (lo, hi) = (width, l * span);
         if hi < MIN_CUSP_BOXES * width {
-            short += 1;
+            too_short += 1;
             continue;
         }
         let m = CorrMeasure::Cusp {
@@ -391,11 +512,11 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
     }
     if d.e.parts.is_empty() {
         d.skip(format!(
-            "{}: no time in [{}, {}] with {} L >= {MIN_CUSP_BOXES} boxes ({short} with a shorter range): the {} correlation length is below the grid's resolution",
+            "{}: no time in [{}, {}] with {} L >= {MIN_CUSP_BOXES} boxes ({too_short} with a shorter range): the {} correlation length is below the grid's resolution",
             case.name,
-            super::short(w.lo),
+            short(w.lo),
             w.end(),
-            super::short(span),
+            short(span),
             field.name()
         ));
     }
@@ -403,7 +524,7 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
 }
 
 /// The status rules of a floor-and-power fit.
-fn judge_floor_fit(p: &mut Part, f: &crate::correlations::porod::FloorTail) {
+fn judge_floor_fit(p: &mut Part, f: &crate::fit::porod::FloorTail) {
     if f.at_edge {
         p.unreliable(
             Flaw::EdgeOfBox,
@@ -418,8 +539,8 @@ fn judge_floor_fit(p: &mut Part, f: &crate::correlations::porod::FloorTail) {
             Flaw::NotDetermined,
             format!(
                 "exponent {} ± {}: not determined (error above max(25%, 0.1))",
-                super::short(f.theta),
-                super::short(f.theta_se)
+                short(f.theta),
+                short(f.theta_se)
             ),
         );
     }
@@ -487,7 +608,7 @@ fn tail(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, floo
         d.skip(format!(
             "{}: no time in [{}, {}] with five modes and two octaves in {kl}/L <= k <= k_Nyquist: the {} correlation length is below the grid's resolution",
             case.name,
-            super::short(w.lo),
+            short(w.lo),
             w.end(),
             field.name()
         ));
@@ -505,7 +626,7 @@ fn breakdowns(a: &mut Pass<'_>) {
         .collect();
     let mut points = Vec::new();
     for (name, delta) in &step {
-        let key = Key::of_case(I::PorodBreakdown, name);
+        let key = Key::of_case(I::POROD_BREAKDOWN, name);
         let mut d = Draft::new(
             key.clone(),
             &format!(
@@ -541,17 +662,17 @@ fn breakdowns(a: &mut Pass<'_>) {
             continue;
         };
         let (mut e, rule) = derived(
-            I::PorodBreakdownRatio,
+            I::POROD_BREAKDOWN_RATIO,
             &[&t1, &tp],
             |v| v[1] / v[0],
             "t_P / t1 on the same realizations (t1 from sigma)",
         );
-        e.key = Key::of_case(I::PorodBreakdownRatio, name);
+        e.key = Key::of_case(I::POROD_BREAKDOWN_RATIO, name);
         e.symbol = format!("t_P/t1(delta={delta})");
         a.push(e, rule);
     }
     let mut d = Draft::new(
-        I::PorodBreakdownDeltaExponent,
+        I::POROD_BREAKDOWN_DELTA_EXPONENT,
         "weighted least-squares line of ln t_P vs ln delta over the step cases with a breakdown time",
     );
     if points.len() < 2 {
@@ -590,11 +711,11 @@ fn breakdowns(a: &mut Pass<'_>) {
         a.finish(d);
     }
     if let (Some(p), Some(t)) = (
-        a.get(I::PorodBreakdownDeltaExponent).cloned(),
-        a.get(I::T1DeltaExponent).cloned(),
+        a.get(I::POROD_BREAKDOWN_DELTA_EXPONENT).cloned(),
+        a.get(I::T1_DELTA_EXPONENT).cloned(),
     ) {
         let (e, rule) = derived(
-            I::CheckPorodT1Exponent,
+            I::CHECK_POROD_T1_EXPONENT,
             &[&p, &t],
             |v| v[0] - v[1],
             "porod_breakdown_delta_exponent - t1_delta_exponent (both on the same realizations)",
@@ -607,9 +728,10 @@ fn breakdowns(a: &mut Pass<'_>) {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::correlations::{CorrelationData, FieldTables};
-    use crate::data::Law;
-    use crate::estimate::{AnalysisConfig, Status, estimate_with};
+    use crate::data::correlations::{CorrelationData, FieldTables};
+    use crate::estimate::{Status, estimate_with};
+    use crate::regime::AnalysisConfig;
+    use granular_core::restitution::Law;
 
     /// A sticky-like case whose velocity correlation is an exact linear cusp
     /// `C = 1 - r/L` with `L = 4 t^(2/3)` boxes, and whose `S` is a floor plus `k^-2`.
@@ -662,22 +784,24 @@ mod tests {
     fn a_linear_cusp_and_a_k2_tail_are_porod() {
         let est = estimate_with(&synthetic(), &AnalysisConfig::default());
         let cusp = est
-            .get(Key::of_case(I::CuspExponent, "sticky:all"))
+            .get(Key::of_case(I::CUSP_EXPONENT, "sticky:all"))
             .unwrap();
         assert_eq!(cusp.status, Status::Ok, "{cusp:?}");
         assert!((cusp.value.unwrap() - 1.0).abs() < 1e-3);
         let tail = est
-            .get(Key::of_case(I::TailExponent, "sticky:all"))
+            .get(Key::of_case(I::TAIL_EXPONENT, "sticky:all"))
             .unwrap();
         assert!((tail.value.unwrap() - 2.0).abs() < 1e-2, "{tail:?}");
-        let slope = est.get(Key::of_case(I::CorrLengthSlope, "sticky")).unwrap();
+        let slope = est
+            .get(Key::of_case(I::CORR_LENGTH_SLOPE, "sticky"))
+            .unwrap();
         assert!((slope.value.unwrap() - 2.0 / 3.0).abs() < 0.02, "{slope:?}");
         // no occupation table: said, not guessed
         let occ = est
-            .get(Key::of_case(I::OccupationCuspExponent, "sticky:all"))
+            .get(Key::of_case(I::OCCUPATION_CUSP_EXPONENT, "sticky:all"))
             .unwrap();
         assert!(occ.value.is_none());
         // no step case: no breakdown exponent
-        assert!(est.value(I::PorodBreakdownDeltaExponent).is_none());
+        assert!(est.value(I::POROD_BREAKDOWN_DELTA_EXPONENT).is_none());
     }
 }

@@ -8,26 +8,90 @@
 //! | `t1_delta_exponent` | weighted fit of `ln t1` vs `ln delta` (expected `-2/x1`) | |
 
 use super::claims::Claim;
+use super::id::{Declaration, EstimateId, paper};
 use super::id::{EstimateId as I, Key};
 use super::pass::{Draft, Pass};
 use super::selection::{Measure, Rule, line_through};
+use super::types::Kind;
 use super::types::{Estimate, Flaw, Part, Range};
 use crate::fit::{self, LogPoint};
 use crate::regime::rules::{coherence_time, crossover_time};
-use crate::series::{Qty, Source, size_series, usable};
+use crate::regime::series::{Qty, Source, size_series, usable};
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// End of the early transient of a case.
+    pub const TC: EstimateId = EstimateId::declare(&Declaration {
+        name: "t_c",
+        symbol: "t_c",
+        relation: "end of the early transient: clusters of size m_ref become compact",
+        kind: Kind::Crossover,
+        paper: None,
+        form: None,
+    });
+    /// Crossover time of a case.
+    pub const T1: EstimateId = EstimateId::declare(&Declaration {
+        name: "t1",
+        symbol: "t1",
+        relation: "crossover time: sigma(m_ref, t) reaches delta^2",
+        kind: Kind::Crossover,
+        paper: None,
+        form: None,
+    });
+    /// Slope of `ln t1` against `ln delta`.
+    pub const T1_DELTA_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "t1_delta_exponent",
+        symbol: "d ln t1/d ln delta",
+        relation: "t1 ~ delta^(-2/x1)",
+        kind: Kind::Exponent,
+        paper: paper(-0.66, None, "t1 ~ delta^(-2/x1), section III"),
+        form: None,
+    });
+    /// Where `W_f(m_ref)` of a case rises.
+    pub const TF: EstimateId = EstimateId::declare(&Declaration {
+        name: "t_f",
+        symbol: "t_f",
+        relation: "W_f(m_ref, t) rises: above the geometric mean of its minimum and maximum for good",
+        kind: Kind::Crossover,
+        paper: None,
+        form: None,
+    });
+    /// `ln(t_f / t1)`: the rise of `W_f` against the crossover of `sigma`.
+    pub const RISE_OVER_T1: EstimateId = EstimateId::declare(&Declaration {
+        name: "rise_over_t1",
+        symbol: "ln(t_f / t1)",
+        relation: "the rise of W_f coincides with the crossover of sigma (Fig. 5 inset)",
+        kind: Kind::Test,
+        paper: paper(
+            0.0,
+            None,
+            "Fig. 5 inset: \"increase in fragmentation rate coincides with saturation of velocity fluctuations\"",
+        ),
+        form: None,
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 5] = [
+    EstimateId::TC,
+    EstimateId::T1,
+    EstimateId::T1_DELTA_EXPONENT,
+    EstimateId::TF,
+    EstimateId::RISE_OVER_T1,
+];
 
 /// The paper's claims this family tests.
 pub(crate) const CLAIMS: [Claim; 2] = [
     Claim {
         statement: "t1 ~ delta^(-2/x1) = delta^-0.66",
         figure: "section III",
-        estimate: I::T1DeltaExponent,
+        estimate: I::T1_DELTA_EXPONENT,
         test: None,
     },
     Claim {
         statement: "the rise of the fragmentation rate coincides with the crossover of sigma",
         figure: "Fig. 5 inset",
-        estimate: I::RiseOverT1,
+        estimate: I::RISE_OVER_T1,
         test: None,
     },
 ];
@@ -49,14 +113,14 @@ fn rise_times(a: &mut Pass<'_>) {
     let dt = a.data.dt.unwrap_or(1.0);
     for (case, delta) in a.data.step_cases() {
         let mut e = Estimate::new(
-            Key::of_case(I::Tf, &case.name),
+            Key::of_case(I::TF, &case.name),
             &format!(
                 "W_f(m={m}, t) crosses sqrt(min W_f * max W_f) upwards for good (min before the maximum, t >= t_c), log-log interpolation; points with >= min_events fragmentations"
             ),
         );
         e.symbol = format!("t_f(delta={delta})");
         let tc = coherence_time(case, m, a.cfg).unwrap_or(0.0);
-        let curve = crate::series::series_from(case, Qty::Frag, Source::Exact(m));
+        let curve = crate::regime::series::series_from(case, Qty::Frag, Source::Exact(m));
         let xs: Vec<f64> = usable(&curve, a.cfg)
             .iter()
             .filter(|p| p.x() >= tc * (1.0 - 1e-9))
@@ -96,7 +160,7 @@ fn rise_times(a: &mut Pass<'_>) {
 fn rise_over_t1(a: &mut Pass<'_>) {
     let mut inputs = Vec::new();
     for (case, _) in a.data.step_cases() {
-        let tf = a.get(Key::of_case(I::Tf, &case.name)).cloned();
+        let tf = a.get(Key::of_case(I::TF, &case.name)).cloned();
         let t1 = a.get(Key::of_case(I::T1, &case.name)).cloned();
         if let (Some(tf), Some(t1)) = (tf, t1)
             && tf.value.is_some()
@@ -108,7 +172,7 @@ fn rise_over_t1(a: &mut Pass<'_>) {
     }
     let refs: Vec<&Estimate> = inputs.iter().collect();
     let method = "mean over the deltas of ln(t_f / t1) at m_ref: 0 when the rise of W_f coincides with the crossover of sigma";
-    let (mut e, rule) = super::pass::derived(I::RiseOverT1, &refs, mean_log_ratio, method);
+    let (mut e, rule) = super::pass::derived(I::RISE_OVER_T1, &refs, mean_log_ratio, method);
     if refs.is_empty() {
         e.insufficient("no delta with both a rise of W_f and a crossover of sigma");
     }
@@ -122,7 +186,10 @@ fn mean_log_ratio(v: &[f64]) -> f64 {
 }
 
 /// The source (exact size or bin) of the sigma series at `m_ref` of a case.
-fn reference_source(case: &crate::data::CaseData, a: &Pass<'_>) -> Option<crate::series::Source> {
+fn reference_source(
+    case: &crate::data::CaseData,
+    a: &Pass<'_>,
+) -> Option<crate::regime::series::Source> {
     size_series(case, Qty::Sigma, a.cfg.m_ref(), a.cfg.min_count, 2).map(|(_, src)| src)
 }
 
@@ -130,7 +197,7 @@ fn coherence_times(a: &mut Pass<'_>) {
     let m = a.cfg.m_ref();
     for (case, delta) in a.data.step_cases() {
         let mut e = Estimate::new(
-            Key::of_case(I::Tc, &case.name),
+            Key::of_case(I::TC, &case.name),
             &format!(
                 "time after which sigma(m={m}, t) < <u_c^2>(m={m}, t) at every later observation (log-log interpolation)"
             ),
@@ -203,7 +270,7 @@ fn crossover_times(a: &mut Pass<'_>) {
 
 fn t1_delta_exponent(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::T1DeltaExponent,
+        I::T1_DELTA_EXPONENT,
         "weighted least-squares fit of ln t1 vs ln delta over all deltas with a crossover",
     );
     let mut points = Vec::new();

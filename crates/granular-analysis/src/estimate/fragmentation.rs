@@ -7,21 +7,48 @@
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
+use super::id::{Declaration, EstimateId, paper};
 use super::pass::{Candidate, CollapseRequest, Draft, Pass};
 use super::selection::{CurveRef, Linear, Output, Rule};
+use super::types::Kind;
 use super::types::Range;
 use crate::collapse::ParamRange;
 use crate::data::{BinnedTable, CaseData, Curve, same};
 use crate::regime::bin_size;
 use crate::regime::rules::crossover_time_of;
-use crate::series::{Qty, Source, tables, usable};
+use crate::regime::series::{Qty, Source, tables, usable};
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// `eta` of the `W_f` collapse.
+    pub const ETA: EstimateId = EstimateId::declare(&Declaration {
+        name: "eta",
+        symbol: "eta",
+        relation: "W_f(t,m) = m^eta f_w(t / m^(x2/x1)) at fixed delta",
+        kind: Kind::Exponent,
+        paper: paper(0.5, None, "Fig. 6 inset"),
+        form: None,
+    });
+    /// `S` of the `W_f` collapse at `eta = 0.5`, `x2/x1 = 0.88` (Fig. 6 inset).
+    pub const PAPER_ETA: EstimateId = EstimateId::declare(&Declaration {
+        name: "paper_eta",
+        symbol: "S (Fig. 6, eta = 0.5)",
+        relation: "W_f m^-0.5 vs t m^-0.88 at fixed delta collapses",
+        kind: Kind::Test,
+        paper: None,
+        form: Some((-0.88, -0.5)),
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 2] = [EstimateId::ETA, EstimateId::PAPER_ETA];
 
 /// The paper's claims this family tests.
 pub(crate) const CLAIMS: [Claim; 1] = [Claim {
     statement: "W_f(t, m) = m^eta f_w(t / m^(x2/x1)) at fixed delta, eta = 0.5",
     figure: "Fig. 6 inset, eq. 12",
-    estimate: I::Eta,
-    test: Some(I::PaperEta),
+    estimate: I::ETA,
+    test: Some(I::PAPER_ETA),
 }];
 
 /// The fragmentation family: `eta`.
@@ -31,10 +58,10 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
 
 fn eta(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::Eta,
+        I::ETA,
         "1-D collapse over sizes (logarithmic bins, m >= min_collapse_size) of ln(W_f m^-eta) vs ln(t m^-c) with c = x2/x1 from the sigma collapse, eta in [-3, 3]; each curve in its fragmentation regime t >= t1(delta, m) (sigma(m) < delta^2 for good: where W_f rises), points with >= min_events fragmentations; per step case, combined",
     );
-    let Some(c) = a.get(I::X2OverX1).cloned() else {
+    let Some(c) = a.get(I::X2_OVER_X1).cloned() else {
         return;
     };
     let Some(cv) = c.value else {
@@ -54,7 +81,7 @@ fn eta(a: &mut Pass<'_>) {
         let request = CollapseRequest {
             candidates,
             params: vec![ParamRange::new("eta", -3.0, 3.0)],
-            gx: Linear::of(I::X2OverX1, |c| -c, [0.0, 0.0]),
+            gx: Linear::of(I::X2_OVER_X1, |c| -c, [0.0, 0.0]),
             gy: Linear::fixed(0.0, [-1.0, 0.0]),
             variable: "t",
         };
@@ -78,7 +105,11 @@ fn eta(a: &mut Pass<'_>) {
         }
     }
     a.finish(d);
-    a.paper_test(I::PaperEta, reference.as_ref(), (ref_case.as_deref(), None));
+    a.paper_test(
+        I::PAPER_ETA,
+        reference.as_ref(),
+        (ref_case.as_deref(), None),
+    );
 }
 
 /// `W_f` curves of one case for the collapse over sizes: the logarithmic bins (or

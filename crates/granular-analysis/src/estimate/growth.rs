@@ -9,6 +9,8 @@
 //! | `m_max_slope` | slope of `M_max` vs `t` | `t >= t_c` |
 //! | `energy_slope` | slope of `E` vs `t` | `t >= t_c` |
 
+use super::id::{Declaration, EstimateId, paper};
+use super::types::Kind;
 use granular_observe::table_id::TableId;
 
 use super::claims::Claim;
@@ -19,45 +21,117 @@ use super::types::Part;
 use crate::data::CaseData;
 use crate::fit::{Anchor, LogPoint};
 use crate::regime::rules::coherence_time;
+use crate::regime::series::{Qty, counted, size_series, usable, within};
 use crate::regime::{Crossing, falls_below};
-use crate::series::{Qty, counted, size_series, usable, within};
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// Slope of `<u_c^2>`.
+    pub const UC2_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "uc2_slope",
+        symbol: "d ln<u_c^2>/d ln t",
+        relation: "<u_c^2> ~ t^(-2/3), no delta dependence",
+        kind: Kind::Exponent,
+        paper: paper(-2.0 / 3.0, None, "Fig. 3, line of slope -2/3"),
+        form: None,
+    });
+    /// Slope of `sigma_max`.
+    pub const SIGMA_MAX_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "sigma_max_slope",
+        symbol: "d ln sigma_max/d ln t",
+        relation: "sigma_max ~ t^(2 x2/3 - x1)",
+        kind: Kind::Exponent,
+        paper: paper(-1.22, None, "Fig. 4, 2 x2/3 - x1"),
+        form: None,
+    });
+    /// Slope of `M_max`.
+    pub const M_MAX_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "m_max_slope",
+        symbol: "d ln M_max/d ln t",
+        relation: "M_max ~ t^(2/3)",
+        kind: Kind::Exponent,
+        paper: paper(2.0 / 3.0, None, "sticky-gas law M_max ~ t^(2/3)"),
+        form: None,
+    });
+    /// Slope of `E`.
+    pub const ENERGY_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "energy_slope",
+        symbol: "d ln E/d ln t",
+        relation: "E ~ t^(-2/3) in the clustered regime",
+        kind: Kind::Exponent,
+        paper: paper(-2.0 / 3.0, None, "E ~ t^(-2/3), section III"),
+        form: None,
+    });
+    /// Change of the energy's slope across `t1`.
+    pub const ENERGY_KINK: EstimateId = EstimateId::declare(&Declaration {
+        name: "energy_kink",
+        symbol: "slope change of E at t1",
+        relation: "the energy shows no signature of t1 (section IV)",
+        kind: Kind::Test,
+        paper: paper(
+            0.0,
+            None,
+            "section IV: \"no signature of the structural changes\" in the energy",
+        ),
+        form: None,
+    });
+    /// `ln` of `<u_c^2>` of the largest over the smallest `delta`, late times.
+    pub const UC2_DELTA_RATIO: EstimateId = EstimateId::declare(&Declaration {
+        name: "uc2_delta_ratio",
+        symbol: "ln <u_c^2>(delta_max)/<u_c^2>(delta_min)",
+        relation: "<u_c^2> does not depend on delta (Fig. 3)",
+        kind: Kind::Test,
+        paper: paper(0.0, None, "Fig. 3: \"there is no dependence on delta\""),
+        form: None,
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 6] = [
+    EstimateId::UC2_SLOPE,
+    EstimateId::SIGMA_MAX_SLOPE,
+    EstimateId::M_MAX_SLOPE,
+    EstimateId::ENERGY_SLOPE,
+    EstimateId::ENERGY_KINK,
+    EstimateId::UC2_DELTA_RATIO,
+];
 
 /// The paper's claims this family tests.
 pub(crate) const CLAIMS: [Claim; 6] = [
     Claim {
         statement: "<u_c^2> decreases as t^(-2/3) at large t",
         figure: "Fig. 3",
-        estimate: I::Uc2Slope,
+        estimate: I::UC2_SLOPE,
         test: None,
     },
     Claim {
         statement: "<u_c^2> does not depend on delta",
         figure: "Fig. 3",
-        estimate: I::Uc2DeltaRatio,
+        estimate: I::UC2_DELTA_RATIO,
         test: None,
     },
     Claim {
         statement: "sigma_max ~ t^(2 x2/3 - x1) = t^-1.22 where it does not depend on delta",
         figure: "Fig. 4",
-        estimate: I::SigmaMaxSlope,
+        estimate: I::SIGMA_MAX_SLOPE,
         test: None,
     },
     Claim {
         statement: "M_max ~ t^(2/3)",
         figure: "section III",
-        estimate: I::MMaxSlope,
+        estimate: I::M_MAX_SLOPE,
         test: None,
     },
     Claim {
         statement: "E ~ t^(-2/3)",
         figure: "section IV",
-        estimate: I::EnergySlope,
+        estimate: I::ENERGY_SLOPE,
         test: None,
     },
     Claim {
         statement: "the energy shows no signature of the crossover t1",
         figure: "section IV",
-        estimate: I::EnergyKink,
+        estimate: I::ENERGY_KINK,
         test: None,
     },
 ];
@@ -85,7 +159,7 @@ fn pick_in(a: &Pass<'_>, curve: CurveRef, lo: f64, hi: f64) -> Pick {
 /// paper's "no signature" of the crossover in the energy is a change of 0.
 fn energy_kink(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::EnergyKink,
+        I::ENERGY_KINK,
         "slope of E vs t over t1(delta, m_ref) <= t <= t_last minus its slope over t_c <= t <= t1, every point of each range; combined over cases",
     );
     let m = a.cfg.m_ref();
@@ -127,7 +201,7 @@ fn energy_kink(a: &mut Pass<'_>) {
 /// their common times: 0 when `<u_c^2>` does not depend on `delta`.
 fn uc2_delta_ratio(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::Uc2DeltaRatio,
+        I::UC2_DELTA_RATIO,
         "weighted mean over the common times of the last decade of ln(<u_c^2>(m_ref, t; largest delta) / <u_c^2>(m_ref, t; smallest delta))",
     );
     let cases = a.data.step_cases();
@@ -166,7 +240,7 @@ fn uc2_delta_ratio(a: &mut Pass<'_>) {
 
 fn uc2_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::Uc2Slope,
+        I::UC2_SLOPE,
         "power-law fit of <u_c^2>(m,t) vs t at the reference sizes over the last decade of usable times (t_last/10 <= t <= t_last, and t >= t_c(m)): the paper's t^(-2/3) holds \"at large t\"; combined over cases and sizes",
     );
     let cfg = a.cfg;
@@ -209,7 +283,7 @@ fn uc2_slope(a: &mut Pass<'_>) {
 /// times, from the latest usable time at or before `t_last / 10` (so that the window
 /// spans at least a decade on any schedule), or from the first usable time when the
 /// series is shorter than a decade.
-fn last_decade(c: &[crate::data::Sample], cfg: &crate::estimate::AnalysisConfig) -> f64 {
+fn last_decade(c: &[crate::data::Sample], cfg: &crate::regime::AnalysisConfig) -> f64 {
     let pts = usable(c, cfg);
     let Some(last) = pts.last().map(LogPoint::x) else {
         return 0.0;
@@ -273,7 +347,7 @@ fn system_fit(
 
 fn sigma_max_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::SigmaMaxSlope,
+        I::SIGMA_MAX_SLOPE,
         "power-law fit of sigma_max vs t from t_c until sigma_max falls below delta^2 for good, fit-range rule with the window starting at one of the first two usable times (the paper: the power law holds \"for short times\", where the curves do not depend on delta; later sigma_max levels off); combined over cases",
     );
     let min_count = a.cfg.min_count;
@@ -300,7 +374,7 @@ fn sigma_max_slope(a: &mut Pass<'_>) {
 
 fn m_max_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::MMaxSlope,
+        I::M_MAX_SLOPE,
         "power-law fit of M_max vs t for t >= t_c, fit-range rule; combined over cases",
     );
     for (case, _) in a.data.step_cases() {
@@ -321,7 +395,7 @@ fn m_max_slope(a: &mut Pass<'_>) {
 
 fn energy_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::EnergySlope,
+        I::ENERGY_SLOPE,
         "power-law fit of E vs t for t >= t_c (after the Haff regime and the formation of clusters), fit-range rule; combined over cases",
     );
     for (case, _) in a.data.step_cases() {

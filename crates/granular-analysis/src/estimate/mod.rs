@@ -17,7 +17,7 @@
 //! fit-based standard error, the fit ranges or collapse regions used ([`Part`]), a
 //! status, and the paper's value for comparison only. What each estimate measured is
 //! recorded as an explicit [`Selection`], which jackknife replicas replay
-//! ([`crate::jackknife`](mod@crate::jackknife)).
+//! ([`crate::estimate::jackknife`](mod@crate::estimate::jackknife)).
 //!
 //! # Where each exponent is measured
 //!
@@ -48,19 +48,23 @@
 //!
 //! A new family of scaling relations is one more module: a `pub(crate) fn
 //! estimate(a: &mut Pass)` that makes its estimates with `pass::Draft`,
-//! `pass::Pass::power_fit` and `pass::Pass::collapse` (or pushes derived ones), its
-//! ids in [`EstimateId`], its `CLAIMS` (the paper's statements it tests,
-//! [`claims::Claim`]), and one line in [`FAMILIES`]. Replicas, the report and
+//! `pass::Pass::power_fit` and `pass::Pass::collapse` (or pushes derived ones), the
+//! declaration of each of its estimates (`impl EstimateId { pub const ...:
+//! EstimateId = EstimateId::declare(&Declaration { .. }) }`: name, symbol, relation,
+//! kind, the paper's value and form, see [`id`]) and their list `ESTIMATES`, its
+//! `CLAIMS` (the paper's statements it tests, [`claims::Claim`]), and one entry in
+//! [`FAMILIES`]. A new estimate in an existing family is one declaration, one line in
+//! its `ESTIMATES` and the code that makes it. Replicas, the report and
 //! `analysis.json` pick it up from the [`Selection`] and the estimates.
 
 pub mod checks;
 pub mod claims;
-pub mod config;
 pub mod correlations;
 pub mod crossovers;
 pub mod fragmentation;
 pub mod growth;
 pub mod id;
+pub mod jackknife;
 pub(crate) mod pass;
 pub mod selection;
 pub mod sigma;
@@ -69,12 +73,12 @@ pub mod systematic;
 pub mod types;
 
 pub use claims::{Claim, Verdict};
-pub use config::AnalysisConfig;
-pub use id::{EstimateId, Key};
+pub use id::{Declaration, EstimateId, Key, PaperValue};
 pub use selection::Selection;
-pub use types::{Estimate, Estimates, Flaw, Kind, Part, Range, Region, Status, short};
+pub use types::{Estimate, Estimates, Flaw, Kind, Part, Range, Region, Status};
 
 use crate::data::StudyData;
+use crate::regime::AnalysisConfig;
 
 /// A family of scaling relations: how it estimates, and the paper's claims it tests.
 #[derive(Debug, Clone, Copy)]
@@ -83,6 +87,8 @@ pub struct Family {
     pub name: &'static str,
     /// Makes its estimates (it may use those of the families before it).
     pub(crate) estimate: fn(&mut pass::Pass<'_>),
+    /// The estimates it declares (`impl EstimateId` in its module), in report order.
+    pub estimates: &'static [EstimateId],
     /// The paper's claims it tests, in the paper's order.
     pub claims: &'static [Claim],
 }
@@ -92,36 +98,43 @@ pub const FAMILIES: [Family; 7] = [
     Family {
         name: "sigma",
         estimate: sigma::estimate,
+        estimates: &sigma::ESTIMATES,
         claims: &sigma::CLAIMS,
     },
     Family {
         name: "growth",
         estimate: growth::estimate,
+        estimates: &growth::ESTIMATES,
         claims: &growth::CLAIMS,
     },
     Family {
         name: "crossovers",
         estimate: crossovers::estimate,
+        estimates: &crossovers::ESTIMATES,
         claims: &crossovers::CLAIMS,
     },
     Family {
         name: "fragmentation",
         estimate: fragmentation::estimate,
+        estimates: &fragmentation::ESTIMATES,
         claims: &fragmentation::CLAIMS,
     },
     Family {
         name: "sizes",
         estimate: sizes::estimate,
+        estimates: &sizes::ESTIMATES,
         claims: &sizes::CLAIMS,
     },
     Family {
         name: "correlations",
         estimate: correlations::estimate,
+        estimates: &correlations::ESTIMATES,
         claims: &correlations::CLAIMS,
     },
     Family {
         name: "checks",
         estimate: checks::estimate,
+        estimates: &checks::ESTIMATES,
         claims: &checks::CLAIMS,
     },
 ];

@@ -6,17 +6,18 @@
 //! Every component is measured through its [`Measure`], on the full data exactly as
 //! it will be on the replicas: the rules only choose what to measure.
 
-use super::config::AnalysisConfig;
 use super::id::{EstimateId, Key};
 use super::selection::{
     CollapseSpec, Component, CurveRef, Linear, Measure, Outcome, Output, Pick, Rule, Selection,
     Spec,
 };
-use super::types::{Estimate, Flaw, Part, Range, Region, Status, find, short};
+use super::types::{Estimate, Flaw, Part, Range, Region, Status, find};
 use crate::collapse::{CollapseResult, ParamRange};
 use crate::data::StudyData;
+use crate::data::format::short;
 use crate::fit::{self, Anchor, LineFit, LogPoint};
-use crate::series::{usable, within};
+use crate::regime::AnalysisConfig;
+use crate::regime::series::{usable, within};
 
 /// The estimators' context on the full data.
 #[derive(Debug)]
@@ -428,7 +429,7 @@ impl<'a> Pass<'a> {
 
 impl Pass<'_> {
     /// The paper's test of a collapse: the measure on the same curves and regions as
-    /// our free collapse `free`, at the paper's coefficients ([`crate::paper::paper_form`]
+    /// our free collapse `free`, at the paper's coefficients ([`EstimateId::form`]
     /// of `id`), with the free minimum beside it (`S_free`), the overlap points and the
     /// distance `sqrt(N (S_paper - S_free) / max(S_free, 1))` in Birge-scaled standard
     /// deviations of the free collapse.
@@ -442,7 +443,7 @@ impl Pass<'_> {
             id,
             "the collapse measure S on the curves and regions of the program's own free collapse, at the exponents the paper's figure uses",
         );
-        let (Some(free), Some((gx, gy))) = (free, crate::paper::paper_form(id)) else {
+        let (Some(free), Some((gx, gy))) = (free, id.form()) else {
             d.skip("no free collapse to compare with".into());
             self.finish(d);
             return;
@@ -607,7 +608,8 @@ pub(crate) fn derived(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::data::{CaseData, Law, Sample, TimeSeries};
+    use crate::data::{CaseData, Sample, TimeSeries};
+    use granular_core::restitution::Law;
     use granular_observe::table_id::TableId;
 
     #[test]

@@ -14,13 +14,13 @@ use std::collections::BTreeMap;
 use granular_observe::table_id::TableId;
 use serde::Serialize;
 
-use super::config::AnalysisConfig;
 use super::id::Key;
 use crate::collapse::{self, CollapseCurve, CollapseResult, ParamRange};
 use crate::data::{Curve, StudyData};
 use crate::fit::{self, LineFit, LogPoint};
 use crate::regime;
-use crate::series::{self, Qty, Source};
+use crate::regime::AnalysisConfig;
+use crate::regime::series::{self, Qty, Source};
 
 /// Where the points of a curve come from, so that any data set can rebuild it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -54,7 +54,7 @@ pub enum CurveRef {
         /// Case name.
         case: String,
         /// The field.
-        field: crate::correlations::Field,
+        field: crate::data::correlations::Field,
     },
 }
 
@@ -80,7 +80,7 @@ impl CurveRef {
                 .case(case)
                 .and_then(|c| c.correlations.as_ref())
                 .and_then(|c| c.field(*field).c.as_ref())
-                .map(|c| crate::correlations::porod::length_curve(c, *field))
+                .map(|c| crate::fit::porod::length_curve(c, *field))
                 .unwrap_or_default(),
         }
     }

@@ -11,14 +11,98 @@
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
+use super::id::{Declaration, EstimateId, paper};
 use super::pass::{Candidate, CollapseRequest, Draft, FitRequest, Pass, derived};
 use super::selection::{CurveRef, Linear, Output};
+use super::types::Kind;
 use super::types::Status;
 use crate::collapse::ParamRange;
 use crate::fit::Anchor;
 use crate::regime::rules::{coherence_time, crossover_time_of};
+use crate::regime::series::{Qty, Source, counted, pick_sizes, size_series, usable};
 use crate::regime::{Crossing, falls_below};
-use crate::series::{Qty, Source, counted, pick_sizes, size_series, usable};
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// `x1` from the collapse over `delta`.
+    pub const X1: EstimateId = EstimateId::declare(&Declaration {
+        name: "x1",
+        symbol: "x1",
+        relation: "sigma(t,delta) = delta^2 f1(t delta^(2/x1)) at fixed m",
+        kind: Kind::Exponent,
+        paper: paper(3.00, Some(0.06), "eq. (5a), collapse of Fig. 2a"),
+        form: None,
+    });
+    /// `x1` from the power-law slope of `sigma`.
+    pub const X1_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "x1_slope",
+        symbol: "x1 (slope)",
+        relation: "sigma ~ t^-x1 between the transient and the crossover",
+        kind: Kind::Exponent,
+        paper: paper(3.00, Some(0.06), "eq. (5a)"),
+        form: None,
+    });
+    /// `x2/x1` from the collapse over sizes.
+    pub const X2_OVER_X1: EstimateId = EstimateId::declare(&Declaration {
+        name: "x2_over_x1",
+        symbol: "x2/x1",
+        relation: "sigma(t,m) = f2(t / m^(x2/x1)) at fixed delta",
+        kind: Kind::Exponent,
+        paper: paper(0.88, None, "Fig. 2b scaling t m^-0.88"),
+        form: None,
+    });
+    /// `x2 = (x2/x1) x1`.
+    pub const X2: EstimateId = EstimateId::declare(&Declaration {
+        name: "x2",
+        symbol: "x2",
+        relation: "sigma ~ m^x2 t^-x1 at early times",
+        kind: Kind::Exponent,
+        paper: paper(2.66, Some(0.08), "eq. (5b), collapse of Fig. 2b"),
+        form: None,
+    });
+    /// Slope of `sigma(m_ref)` over `[t1, 4 t1]`: "constant for a while".
+    pub const SIGMA_PLATEAU_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "sigma_plateau_slope",
+        symbol: "d ln sigma/d ln t after t1",
+        relation: "sigma is constant for a while after t1 (Fig. 1)",
+        kind: Kind::Test,
+        paper: paper(
+            0.0,
+            None,
+            "Fig. 1: \"sigma deviates from the power law and is constant for a while\"",
+        ),
+        form: None,
+    });
+    /// `S` of the delta collapse of sigma at `t delta^0.66` (Fig. 2a).
+    pub const PAPER_X1: EstimateId = EstimateId::declare(&Declaration {
+        name: "paper_x1",
+        symbol: "S (Fig. 2a, t delta^0.66)",
+        relation: "sigma delta^-2 vs t delta^0.66 at fixed m collapses (paper's x1 = 3.00)",
+        kind: Kind::Test,
+        paper: None,
+        form: Some((0.66, -2.0)),
+    });
+    /// `S` of the size collapse of sigma at `t m^-0.88` (Fig. 2b).
+    pub const PAPER_X2_OVER_X1: EstimateId = EstimateId::declare(&Declaration {
+        name: "paper_x2_over_x1",
+        symbol: "S (Fig. 2b, t m^-0.88)",
+        relation: "sigma vs t m^-0.88 at fixed delta collapses (paper's x2/x1 = 0.88)",
+        kind: Kind::Test,
+        paper: None,
+        form: Some((-0.88, 0.0)),
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 7] = [
+    EstimateId::X1,
+    EstimateId::X1_SLOPE,
+    EstimateId::X2_OVER_X1,
+    EstimateId::X2,
+    EstimateId::SIGMA_PLATEAU_SLOPE,
+    EstimateId::PAPER_X1,
+    EstimateId::PAPER_X2_OVER_X1,
+];
 
 /// Method of `x2` when x1 comes from the delta collapse.
 const X2_FROM_COLLAPSE: &str = "x2 = (x2/x1) * x1, with x1 from the delta collapse";
@@ -31,19 +115,19 @@ pub(crate) const CLAIMS: [Claim; 5] = [
         statement: "sigma(t, delta) = delta^2 f1(t delta^(2/x1)) at fixed m, x1 = 3.00 ± 0.06",
         figure: "Fig. 2a, eq. 5",
         estimate: I::X1,
-        test: Some(I::PaperX1),
+        test: Some(I::PAPER_X1),
     },
     Claim {
         statement: "sigma decays as t^-x1 before the crossover, independent of delta, x1 = 3.00 ± 0.06",
         figure: "Fig. 1, eq. 5",
-        estimate: I::X1Slope,
+        estimate: I::X1_SLOPE,
         test: None,
     },
     Claim {
         statement: "sigma(t, m) = f2(t / m^(x2/x1)) at fixed delta, x2/x1 = 0.88",
         figure: "Fig. 2b",
-        estimate: I::X2OverX1,
-        test: Some(I::PaperX2OverX1),
+        estimate: I::X2_OVER_X1,
+        test: Some(I::PAPER_X2_OVER_X1),
     },
     Claim {
         statement: "x2 = 2.66 ± 0.08",
@@ -54,7 +138,7 @@ pub(crate) const CLAIMS: [Claim; 5] = [
     Claim {
         statement: "after the crossover sigma is constant for a while",
         figure: "Fig. 1",
-        estimate: I::SigmaPlateauSlope,
+        estimate: I::SIGMA_PLATEAU_SLOPE,
         test: None,
     },
 ];
@@ -72,7 +156,7 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
 /// for a while" after the crossover is a slope of 0.
 fn plateau_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::SigmaPlateauSlope,
+        I::SIGMA_PLATEAU_SLOPE,
         "power-law fit of sigma(m_ref, t) vs t over t1(delta, m_ref) <= t <= 4 t1, every point (no window choice); combined over cases",
     );
     let cfg = a.cfg;
@@ -120,8 +204,8 @@ fn plateau_slope(a: &mut Pass<'_>) {
 /// the power-law slope when that is.
 pub(crate) fn x1_used(a: &Pass<'_>) -> I {
     let ok = |id| a.get(id).is_some_and(|e| e.status == Status::Ok);
-    if !ok(I::X1) && ok(I::X1Slope) {
-        I::X1Slope
+    if !ok(I::X1) && ok(I::X1_SLOPE) {
+        I::X1_SLOPE
     } else {
         I::X1
     }
@@ -190,12 +274,12 @@ fn x1_collapse(a: &mut Pass<'_>) {
     }
     a.finish(d);
     let m = reference.as_ref().map(|r| r.1);
-    a.paper_test(I::PaperX1, reference.as_ref().map(|r| &r.0), (None, m));
+    a.paper_test(I::PAPER_X1, reference.as_ref().map(|r| &r.0), (None, m));
 }
 
 fn x1_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::X1Slope,
+        I::X1_SLOPE,
         "power-law fit of sigma(m,t) vs t at the reference sizes for t_c(m) <= t < t1(delta, m), fit-range rule; combined over cases and sizes",
     );
     let cfg = a.cfg;
@@ -259,7 +343,7 @@ fn x1_slope(a: &mut Pass<'_>) {
 
 fn x2_over_x1(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::X2OverX1,
+        I::X2_OVER_X1,
         "1-D collapse over sizes (exact m >= min_collapse_size, at least 1.4 apart, with min_curve_points + 2 usable times) of ln sigma vs ln(t m^-c), c in [0, 3], each curve for t_c(m) <= t <= sigma_collapse_span t1(delta, m); per step case, combined",
     );
     let cfg = a.cfg;
@@ -336,17 +420,21 @@ fn x2_over_x1(a: &mut Pass<'_>) {
     }
     a.finish(d);
     let who = ref_case.clone();
-    a.paper_test(I::PaperX2OverX1, reference.as_ref(), (who.as_deref(), None));
+    a.paper_test(
+        I::PAPER_X2_OVER_X1,
+        reference.as_ref(),
+        (who.as_deref(), None),
+    );
 }
 
 fn x2(a: &mut Pass<'_>) {
     let x1_id = x1_used(a);
-    let method = if x1_id == I::X1Slope {
+    let method = if x1_id == I::X1_SLOPE {
         X2_FROM_SLOPE
     } else {
         X2_FROM_COLLAPSE
     };
-    let (Some(c), Some(x1)) = (a.get(I::X2OverX1).cloned(), a.get(x1_id).cloned()) else {
+    let (Some(c), Some(x1)) = (a.get(I::X2_OVER_X1).cloned(), a.get(x1_id).cloned()) else {
         return;
     };
     let (e, rule) = derived(I::X2, &[&c, &x1], |v| v[0] * v[1], method);

@@ -14,13 +14,123 @@
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
+use super::id::{Declaration, EstimateId, paper};
 use super::pass::{Candidate, CollapseRequest, Draft, FitRequest, Pass};
 use super::selection::{CurveRef, Linear, Output, Rule};
+use super::types::Kind;
 use crate::collapse::ParamRange;
 use crate::data::CaseData;
 use crate::fit::Anchor;
 use crate::regime::rules::{coherence_time, fixed_time, large_region, small_region};
-use crate::series::{n_curve, n_times, usable, within};
+use crate::regime::series::{n_curve, n_times, usable, within};
+
+/// The estimates of this family, each declared once.
+impl EstimateId {
+    /// `alpha` of the small-m collapse in `t`.
+    pub const ALPHA: EstimateId = EstimateId::declare(&Declaration {
+        name: "alpha",
+        symbol: "alpha",
+        relation: "N(m,t) = t^-alpha f4(m / t^(x1/x2)), small m, fixed delta",
+        kind: Kind::Exponent,
+        paper: paper(1.56, None, "eq. (9), 1 + x1/(2 x2)"),
+        form: None,
+    });
+    /// The free size exponent of the small-m collapse in `t`.
+    pub const SMALL_M_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "small_m_exponent",
+        symbol: "x1/x2 (free small-m collapse, secondary)",
+        relation: "the size scale of the small-m collapse, m / t^b",
+        kind: Kind::Exponent,
+        paper: paper(3.00 / 2.66, None, "eq. (8), m / t^(x1/x2)"),
+        form: None,
+    });
+    /// `tau`.
+    pub const TAU: EstimateId = EstimateId::declare(&Declaration {
+        name: "tau",
+        symbol: "tau",
+        relation: "f4(z) ~ z^-tau for small z: N ~ m^-tau for m << m*",
+        kind: Kind::Exponent,
+        paper: paper(1.75, Some(0.08), "Fig. 9a, f4(z) ~ z^-tau"),
+        form: None,
+    });
+    /// `beta` of the small-m collapse in `delta`.
+    pub const BETA: EstimateId = EstimateId::declare(&Declaration {
+        name: "beta",
+        symbol: "beta",
+        relation: "N(m,delta) = delta^-beta f5(m / delta^(2/x2)), small m, fixed t",
+        kind: Kind::Exponent,
+        paper: paper(0.37, None, "eq. (11), 1/x2"),
+        form: None,
+    });
+    /// The free size exponent of the small-m collapse in `delta`.
+    pub const DELTA_SIZE_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "delta_size_exponent",
+        symbol: "2/x2 (free delta collapse, secondary)",
+        relation: "size scale of the delta collapse, m / delta^b'",
+        kind: Kind::Exponent,
+        paper: paper(2.0 / 2.66, None, "eq. (10), m / delta^(2/x2)"),
+        form: None,
+    });
+    /// Amplitude exponent of the large-m collapse.
+    pub const LARGE_M_AMPLITUDE: EstimateId = EstimateId::declare(&Declaration {
+        name: "large_m_amplitude",
+        symbol: "a (large-m collapse, 4/3)",
+        relation: "N(m,t) = t^-a f3(m / t^b), large m",
+        kind: Kind::Exponent,
+        paper: paper(4.0 / 3.0, None, "eq. (7), sticky-gas t^(-4/3)"),
+        form: None,
+    });
+    /// Size exponent of the large-m collapse.
+    pub const LARGE_M_EXPONENT: EstimateId = EstimateId::declare(&Declaration {
+        name: "large_m_exponent",
+        symbol: "b (large-m collapse, 2/3)",
+        relation: "size scale of the large-m collapse, m / t^b",
+        kind: Kind::Exponent,
+        paper: paper(2.0 / 3.0, None, "eq. (7), sticky-gas m / t^(2/3)"),
+        form: None,
+    });
+    /// `S` of the large-m collapse at the sticky-gas `4/3`, `2/3` (Fig. 8).
+    pub const PAPER_LARGE_M: EstimateId = EstimateId::declare(&Declaration {
+        name: "paper_large_m",
+        symbol: "S (Fig. 8, t^(4/3), t^(2/3))",
+        relation: "t^(4/3) N vs m / t^(2/3) collapses at large m",
+        kind: Kind::Test,
+        paper: None,
+        form: Some((-2.0 / 3.0, 4.0 / 3.0)),
+    });
+    /// `S` of the small-m collapse in `t` at `alpha = 1 + x1/(2 x2)`, `x1/x2` (Fig. 9a).
+    pub const PAPER_ALPHA: EstimateId = EstimateId::declare(&Declaration {
+        name: "paper_alpha",
+        symbol: "S (Fig. 9a, alpha = 1.56)",
+        relation: "t^1.56 N vs m / t^1.128 collapses at small m (x1 = 3.00, x2 = 2.66)",
+        kind: Kind::Test,
+        paper: None,
+        form: Some((-3.00 / 2.66, 1.0 + 3.00 / (2.0 * 2.66))),
+    });
+    /// `S` of the small-m collapse in `delta` at `beta = 1/x2`, `2/x2` (Fig. 9b).
+    pub const PAPER_BETA: EstimateId = EstimateId::declare(&Declaration {
+        name: "paper_beta",
+        symbol: "S (Fig. 9b, beta = 0.376)",
+        relation: "delta^0.376 N vs m / delta^0.752 collapses at small m, fixed t (x2 = 2.66)",
+        kind: Kind::Test,
+        paper: None,
+        form: Some((-2.0 / 2.66, 1.0 / 2.66)),
+    });
+}
+
+/// The estimates of this family, in report order.
+pub(crate) const ESTIMATES: [EstimateId; 10] = [
+    EstimateId::ALPHA,
+    EstimateId::SMALL_M_EXPONENT,
+    EstimateId::TAU,
+    EstimateId::BETA,
+    EstimateId::DELTA_SIZE_EXPONENT,
+    EstimateId::LARGE_M_AMPLITUDE,
+    EstimateId::LARGE_M_EXPONENT,
+    EstimateId::PAPER_LARGE_M,
+    EstimateId::PAPER_ALPHA,
+    EstimateId::PAPER_BETA,
+];
 
 /// Standing caveat on the free size exponents of the small-m collapses.
 const WEAK_2D: &str = "secondary estimate: where N(m) is close to a pure power law in the region, the free 2-D collapse is constrained only along alpha - tau b = const, so b can be biased far beyond its fit error by small corrections to scaling (the paper: 'possible to obtain data collapse for a range of x2'); alpha and beta use b from the sigma estimates";
@@ -30,32 +140,32 @@ pub(crate) const CLAIMS: [Claim; 5] = [
     Claim {
         statement: "N(m, t) = t^(-4/3) f3(m / t^(2/3)) at large m (sticky gas)",
         figure: "Fig. 8, eq. 7",
-        estimate: I::LargeMAmplitude,
-        test: Some(I::PaperLargeM),
+        estimate: I::LARGE_M_AMPLITUDE,
+        test: Some(I::PAPER_LARGE_M),
     },
     Claim {
         statement: "the size scale of the large-m collapse is t^(2/3)",
         figure: "Fig. 8, eq. 7",
-        estimate: I::LargeMExponent,
+        estimate: I::LARGE_M_EXPONENT,
         test: None,
     },
     Claim {
         statement: "N(m, t) = t^-alpha f4(m / t^(x1/x2)) at small m, alpha = 1 + x1/(2 x2) = 1.56",
         figure: "Fig. 9a, eqs. 8-9",
-        estimate: I::Alpha,
-        test: Some(I::PaperAlpha),
+        estimate: I::ALPHA,
+        test: Some(I::PAPER_ALPHA),
     },
     Claim {
         statement: "f4(z) ~ z^-tau at small z, tau = 1.75 ± 0.08",
         figure: "Fig. 9a",
-        estimate: I::Tau,
+        estimate: I::TAU,
         test: None,
     },
     Claim {
         statement: "N(m, delta) = delta^-beta f5(m / delta^(2/x2)) at small m, beta = 1/x2 = 0.37",
         figure: "Fig. 9b, eqs. 10-11",
-        estimate: I::Beta,
-        test: Some(I::PaperBeta),
+        estimate: I::BETA,
+        test: Some(I::PAPER_BETA),
     },
 ];
 
@@ -104,14 +214,14 @@ fn has_distribution(case: &CaseData) -> bool {
 
 fn small_m_time(a: &mut Pass<'_>) {
     let mut alpha = Draft::new(
-        I::Alpha,
+        I::ALPHA,
         "1-D collapse over times of ln(N t^alpha) vs ln(m t^-b) with b = x1/x2 = 1/(x2/x1) from the sigma collapse over sizes (the paper's procedure), alpha in [0, 4], binned sizes in the small-m region small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t)) (m_x: where N(m,t) falls below excess_factor times the exact sticky-gas distribution); per step case, combined",
     );
     let mut free = Draft::new(
-        I::SmallMExponent,
+        I::SMALL_M_EXPONENT,
         "2-D collapse over times of ln(N t^alpha) vs ln(m t^-b), alpha in [0, 4], b in [0.05, 3], same region as alpha; per step case, combined (the free alpha is param0 of the parts)",
     );
-    let c = a.get(I::X2OverX1).cloned();
+    let c = a.get(I::X2_OVER_X1).cloned();
     // x1/x2 = 1/(x2/x1)
     let b_fixed = c.as_ref().and_then(|e| e.value).map(|c| 1.0 / c);
     let ref_case = a.nearest_case(a.cfg.reference_delta);
@@ -145,7 +255,7 @@ fn small_m_time(a: &mut Pass<'_>) {
         let one_d = CollapseRequest {
             candidates: n_candidates(a, case, true),
             params: vec![ParamRange::new("alpha", 0.0, 4.0)],
-            gx: Linear::of(I::X2OverX1, |c| -1.0 / c, [0.0, 0.0]),
+            gx: Linear::of(I::X2_OVER_X1, |c| -1.0 / c, [0.0, 0.0]),
             gy: Linear::fixed(0.0, [1.0, 0.0]),
             variable: "m",
         };
@@ -171,7 +281,7 @@ fn small_m_time(a: &mut Pass<'_>) {
     free.e.note(WEAK_2D.into());
     a.finish(free);
     a.paper_test(
-        I::PaperAlpha,
+        I::PAPER_ALPHA,
         reference.as_ref(),
         (ref_case.as_deref(), None),
     );
@@ -179,7 +289,7 @@ fn small_m_time(a: &mut Pass<'_>) {
 
 fn tau(a: &mut Pass<'_>) {
     let mut d = Draft::new(
-        I::Tau,
+        I::TAU,
         "-slope of N(m,t) vs m (binned sizes) in the small-m region small_m_min_size <= m < min(m*(t)/small_m_margin, m_x(t)) at the latest time where it holds enough sizes, fit window anchored at the two smallest sizes; combined over cases",
     );
     let cfg = a.cfg;
@@ -255,11 +365,11 @@ fn delta_candidates(a: &Pass<'_>, t: f64, skipped: &mut Vec<String>) -> Vec<Cand
 
 fn small_m_delta(a: &mut Pass<'_>) {
     let mut beta = Draft::new(
-        I::Beta,
+        I::BETA,
         "1-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b') with b' = 2/x2 from the sigma estimates (the paper's procedure), beta in [-2, 3], binned sizes in the small-m region of each delta at the fixed time (the common time at which most deltas have one)",
     );
     let mut free = Draft::new(
-        I::DeltaSizeExponent,
+        I::DELTA_SIZE_EXPONENT,
         "2-D collapse over deltas at fixed t of ln(N delta^beta) vs ln(m delta^-b'), beta in [-2, 3], b' in [0.05, 3], same region as beta (the free beta is param0 of the part)",
     );
     let n = a.data.step_cases().len();
@@ -304,7 +414,7 @@ fn small_m_delta(a: &mut Pass<'_>) {
     }
     free.e.note(WEAK_2D.into());
     a.finish(free);
-    a.paper_test(I::PaperBeta, reference.as_ref(), (None, None));
+    a.paper_test(I::PAPER_BETA, reference.as_ref(), (None, None));
     let x2 = a.get(I::X2).cloned();
     let Some(bf) = x2.as_ref().and_then(|e| e.value).map(|x| 2.0 / x) else {
         beta.e.insufficient("needs x2 from the sigma estimates");
@@ -337,8 +447,8 @@ fn small_m_delta(a: &mut Pass<'_>) {
 
 fn large_m(a: &mut Pass<'_>) {
     let method = "2-D collapse over times of ln(N t^a) vs ln(m t^-b), a in [0, 4], b in [0.05, 2], binned sizes m >= max(min_collapse_size, large_m_margin m*(t)) that are still compact (sigma < <u_c^2>), times t >= t_c; per step case, combined";
-    let mut amp = Draft::new(I::LargeMAmplitude, method);
-    let mut size = Draft::new(I::LargeMExponent, method);
+    let mut amp = Draft::new(I::LARGE_M_AMPLITUDE, method);
+    let mut size = Draft::new(I::LARGE_M_EXPONENT, method);
     let ref_case = a.nearest_case(a.cfg.reference_delta);
     let mut reference = None;
     for (case, _) in a.data.step_cases() {
@@ -378,7 +488,7 @@ fn large_m(a: &mut Pass<'_>) {
     a.finish(amp);
     a.finish(size);
     a.paper_test(
-        I::PaperLargeM,
+        I::PAPER_LARGE_M,
         reference.as_ref(),
         (ref_case.as_deref(), None),
     );

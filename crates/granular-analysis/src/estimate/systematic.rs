@@ -12,10 +12,10 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::config::AnalysisConfig;
 use super::id::Key;
 use super::{Estimates, estimate_with};
 use crate::data::StudyData;
+use crate::regime::AnalysisConfig;
 
 /// One alternative rule.
 #[derive(Debug, Clone, Copy)]

@@ -3,11 +3,11 @@
 
 use serde::Serialize;
 
-use super::config::AnalysisConfig;
-use super::id::Key;
+use super::id::{Key, PaperValue};
 use super::selection::Selection;
+use crate::data::format::short;
 use crate::data::same;
-use crate::paper::{PaperValue, paper_value};
+use crate::regime::AnalysisConfig;
 
 /// Whether an estimate is a result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -265,7 +265,7 @@ impl Estimate {
             reason: Some("not estimated".into()),
             flaws: Vec::new(),
             notes: Vec::new(),
-            paper: paper_value(id),
+            paper: id.paper(),
             relation: None,
             inputs: Vec::new(),
         }
@@ -345,23 +345,6 @@ impl Estimate {
             })
             .collect();
         v.join("; ")
-    }
-}
-
-/// Compact number formatting for reports.
-#[must_use]
-pub fn short(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if a != 0.0 && !(1e-3..1e5).contains(&a) {
-        format!("{v:.3e}")
-    } else if a >= 100.0 {
-        format!("{v:.0}")
-    } else {
-        let s = format!("{v:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
     }
 }
 

@@ -5,11 +5,12 @@
 
 use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, T_AXIS, figure, spread};
-use crate::correlations::porod::{length, length_curve};
-use crate::correlations::{BinnedRows, Field, base_times};
 use crate::data::CaseData;
+use crate::data::correlations::{BinnedRows, Field, base_times};
+use crate::data::format::short;
 use crate::estimate::correlations::{BREAKDOWN_BOXES, LATE_FACTOR};
-use crate::estimate::{EstimateId as I, Key, short};
+use crate::estimate::{EstimateId as I, Key};
+use crate::fit::porod::{length, length_curve};
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 3] = [
@@ -67,10 +68,6 @@ impl Builder<'_> {
             .cloned()
     }
 
-    fn t1_of(&self, case: &CaseData) -> Option<f64> {
-        self.est.value(Key::of_case(I::T1, &case.name))
-    }
-
     pub(crate) fn fig11(&self) -> Figure {
         let mut p = Panel::new(
             "length scales: L_v (velocity) and L_phi (occupation)",
@@ -122,7 +119,7 @@ impl Builder<'_> {
                 );
             }
             for (i, (case, label)) in self.corr_cases().iter().enumerate() {
-                if let Some(t) = self.est.value(Key::of_case(I::PorodBreakdown, &case.name)) {
+                if let Some(t) = self.est.value(Key::of_case(I::POROD_BREAKDOWN, &case.name)) {
                     p.vertical(format!("t_P ({label}) = {}", short(t)), t, Some(i));
                 }
             }
@@ -222,7 +219,7 @@ impl Builder<'_> {
         if let Some((case, label)) = self.corr_ref() {
             a.title = format!("S_phi / C_phi(0), {label}, t >= {LATE_FACTOR} t1");
             t_panel.title = format!("S_phi minus its fitted floor, {label}");
-            let key = Key::of_case(I::OccupationFloor, &format!("{}:late", case.name));
+            let key = Key::of_case(I::OCCUPATION_FLOOR, &format!("{}:late", case.name));
             let parts = self
                 .est
                 .get(key)
@@ -281,8 +278,8 @@ impl Builder<'_> {
         }
         for (i, (case, label)) in self.corr_cases().iter().enumerate() {
             for (id, tag, fill) in [
-                (I::CuspExponent, "velocity", true),
-                (I::OccupationCuspExponent, "occupation", false),
+                (I::CUSP_EXPONENT, "velocity", true),
+                (I::OCCUPATION_CUSP_EXPONENT, "occupation", false),
             ] {
                 let mut pts = Vec::new();
                 for w in ["early", "late", "all"] {
@@ -304,7 +301,7 @@ impl Builder<'_> {
         if b.has_data() {
             b.level("Porod: 1".into(), 1.0, None);
             for (i, (case, label)) in self.corr_cases().iter().enumerate() {
-                if let Some(t1) = self.t1_of(case) {
+                if let Some(t1) = self.crossover(I::T1, case) {
                     b.vertical(format!("t1 ({label}) = {}", short(t1)), t1, Some(i));
                 }
             }

@@ -3,11 +3,10 @@
 
 use super::panel::{Figure, Legend, Panel};
 use super::{Builder, FigureInfo, NO_STEP, T_AXIS, figure, in_range, pts, reason, scaled};
+use crate::data::format::short;
 use crate::data::{CaseData, Curve, same};
-use crate::estimate::{EstimateId as I, Region, short};
-use crate::paper::paper_form;
-use crate::regime::rules::crossover_time;
-use crate::series::{self, Qty, Source, size_series};
+use crate::estimate::{EstimateId as I, Region};
+use crate::regime::series::{self, Qty, Source, size_series};
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 2] = [
@@ -70,7 +69,7 @@ impl Builder<'_> {
             }
         }
         for (i, (case, delta)) in self.cases.iter().enumerate() {
-            if let Ok((t1, _)) = crossover_time(case, m0, self.cfg) {
+            if let Some(t1) = self.crossover(I::T1, case) {
                 p.vertical(format!("t1 (delta={delta}) = {}", short(t1)), t1, Some(i));
             }
         }
@@ -94,7 +93,7 @@ impl Builder<'_> {
                 delta * delta,
                 Some(1),
             );
-            if let Ok((t1, _)) = crossover_time(case, m0, self.cfg) {
+            if let Some(t1) = self.crossover(I::T1, case) {
                 inset.vertical(format!("t1 = {}", short(t1)), t1, None);
             }
         }
@@ -108,7 +107,7 @@ impl Builder<'_> {
 
     pub(crate) fn fig6(&self) -> Figure {
         let mc = self.mc();
-        let (gx, gy) = paper_form(I::PaperEta).unwrap_or((f64::NAN, f64::NAN));
+        let (gx, gy) = I::PAPER_ETA.form().unwrap_or((f64::NAN, f64::NAN));
         let mut p = Panel::new("W_f vs t, several m", T_AXIS, "W_f  [1 / time]");
         // the inset is the paper's: eta = 0.5, t m^-0.88; the program's own collapse
         // (when it has one) is a second panel
@@ -125,7 +124,7 @@ impl Builder<'_> {
             return figure(&FIGURES[1], vec![p]);
         };
         p.title = format!("(a) W_f vs t, delta = {delta}");
-        let part = self.est.part(I::Eta, Some(&case.name), None);
+        let part = self.est.part(I::ETA, Some(&case.name), None);
         let regions = part.map_or_else(default_sizes, |p| p.regions.clone());
         let eta_c = part.and_then(|p| Some((p.value, p.get("c")?)));
         for (i, r) in regions.iter().enumerate() {
@@ -151,14 +150,14 @@ impl Builder<'_> {
                 );
             }
         }
-        inset.notes.push(self.paper_s_note(I::PaperEta));
+        inset.notes.push(self.paper_s_note(I::PAPER_ETA));
         inset.legend = Legend::LowerLeft;
         p.legend = Legend::LowerLeft;
         if !p.has_data() {
             p.missing(format!(
                 "no size family for {}: {}",
                 case.name,
-                reason(self.est, I::Eta)
+                reason(self.est, I::ETA)
             ));
         }
         if !inset.has_data() {

@@ -5,11 +5,11 @@ use super::{
     Builder, FigureInfo, T_AXIS, figure, fit_label, in_range, paper_guide, part_line, pts,
 };
 use crate::data::StudyData;
-use crate::estimate::{EstimateId as I, Status, short};
-use crate::exact;
-use crate::paper::paper_value;
-use crate::regime::rules::coherence_time;
-use crate::series::Qty;
+use crate::data::format::short;
+use crate::estimate::{EstimateId as I, Status};
+use crate::regime::series::Qty;
+use crate::theory;
+use granular_core::restitution::Law;
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 3] = [
@@ -35,7 +35,7 @@ pub(crate) fn build(b: &Builder<'_>) -> Vec<Figure> {
 impl Builder<'_> {
     pub(crate) fn fig3(&self) -> Figure {
         let y = "<u_c^2>  [initial velocity width^2]";
-        let panels = self.size_panels(Qty::Uc2, I::Uc2Slope, "<u_c^2>", y, false);
+        let panels = self.size_panels(Qty::Uc2, I::UC2_SLOPE, "<u_c^2>", y, false);
         figure(&FIGURES[0], panels)
     }
 
@@ -50,7 +50,7 @@ impl Builder<'_> {
             let Some(s) = &case.largest_sigma else {
                 continue;
             };
-            let part = self.est.part(I::SigmaMaxSlope, Some(&case.name), None);
+            let part = self.est.part(I::SIGMA_MAX_SLOPE, Some(&case.name), None);
             let range = part.and_then(|p| p.range.clone());
             let used = |x: f64| range.as_ref().is_none_or(|r| in_range(x, r.lo, r.hi));
             p.data(format!("delta={delta}"), pts(&s.samples, mc), i, &used);
@@ -66,11 +66,11 @@ impl Builder<'_> {
                 );
             }
         }
-        if let Some(v) = paper_value(I::SigmaMaxSlope)
+        if let Some(v) = I::SIGMA_MAX_SLOPE.paper()
             && let Some(part) = self
                 .cases
                 .iter()
-                .find_map(|(case, _)| self.est.part(I::SigmaMaxSlope, Some(&case.name), None))
+                .find_map(|(case, _)| self.est.part(I::SIGMA_MAX_SLOPE, Some(&case.name), None))
         {
             paper_guide(&mut p, part, v.value);
         }
@@ -104,7 +104,7 @@ impl Builder<'_> {
                 Some(d) => format!("delta={d}"),
                 None => case.name.clone(),
             };
-            let part = self.est.part(I::EnergySlope, Some(&case.name), None);
+            let part = self.est.part(I::ENERGY_SLOPE, Some(&case.name), None);
             let range = part.and_then(|p| p.range.clone());
             let used = |x: f64| range.as_ref().is_none_or(|r| in_range(x, r.lo, r.hi));
             let data: Vec<(f64, f64, f64)> = pts(&e.samples, mc)
@@ -141,7 +141,7 @@ impl Builder<'_> {
             }
         }
         if let Some((lo, hi)) = p.xrange() {
-            let k = exact::sticky_energy_constant();
+            let k = theory::sticky_energy();
             p.line(
                 format!("sticky gas E t^(2/3) = {k:.4} (exact)"),
                 vec![(lo, k), (hi, k)],
@@ -170,7 +170,7 @@ impl Builder<'_> {
         }
         let cases = if p.has_data() { self.cases } else { &[] };
         for (case, delta) in cases {
-            if let Ok(tc) = coherence_time(case, self.cfg.m_ref(), self.cfg) {
+            if let Some(tc) = self.crossover(I::TC, case) {
                 p.notes.push(format!(
                     "t_c = {} (delta = {delta}): fits start there",
                     short(tc)
@@ -207,8 +207,8 @@ pub struct Haff {
 pub fn haff(data: &StudyData) -> Option<Haff> {
     data.cases.iter().find_map(|c| {
         let r0 = match c.law {
-            crate::data::Law::Step { r0, .. } | crate::data::Law::Smooth { r0, .. } => r0,
-            crate::data::Law::Constant { r } => r,
+            Law::Step { r0, .. } | Law::Smooth { r0, .. } => Some(r0),
+            Law::Constant { r } => Some(r),
             _ => None,
         }?;
         let e0 = c

@@ -36,9 +36,11 @@ pub use draw::{PANEL, figure_size, panel_width, render};
 pub use growth::{Haff, haff};
 pub use panel::{Figure, Legend, Panel, Series, Style};
 
+use crate::data::format::short;
 use crate::data::{CaseData, Curve, StudyData, same};
 use crate::error::AnalysisError;
-use crate::estimate::{AnalysisConfig, EstimateId as I, Estimates, Part, Status, short};
+use crate::estimate::{EstimateId as I, Estimates, Key, Part, Status};
+use crate::regime::AnalysisConfig;
 
 /// A figure's file stem and one-line caption.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -269,6 +271,12 @@ pub(crate) fn figure(info: &FigureInfo, panels: Vec<Panel>) -> Figure {
 impl Builder<'_> {
     pub(crate) fn mc(&self) -> f64 {
         self.cfg.min_count
+    }
+
+    /// A crossover time of a case (`t_c`, `t1`, `t_f`, `t_P`) as the estimates found
+    /// it: the figures draw the times the analysis reports, never times of their own.
+    pub(crate) fn crossover(&self, id: I, case: &CaseData) -> Option<f64> {
+        self.est.value(Key::of_case(id, &case.name))
     }
 }
 

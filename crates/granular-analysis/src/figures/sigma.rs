@@ -5,10 +5,10 @@ use super::{
     Builder, FigureInfo, NO_STEP, T_AXIS, figure, fit_label, in_range, paper_guide, part_line, pts,
     reason, scaled,
 };
+use crate::data::format::short;
 use crate::data::same;
-use crate::estimate::{EstimateId as I, short};
-use crate::paper::{paper_form, paper_value};
-use crate::series::{Qty, size_series};
+use crate::estimate::EstimateId as I;
+use crate::regime::series::{Qty, size_series};
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 2] = [
@@ -67,7 +67,9 @@ impl Builder<'_> {
             }
         }
         // the paper's slope through the fit of the smallest delta that has one
-        let paper = paper_value(id).map(|v| if id == I::X1Slope { -v.value } else { v.value });
+        let paper = id
+            .paper()
+            .map(|v| if id == I::X1_SLOPE { -v.value } else { v.value });
         if let Some(slope) = paper
             && let Some(part) = self
                 .cases
@@ -117,17 +119,17 @@ impl Builder<'_> {
 
     pub(crate) fn fig1(&self) -> Figure {
         let y = "sigma  [initial velocity width^2]";
-        let panels = self.size_panels(Qty::Sigma, I::X1Slope, "sigma", y, true);
+        let panels = self.size_panels(Qty::Sigma, I::X1_SLOPE, "sigma", y, true);
         figure(&FIGURES[0], panels)
     }
 
     pub(crate) fn fig2(&self) -> Figure {
         let x1 = self.est.value(I::X1);
-        let paper_x1 = paper_value(I::X1).map_or(f64::NAN, |v| v.value);
-        let (ga, _) = paper_form(I::PaperX1).unwrap_or((f64::NAN, f64::NAN));
-        let (gc, _) = paper_form(I::PaperX2OverX1).unwrap_or((f64::NAN, f64::NAN));
+        let paper_x1 = I::X1.paper().map_or(f64::NAN, |v| v.value);
+        let (ga, _) = I::PAPER_X1.form().unwrap_or((f64::NAN, f64::NAN));
+        let (gc, _) = I::PAPER_X2_OVER_X1.form().unwrap_or((f64::NAN, f64::NAN));
         let mut pa = self.sigma_delta_panel("(a) paper:", ga, -paper_x1);
-        pa.notes.push(self.paper_s_note(I::PaperX1));
+        pa.notes.push(self.paper_s_note(I::PAPER_X1));
         let pb = match x1 {
             Some(x1v) => self.sigma_delta_panel("(b) own:", 2.0 / x1v, -x1v),
             None => {
@@ -137,14 +139,14 @@ impl Builder<'_> {
             }
         };
         let mut pc = self.sigma_size_panel("(c) paper:", -gc, -paper_x1);
-        pc.notes.push(self.paper_s_note(I::PaperX2OverX1));
-        let pd = match self.est.value(I::X2OverX1) {
+        pc.notes.push(self.paper_s_note(I::PAPER_X2_OVER_X1));
+        let pd = match self.est.value(I::X2_OVER_X1) {
             Some(c) => self.sigma_size_panel("(d) own:", c, -x1.unwrap_or(paper_x1)),
             None => {
                 let mut p = Panel::new("(d) own collapse in m", "t m^(-x2/x1)", SIGMA_D2);
                 p.missing(format!(
                     "x2/x1 not estimated: {}",
-                    reason(self.est, I::X2OverX1)
+                    reason(self.est, I::X2_OVER_X1)
                 ));
                 p
             }
@@ -184,7 +186,7 @@ impl Builder<'_> {
             );
         }
         if let Some((case, delta)) = self.cases.first()
-            && let Some(part) = self.est.part(I::X1Slope, Some(&case.name), Some(m0))
+            && let Some(part) = self.est.part(I::X1_SLOPE, Some(&case.name), Some(m0))
         {
             part_line(
                 &mut p,
@@ -223,7 +225,7 @@ impl Builder<'_> {
         p.title = format!("{}, delta = {delta}", p.title);
         let regions = self
             .est
-            .part(I::X2OverX1, Some(&case.name), None)
+            .part(I::X2_OVER_X1, Some(&case.name), None)
             .map(|p| p.regions.clone())
             .unwrap_or_default();
         if let Some(sig) = &case.sigma {
@@ -239,7 +241,7 @@ impl Builder<'_> {
                 );
             }
         }
-        if let Some(part) = self.est.part(I::X1Slope, Some(&case.name), Some(m0)) {
+        if let Some(part) = self.est.part(I::X1_SLOPE, Some(&case.name), Some(m0)) {
             part_line(
                 &mut p,
                 part,
@@ -254,7 +256,7 @@ impl Builder<'_> {
             p.missing(format!(
                 "no size family for {}: {}",
                 case.name,
-                reason(self.est, I::X2OverX1)
+                reason(self.est, I::X2_OVER_X1)
             ));
         }
         p

@@ -4,12 +4,12 @@
 use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, NO_STEP, figure, in_range, part_line, pts, reason, scaled};
 use super::{first_used, spread};
+use crate::data::format::short;
 use crate::data::{CaseData, Curve, same};
-use crate::estimate::{EstimateId as I, Status, short};
-use crate::exact;
-use crate::paper::paper_form;
-use crate::regime::rules::{coherence_time, fixed_time, large_region};
-use crate::series::{n_curve, n_times};
+use crate::estimate::{EstimateId as I, Status};
+use crate::regime::rules::{fixed_time, large_region};
+use crate::regime::series::{n_curve, n_times};
+use crate::theory;
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 3] = [
@@ -92,8 +92,8 @@ impl Builder<'_> {
             pb.missing(NO_STEP.into());
             return figure(&FIGURES[1], vec![pa, pb]);
         };
-        let pa_part = self.est.part(I::LargeMAmplitude, Some(&case.name), None);
-        let pb_part = self.est.part(I::LargeMExponent, Some(&case.name), None);
+        let pa_part = self.est.part(I::LARGE_M_AMPLITUDE, Some(&case.name), None);
+        let pb_part = self.est.part(I::LARGE_M_EXPONENT, Some(&case.name), None);
         let regions = pa_part.map(|p| p.regions.clone()).unwrap_or_default();
         let times: Vec<f64> = if regions.is_empty() {
             spread(&n_times(case), 8)
@@ -106,8 +106,8 @@ impl Builder<'_> {
             .map(|(a, b)| (a.value, b.value))
             .or_else(|| {
                 self.est
-                    .value(I::LargeMAmplitude)
-                    .zip(self.est.value(I::LargeMExponent))
+                    .value(I::LARGE_M_AMPLITUDE)
+                    .zip(self.est.value(I::LARGE_M_EXPONENT))
             });
         match own {
             Some((a, b)) => {
@@ -121,10 +121,10 @@ impl Builder<'_> {
             }
             None => pa.missing(format!(
                 "large-m collapse not estimated: {}",
-                reason(self.est, I::LargeMAmplitude)
+                reason(self.est, I::LARGE_M_AMPLITUDE)
             )),
         }
-        let tc = coherence_time(case, self.cfg.m_ref(), self.cfg).ok();
+        let tc = self.crossover(I::TC, case);
         for (i, &t) in times.iter().enumerate() {
             let cv = n_curve(case, t);
             let r = regions
@@ -159,7 +159,7 @@ impl Builder<'_> {
         if let Some((lo, hi)) = pb.xrange() {
             let curve: Vec<(f64, f64)> = (0..80)
                 .map(|i| lo * (hi / lo).powf(f64::from(i) / 79.0))
-                .filter_map(|z| exact::sticky_mass_scaling(z).map(|f| (z, f)))
+                .filter_map(|z| drawn_sticky_scaling(z).map(|f| (z, f)))
                 .collect();
             pb.line(
                 "sticky gas f(z), exact (aggregates)".into(),
@@ -182,18 +182,18 @@ impl Builder<'_> {
 
     pub(crate) fn fig9(&self) -> Figure {
         let mc = self.mc();
-        let tau = self.est.get(I::Tau).and_then(|e| e.value);
+        let tau = self.est.get(I::TAU).and_then(|e| e.value);
         let mut pa = Panel::new("(b) own small-m collapse in t", "m / t^b", "t^alpha N(m,t)");
         // the reference delta when its collapse exists, else the nearest delta with one
         let with_part = self
             .ref_case
-            .filter(|(c, _)| self.est.part(I::Alpha, Some(&c.name), None).is_some())
+            .filter(|(c, _)| self.est.part(I::ALPHA, Some(&c.name), None).is_some())
             .or_else(|| {
                 let mut v: Vec<(&CaseData, f64)> = self
                     .cases
                     .iter()
                     .copied()
-                    .filter(|(c, _)| self.est.part(I::Alpha, Some(&c.name), None).is_some())
+                    .filter(|(c, _)| self.est.part(I::ALPHA, Some(&c.name), None).is_some())
                     .collect();
                 v.sort_by(|a, b| {
                     let d = |x: f64| (x.ln() - self.cfg.reference_delta.ln()).abs();
@@ -201,9 +201,9 @@ impl Builder<'_> {
                 });
                 v.first().copied()
             });
-        match (self.est.get(I::Alpha), with_part) {
+        match (self.est.get(I::ALPHA), with_part) {
             (Some(e), Some((case, delta))) if e.value.is_some() => {
-                let part = self.est.part(I::Alpha, Some(&case.name), None);
+                let part = self.est.part(I::ALPHA, Some(&case.name), None);
                 let al = part.map_or(e.value.unwrap_or(f64::NAN), |p| p.value);
                 let bb = part.and_then(|p| p.get("b")).unwrap_or(f64::NAN);
                 pa.title = format!(
@@ -239,7 +239,7 @@ impl Builder<'_> {
             (_, None) => pa.missing(NO_STEP.into()),
             _ => pa.missing(format!(
                 "alpha not estimated: {}",
-                reason(self.est, I::Alpha)
+                reason(self.est, I::ALPHA)
             )),
         }
         pa.legend = Legend::LowerLeft;
@@ -248,7 +248,7 @@ impl Builder<'_> {
             "m / delta^b'",
             "delta^beta N(m,t)",
         );
-        match self.est.part(I::Beta, None, None) {
+        match self.est.part(I::BETA, None, None) {
             Some(part) => {
                 let be = part.value;
                 let bp = part.get("b'").unwrap_or(f64::NAN);
@@ -290,7 +290,7 @@ impl Builder<'_> {
                     );
                 }
             }
-            None => pb.missing(format!("beta not estimated: {}", reason(self.est, I::Beta))),
+            None => pb.missing(format!("beta not estimated: {}", reason(self.est, I::BETA))),
         }
         pb.legend = Legend::LowerLeft;
         let (qa, qb) = (self.paper_small_m_t(), self.paper_small_m_delta());
@@ -314,7 +314,7 @@ impl Builder<'_> {
     /// predicted `alpha = 1 + x1/(2 x2)` at the paper's `x1 = 3.00`, `x2 = 2.66`;
     /// filled markers in the small-m region of the program's own collapse.
     fn paper_small_m_t(&self) -> Panel {
-        let (gx, gy) = paper_form(I::PaperAlpha).unwrap_or((f64::NAN, f64::NAN));
+        let (gx, gy) = I::PAPER_ALPHA.form().unwrap_or((f64::NAN, f64::NAN));
         let mut p = Panel::new(
             &format!(
                 "(a) paper: t^{} N vs m / t^{} (alpha = 1 + x1/(2 x2))",
@@ -332,7 +332,7 @@ impl Builder<'_> {
         p.title = format!("{}, delta = {delta}", p.title);
         let regions = self
             .est
-            .get(I::PaperAlpha)
+            .get(I::PAPER_ALPHA)
             .and_then(|e| e.parts.first())
             .map(|q| q.regions.clone())
             .unwrap_or_default();
@@ -356,7 +356,7 @@ impl Builder<'_> {
                 &|x| r.is_some_and(|r| in_range(x / f, r.lo, r.hi)),
             );
         }
-        p.notes.push(self.paper_s_note(I::PaperAlpha));
+        p.notes.push(self.paper_s_note(I::PAPER_ALPHA));
         if !p.has_data() {
             p.missing(format!("no cluster_number data for {}", case.name));
         }
@@ -366,7 +366,7 @@ impl Builder<'_> {
     /// Fig. 9b as the paper draws it: `delta^beta N` vs `m / delta^(2/x2)` at fixed `t`
     /// with the predicted `beta = 1/x2` at the paper's `x2 = 2.66`.
     fn paper_small_m_delta(&self) -> Panel {
-        let (gx, gy) = paper_form(I::PaperBeta).unwrap_or((f64::NAN, f64::NAN));
+        let (gx, gy) = I::PAPER_BETA.form().unwrap_or((f64::NAN, f64::NAN));
         let mut p = Panel::new(
             &format!(
                 "(c) paper: delta^{} N vs m / delta^{} (beta = 1/x2)",
@@ -377,10 +377,10 @@ impl Builder<'_> {
             &format!("delta^{} N(m,t)", short(gy)),
         );
         p.legend = Legend::LowerLeft;
-        let part = self.est.get(I::PaperBeta).and_then(|e| e.parts.first());
+        let part = self.est.get(I::PAPER_BETA).and_then(|e| e.parts.first());
         let Some(t) = self
             .est
-            .part(I::Beta, None, None)
+            .part(I::BETA, None, None)
             .and_then(|q| q.get("t"))
             .or_else(|| fixed_time(self.data, self.cfg))
         else {
@@ -404,7 +404,7 @@ impl Builder<'_> {
                 &|x| r.is_some_and(|r| in_range(x / f, r.lo, r.hi)),
             );
         }
-        p.notes.push(self.paper_s_note(I::PaperBeta));
+        p.notes.push(self.paper_s_note(I::PAPER_BETA));
         if !p.has_data() {
             p.missing("no cluster_number data".into());
         }
@@ -418,7 +418,7 @@ impl Builder<'_> {
         case: &CaseData,
         scale: impl Fn(f64) -> (f64, f64),
     ) {
-        let Some(part) = self.est.part(I::Tau, Some(&case.name), None) else {
+        let Some(part) = self.est.part(I::TAU, Some(&case.name), None) else {
             return;
         };
         let Some(t) = part.get("t") else { return };
@@ -442,4 +442,14 @@ impl Builder<'_> {
             None,
         );
     }
+}
+
+/// The exact sticky-gas `f(z)` where it is drawn (`0 < z <= 6`; beyond, it is too small
+/// to show).
+fn drawn_sticky_scaling(z: f64) -> Option<f64> {
+    if !(z > 0.0 && z <= 6.0) {
+        return None;
+    }
+    let f = theory::sticky_mass_scaling(z);
+    f.is_finite().then_some(f)
 }

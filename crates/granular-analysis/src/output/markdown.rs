@@ -3,8 +3,9 @@
 //! the methods and the figures. One function per section.
 
 use super::{AnalysisOutput, ClaimRow, Row, pm};
-use crate::estimate::{EstimateId, Kind, Part, Status, Verdict, short};
-use crate::jackknife::UncertaintyMethod;
+use crate::data::format::short;
+use crate::estimate::jackknife::UncertaintyMethod;
+use crate::estimate::{EstimateId, Kind, Part, Status, Verdict};
 
 fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
@@ -13,22 +14,22 @@ fn md_escape(s: &str) -> String {
 /// The headline exponents of the report's summary table, in the paper's order.
 const SUMMARY: &[EstimateId] = &[
     EstimateId::X1,
-    EstimateId::X1Slope,
-    EstimateId::X2OverX1,
+    EstimateId::X1_SLOPE,
+    EstimateId::X2_OVER_X1,
     EstimateId::X2,
-    EstimateId::Uc2Slope,
-    EstimateId::SigmaMaxSlope,
-    EstimateId::MMaxSlope,
-    EstimateId::EnergySlope,
-    EstimateId::T1DeltaExponent,
-    EstimateId::Eta,
-    EstimateId::LargeMAmplitude,
-    EstimateId::LargeMExponent,
-    EstimateId::Alpha,
-    EstimateId::Tau,
-    EstimateId::Beta,
-    EstimateId::SmallMExponent,
-    EstimateId::DeltaSizeExponent,
+    EstimateId::UC2_SLOPE,
+    EstimateId::SIGMA_MAX_SLOPE,
+    EstimateId::M_MAX_SLOPE,
+    EstimateId::ENERGY_SLOPE,
+    EstimateId::T1_DELTA_EXPONENT,
+    EstimateId::ETA,
+    EstimateId::LARGE_M_AMPLITUDE,
+    EstimateId::LARGE_M_EXPONENT,
+    EstimateId::ALPHA,
+    EstimateId::TAU,
+    EstimateId::BETA,
+    EstimateId::SMALL_M_EXPONENT,
+    EstimateId::DELTA_SIZE_EXPONENT,
 ];
 
 /// Whether the number is a result by the rules under *Methods* (never whether it

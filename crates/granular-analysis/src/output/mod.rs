@@ -8,12 +8,18 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::data::{Law, ManifestInfo, StudyData};
+use granular_core::restitution::Law;
+use granular_ensemble::rundir::Status as RunStatus;
+use granular_ensemble::saved::SavedRun;
+
+use crate::data::format::short;
+use crate::data::{CaseData, Dataset, StudyData};
 use crate::error::AnalysisError;
 use crate::estimate::claims;
+use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
 use crate::estimate::systematic::Systematic;
-use crate::estimate::{AnalysisConfig, Estimates, Key, Kind, Part, Status, Verdict, short};
-use crate::jackknife::{Uncertainties, UncertaintyMethod};
+use crate::estimate::{Estimates, Key, Kind, Part, Status, Verdict};
+use crate::regime::AnalysisConfig;
 
 /// Format tag of `analysis.json`.
 pub const FORMAT: &str = "granular-analysis/1";
@@ -30,8 +36,8 @@ pub use markdown::report_markdown;
 pub struct CaseSummary {
     /// Case name.
     pub name: String,
-    /// Its law.
-    pub law: Law,
+    /// Its law, as the analysis sees it ([`LawSummary`]).
+    pub law: LawSummary,
     /// Tables found.
     pub tables: Vec<String>,
     /// Observation times in `energy.csv` (or `cluster_number.csv`).
@@ -133,7 +139,42 @@ impl AnalysisOutput {
     }
 }
 
-fn summarize(data: &StudyData, manifest: Option<&ManifestInfo>) -> Vec<CaseSummary> {
+/// A case's law in `analysis.json` and `report.md`: the law's own record (`{"law":
+/// "step", "r0": 0.1, "delta": 0.004}`), except for soft contacts and the tables
+/// measured from them, which show the `delta` and `chi` of the contact instead of
+/// the force constants or the points.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum LawSummary {
+    /// The law as recorded in the manifest.
+    Law(Law),
+    /// A soft or tabulated law by its contact's scales.
+    Contact {
+        /// `soft` or `tabulated`.
+        law: &'static str,
+        /// The contact's velocity scale, if it has one.
+        delta: Option<f64>,
+        /// Its exponent.
+        chi: Option<f64>,
+    },
+}
+
+impl LawSummary {
+    /// The summary of a case's law.
+    #[must_use]
+    pub fn of(case: &CaseData) -> Self {
+        match case.law {
+            Law::Soft(_) | Law::Tabulated(_) => LawSummary::Contact {
+                law: case.law.kind().name(),
+                delta: case.delta(),
+                chi: case.chi(),
+            },
+            law => LawSummary::Law(law),
+        }
+    }
+}
+
+fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
     data.cases
         .iter()
         .map(|c| {
@@ -143,18 +184,10 @@ fn summarize(data: &StudyData, manifest: Option<&ManifestInfo>) -> Vec<CaseSumma
                 (None, Some(n)) => n.times(),
                 _ => Vec::new(),
             };
-            let realizations = manifest.and_then(|m| {
-                m.raw
-                    .get("cases")?
-                    .as_array()?
-                    .iter()
-                    .find(|x| x.get("name").and_then(serde_json::Value::as_str) == Some(&c.name))?
-                    .get("realizations_done")?
-                    .as_f64()
-            });
+            let realizations = run.entry(&c.name).map(|e| e.realizations_done as f64);
             CaseSummary {
                 name: c.name.clone(),
-                law: c.law.clone(),
+                law: LawSummary::of(c),
                 tables,
                 times: times.len(),
                 t_min: times.iter().copied().reduce(f64::min),
@@ -168,9 +201,8 @@ fn summarize(data: &StudyData, manifest: Option<&ManifestInfo>) -> Vec<CaseSumma
 /// Assembles the output from estimates and uncertainties.
 #[must_use]
 pub fn assemble(
-    run_dir: &Path,
+    run: &SavedRun,
     data: &StudyData,
-    manifest: Option<&ManifestInfo>,
     est: &Estimates,
     unc: &Uncertainties,
     syst: &[Systematic],
@@ -222,12 +254,12 @@ pub fn assemble(
         "fit-based: weighted least squares on the tables' stderr (Birge-scaled), collapse errors from the curvature of the collapse measure; no jackknife replicas were given, so correlations between times, sizes and cases are ignored".to_string()
     };
     let claims = claims_rows(&rows);
-    let cases = summarize(data, manifest);
-    let warnings = warnings(&cases, manifest, est.config.min_count);
+    let cases = summarize(data, run);
+    let warnings = warnings(&cases, run.manifest().status, est.config.min_count);
     AnalysisOutput {
         format: FORMAT.to_string(),
         program_version: env!("CARGO_PKG_VERSION").to_string(),
-        run_dir: run_dir.display().to_string(),
+        run_dir: run.path().display().to_string(),
         uncertainty_method,
         replicas: unc.replicas,
         cases,
@@ -249,23 +281,19 @@ pub fn assemble(
 /// The warnings [`assemble`] gives a loaded run (for `granular figures`, which draws
 /// without assembling).
 #[must_use]
-pub fn run_warnings(run: &crate::run::RunData, cfg: &AnalysisConfig) -> Vec<String> {
-    let manifest = run.manifest.as_ref();
-    warnings(&summarize(&run.data, manifest), manifest, cfg.min_count)
+pub fn run_warnings(set: &Dataset, cfg: &AnalysisConfig) -> Vec<String> {
+    let status = set.run.manifest().status;
+    warnings(&summarize(&set.data, &set.run), status, cfg.min_count)
 }
 
-/// The run's warnings (see [`AnalysisOutput::warnings`]): its status when the manifest
-/// states one other than complete, and every case whose realizations are fewer than
-/// `min_count`, the samples a point of a per-realization quantity needs.
+/// The run's warnings (see [`AnalysisOutput::warnings`]): its status when it is not
+/// complete, and every case whose realizations are fewer than `min_count`, the samples
+/// a point of a per-realization quantity needs.
 #[must_use]
-pub fn warnings(
-    cases: &[CaseSummary],
-    manifest: Option<&ManifestInfo>,
-    min_count: f64,
-) -> Vec<String> {
+pub fn warnings(cases: &[CaseSummary], status: RunStatus, min_count: f64) -> Vec<String> {
     let mut w = Vec::new();
-    let status = manifest.and_then(|m| m.raw.get("status")?.as_str());
-    if let Some(status) = status.filter(|s| *s != "complete") {
+    if status != RunStatus::Complete {
+        let status = status.name();
         let done: Vec<String> = cases
             .iter()
             .map(|c| {

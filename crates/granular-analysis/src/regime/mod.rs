@@ -1,5 +1,9 @@
-//! The regimes of the data, located by stated rules: where the scaling forms of the
-//! paper may be fitted, and where they may not.
+//! The regime layer: where the scaling forms of the paper may be fitted, and where
+//! they may not, located by stated rules on the data.
+//!
+//! [`config`] holds the knobs of every rule and estimator ([`AnalysisConfig`]);
+//! [`series`] picks the series a rule or an estimate reads (a quantity at one size,
+//! exact or binned; the usable points of a curve); [`rules`] are the rules below.
 //!
 //! Every exponent of SPEC §4 belongs to one regime of the `(t, m)` plane, and the fit
 //! ranges and collapse regions of [`crate::estimate`] are the parts of the data inside
@@ -12,7 +16,7 @@
 //!   power law of compact clusters. The paper: "when `sigma` is much smaller than
 //!   `u_c^2`, then the cluster is compact". `t_c(m)` is the time after which
 //!   `<sigma>(m,t) < <u_c^2>(m,t)` holds at every later observation (the threshold is
-//!   [`crate::estimate::AnalysisConfig::coherence_ratio`], default 1/2). The global
+//!   [`AnalysisConfig::coherence_ratio`], default 1/2). The global
 //!   `t_c` of the report is `t_c(m_ref)` at the first reference size (`m_ref = 19`):
 //!   it ends the early transient (homogeneous cooling and the formation of clusters)
 //!   for every quantity that is not resolved in `m`.
@@ -37,7 +41,11 @@
 //! "For good" makes the rules robust to a single noisy point: a crossing is the last
 //! one, after which the series stays on the other side.
 
+pub mod config;
 pub mod rules;
+pub mod series;
+
+pub use config::AnalysisConfig;
 
 use crate::data::{BinRow, BinnedTable, CaseData, same};
 use crate::fit::LogPoint;

@@ -3,10 +3,11 @@
 //! collapse (the definitions are in the parent module's docs).
 
 use super::{Crossing, compact_up_to, crossover_size, falls_below};
+use crate::data::format::short;
 use crate::data::{CaseData, StudyData, same};
-use crate::estimate::{AnalysisConfig, short};
 use crate::fit::LogPoint;
-use crate::series::{
+use crate::regime::AnalysisConfig;
+use crate::regime::series::{
     Qty, Source, counted, n_curve, n_times, series_from, size_series, usable, within,
 };
 
@@ -218,7 +219,8 @@ pub fn fixed_time(data: &StudyData, cfg: &AnalysisConfig) -> Option<f64> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::data::{Law, SizeRow, SizeTable};
+    use crate::data::{SizeRow, SizeTable};
+    use granular_core::restitution::Law;
 
     /// Regression (medium, partial: tau = 1.13 over m in [2, 669] at t = 16384): where
     /// sigma < delta^2 at every size, m* put the sticky part of N(m) into the small-m
@@ -243,7 +245,7 @@ mod tests {
         let mut case = CaseData::empty(
             "delta_0.001",
             Law::Step {
-                r0: Some(0.1),
+                r0: 0.1,
                 delta: 0.001,
             },
         );

@@ -5,6 +5,9 @@
 
 use std::path::Path;
 
+use granular_ensemble::config::Config;
+use granular_ensemble::rundir::{self, CaseEntry, Manifest, Status};
+use granular_ensemble::study::{ProgramInfo, Study};
 use granular_observe::table::Table;
 use granular_observe::table_id::TableId;
 use rand::SeedableRng;
@@ -128,32 +131,62 @@ fn case_name(delta: f64) -> String {
     format!("delta_{delta}")
 }
 
-/// Writes `DIR/manifest.json` and `DIR/tables/<case>/*.csv`. `rel` scales the noise
-/// (1 = the stated standard errors); `seed` makes it reproducible.
+/// The typed manifest of a synthetic step-law study with these deltas, observed at
+/// `t = 1, 2, 4, ..., 2^k_max` (and `t + 1`), every case complete with `realizations`.
+pub fn manifest(deltas: &[f64], k_max: i32, realizations: u64) -> Manifest {
+    let list: Vec<String> = deltas.iter().map(|d| format!("{d}")).collect();
+    let text = format!(
+        "version = 1\nname = \"synthetic\"\n[system]\nn = 20000\n[dynamics]\nlaw = \"step\"\n\
+         r0 = 0.1\ndelta = [{}]\n[ensemble]\nrealizations = {realizations}\nseed = 1\n\
+         [observe]\ntimes = {{ kind = \"powers_of_two\", t_max = {} }}\ndt = 1.0\n",
+        list.join(", "),
+        2f64.powi(k_max)
+    );
+    let program = ProgramInfo {
+        name: "granular".into(),
+        version: "synthetic".into(),
+        git_revision: "unknown".into(),
+        build: "synthetic".into(),
+        toolchain: String::new(),
+    };
+    let config = Config::from_toml(&text, "synthetic").unwrap();
+    let study = Study::new(&config, program).unwrap();
+    let mut m = rundir::manifest(
+        &study,
+        &[],
+        Status::Complete,
+        0..realizations,
+        None,
+        Vec::new(),
+    );
+    m.cases = study
+        .cases
+        .iter()
+        .map(|c| CaseEntry {
+            name: c.name.clone(),
+            law: c.law,
+            state: format!("state/{}.acc", c.name),
+            tables: format!("tables/{}", c.name),
+            realizations_done: realizations,
+            collisions_per_realization: 0.0,
+        })
+        .collect();
+    m
+}
+
+/// Writes `DIR/manifest.json` (the typed manifest of the study, no accumulator
+/// states) and `DIR/tables/<case>/*.csv`. `rel` scales the noise (1 = the stated
+/// standard errors); `seed` makes it reproducible.
 pub fn write_study(dir: &Path, truth: &Truth, seed: u64, rel: f64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut noise = move |sd: f64| -> f64 {
         let g: f64 = StandardNormal.sample(&mut rng);
         (g * sd * rel).exp()
     };
-    let cases: Vec<serde_json::Value> = truth
-        .deltas
-        .iter()
-        .map(|d| {
-            serde_json::json!({
-                "name": case_name(*d),
-                "law": {"law": "step", "r0": 0.1, "delta": d},
-                "realizations": 1000
-            })
-        })
-        .collect();
-    let manifest = serde_json::json!({
-        "program": {"version": "synthetic"},
-        "config": {"schedule": {"dt": 1.0}},
-        "cases": cases,
-    });
+    let manifest = manifest(&truth.deltas, truth.k_max, 1000);
     std::fs::create_dir_all(dir).unwrap();
-    std::fs::write(dir.join("manifest.json"), manifest.to_string()).unwrap();
+    let text = serde_json::to_string_pretty(&manifest).unwrap();
+    std::fs::write(dir.join("manifest.json"), text).unwrap();
     let times: Vec<f64> = (0..=truth.k_max).map(|k| 2f64.powi(k)).collect();
     for &delta in &truth.deltas {
         let cdir = dir.join("tables").join(case_name(delta));

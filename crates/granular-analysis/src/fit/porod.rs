@@ -5,8 +5,8 @@
 //! curve crosses a level for good. Definitions and choices: `docs/correlations.md`.
 //!
 //! ```
-//! use granular_analysis::correlations::porod::{cusp_fit, floor_tail};
-//! use granular_analysis::correlations::BinnedRow;
+//! use granular_analysis::data::correlations::BinnedRow;
+//! use granular_analysis::fit::porod::{cusp_fit, floor_tail};
 //! let row = |x: f64, y: f64| BinnedRow { t: 1.0, lo: x, hi: x, x, mean: y, stderr: 1e-3 * y.abs().max(1e-3), count: 8.0 };
 //! // a linear cusp: C(r) = 1 - r/100
 //! let c: Vec<BinnedRow> = (0..40).map(|r| row(f64::from(r), 1.0 - f64::from(r) / 100.0)).collect();
@@ -17,7 +17,7 @@
 //! assert!((f.theta - 2.0).abs() < 1e-3 && (f.floor - 0.1).abs() < 1e-4);
 //! ```
 
-use super::{BinnedRow, Field};
+use crate::data::correlations::{BinnedRow, BinnedRows, Field};
 use crate::data::{Curve, Sample};
 use crate::fit::{self, LineFit, LogPoint};
 
@@ -83,7 +83,7 @@ pub fn length_rule(field: Field) -> &'static str {
 /// `L(t)` of `field` ([`length`]) at every time of its correlation table, as a time
 /// series (`count` = realizations).
 #[must_use]
-pub fn length_curve(c: &super::BinnedRows, field: Field) -> Curve {
+pub fn length_curve(c: &BinnedRows, field: Field) -> Curve {
     c.times()
         .into_iter()
         .filter_map(|t| {

@@ -1,4 +1,6 @@
-//! Weighted least-squares power-law fits and the automatic fit-range rule.
+//! The fit layer (with [`crate::collapse`] beside it): weighted least-squares
+//! power-law fits and the automatic fit-range rule; [`porod`] holds the measurements on
+//! the correlation tables (length scales, cusp fits, floor-and-tail fits).
 //!
 //! A power law `y = A x^s` is a straight line in `(ln x, ln y)`. The standard error of
 //! `ln y` is `stderr / mean` (delta method). [`wls`] fits the line with weights
@@ -29,6 +31,8 @@
 //! assert!((w.fit.slope + 1.5).abs() < 1e-9);
 //! assert_eq!((w.lo, w.hi), (0, 6));
 //! ```
+
+pub mod porod;
 
 use serde::Serialize;
 

@@ -11,8 +11,8 @@ use std::borrow::Cow;
 use serde::Serialize;
 
 use crate::data::{BinnedTable, CaseData, Curve, Sample, SizeTable, same};
-use crate::estimate::AnalysisConfig;
 use crate::fit::{self, LogPoint};
+use crate::regime::AnalysisConfig;
 
 /// Which per-size quantity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

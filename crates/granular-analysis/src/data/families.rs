@@ -2,59 +2,51 @@
 //!
 //! The paper's family is the step law at one `r0` over several `delta`. A study may hold
 //! several families, e.g. soft contacts at `chi = 1/5, 1, 2`, each over several
-//! `delta` (the `chi` preset). [`crate::data::StudyData::step_cases`] takes the step
+//! `delta` (the `chi` preset). [`StudyData::step_cases`] takes the step
 //! family, or, without step cases, the largest other family; [`families`] lists them
 //! all, and `granular analyze` / `granular figures` write one analysis and one set of
 //! figures per family under `DIR/families/<key>/` when there is more than one.
 
-use crate::data::{CaseData, Law, StudyData};
+use granular_core::restitution::Law;
 
-/// One family.
+use super::format::key_number;
+use super::{CaseData, StudyData};
+
+/// One family of cases.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Family {
+pub struct CaseFamily {
     /// Directory name, e.g. `soft_chi_0.2`.
     pub key: String,
     /// Its cases, in study order.
     pub cases: Vec<String>,
 }
 
-fn short(v: f64) -> String {
-    // a few ulps of rounding in a derived exponent must not split a family
-    let r = (v * 1e9).round() / 1e9;
-    format!("{r}")
-}
-
-/// The family key of a law with a velocity scale; `None` for laws without one.
+/// The family key of a case with a velocity scale (`step_r0_0.1`, `soft_chi_0.2`);
+/// `None` for laws without one.
 #[must_use]
-pub fn key(law: &Law) -> Option<String> {
-    let opt =
-        |name: &str, v: Option<f64>| v.map_or(String::new(), |v| format!("_{name}_{}", short(v)));
-    match law {
-        Law::Step { r0, .. } => Some(format!("step{}", opt("r0", *r0))),
-        Law::Smooth { r0, chi, .. } => {
-            Some(format!("smooth{}{}", opt("r0", *r0), opt("chi", *chi)))
-        }
-        Law::Soft {
-            delta: Some(_),
-            chi,
-        } => Some(format!("soft{}", opt("chi", *chi))),
-        Law::Tabulated {
-            delta: Some(_),
-            chi,
-        } => Some(format!("tabulated{}", opt("chi", *chi))),
-        _ => None,
+pub fn key(case: &CaseData) -> Option<String> {
+    let part = |name: &str, v: Option<f64>| {
+        v.map_or(String::new(), |v| format!("_{name}_{}", key_number(v)))
+    };
+    let chi = part("chi", case.chi());
+    match case.law {
+        Law::Step { r0, .. } => Some(format!("step{}", part("r0", Some(r0)))),
+        Law::Smooth { r0, .. } => Some(format!("smooth{}{chi}", part("r0", Some(r0)))),
+        Law::Soft(_) => case.delta().map(|_| format!("soft{chi}")),
+        Law::Tabulated(_) => case.delta().map(|_| format!("tabulated{chi}")),
+        Law::Constant { .. } | Law::Sticky => None,
     }
 }
 
 /// The families of `data`, in the order their first case appears.
 #[must_use]
-pub fn families(data: &StudyData) -> Vec<Family> {
-    let mut out: Vec<Family> = Vec::new();
+pub fn families(data: &StudyData) -> Vec<CaseFamily> {
+    let mut out: Vec<CaseFamily> = Vec::new();
     for c in &data.cases {
-        let Some(k) = key(&c.law) else { continue };
+        let Some(k) = key(c) else { continue };
         match out.iter_mut().find(|f| f.key == k) {
             Some(f) => f.cases.push(c.name.clone()),
-            None => out.push(Family {
+            None => out.push(CaseFamily {
                 key: k,
                 cases: vec![c.name.clone()],
             }),
@@ -68,7 +60,7 @@ pub fn families(data: &StudyData) -> Vec<Family> {
 #[must_use]
 pub fn largest(data: &StudyData) -> Vec<(&CaseData, f64)> {
     let fams = families(data);
-    let Some(best) = fams.iter().fold(None::<&Family>, |b, f| match b {
+    let Some(best) = fams.iter().fold(None::<&CaseFamily>, |b, f| match b {
         Some(b) if b.cases.len() >= f.cases.len() => Some(b),
         _ => Some(f),
     }) else {
@@ -102,41 +94,33 @@ pub fn subset(data: &StudyData, names: &[String]) -> StudyData {
     }
 }
 
-/// `(chi, delta)` from the tail of a case name such as `_chi_0.2_delta_0.01`.
-#[must_use]
-pub fn chi_delta_of_name(rest: &str) -> (Option<f64>, Option<f64>) {
-    let mut chi = None;
-    let mut delta = None;
-    let mut parts = rest.split('_').filter(|p| !p.is_empty());
-    while let Some(k) = parts.next() {
-        let v = parts.next().and_then(|v| v.parse::<f64>().ok());
-        match k {
-            "chi" => chi = v,
-            "delta" => delta = v,
-            _ => {}
-        }
-    }
-    (chi, delta)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn soft_cases_group_by_chi_and_sort_by_delta() {
-        let names = [
-            "soft_chi_0.2_delta_0.02",
-            "soft_chi_0.2_delta_0.01",
-            "soft_chi_1_delta_0.01",
-            "soft_chi_1_delta_0.02",
-            "soft_chi_1_delta_0.04",
+        use granular_core::engine::soft::{SoftLaw, SoftSettings};
+        use granular_ensemble::config::ContactScale;
+        let scales = [
+            (0.2, 0.02),
+            (0.2, 0.01),
+            (1.0, 0.01),
+            (1.0, 0.02),
+            (1.0, 0.04),
         ];
+        let cases = scales
+            .iter()
+            .map(|&(chi, delta)| {
+                let law = SoftLaw::from_chi_delta(chi, delta, &SoftSettings::default()).unwrap();
+                let mut c =
+                    CaseData::empty(&format!("soft_chi_{chi}_delta_{delta}"), Law::Soft(law));
+                c.contact = Some(ContactScale { chi, delta });
+                c
+            })
+            .collect();
         let data = StudyData {
-            cases: names
-                .iter()
-                .map(|n| CaseData::empty(n, Law::from_case_name(n)))
-                .collect(),
+            cases,
             dt: Some(1.0),
         };
         let f = families(&data);
@@ -149,9 +133,27 @@ mod tests {
         // without step cases, the paper's family is the largest soft family
         assert_eq!(data.step_cases().len(), 3);
         assert_eq!(subset(&data, &f[0].cases).step_cases().len(), 2);
-        assert_eq!(
-            chi_delta_of_name("_chi_2_delta_0.5"),
-            (Some(2.0), Some(0.5))
+        // a tabulated case belongs to the family of the contact it measures; one
+        // given by points has no delta, hence no family
+        let mut tab = CaseData::empty(
+            "tabulated_chi_2_delta_0.5",
+            Law::Tabulated(
+                granular_core::restitution::Tabulated::new(&[0.1, 1.0], &[0.9, 0.5]).unwrap(),
+            ),
         );
+        assert_eq!(key(&tab), None);
+        tab.contact = Some(ContactScale {
+            chi: 2.0,
+            delta: 0.5,
+        });
+        assert_eq!(key(&tab).as_deref(), Some("tabulated_chi_2"));
+        let step = CaseData::empty(
+            "delta_0.004",
+            Law::Step {
+                r0: 0.1,
+                delta: 0.004,
+            },
+        );
+        assert_eq!(key(&step).as_deref(), Some("step_r0_0.1"));
     }
 }

@@ -1,4 +1,5 @@
-//! Delete-one-block jackknife over whole estimates.
+//! Delete-one-block jackknife over whole estimates (the standard error itself is
+//! `granular_observe::jackknife::standard_error`, the one used for every table entry).
 //!
 //! Replica `g` is the full set of tables recomputed with block `g` of realizations left
 //! out. Every estimate is measured again on every replica *with the fit ranges,
@@ -13,12 +14,14 @@
 //! fit-based errors ignore. When fewer than two replicas give a value, the fit-based
 //! error is kept and the method says so.
 
+use granular_observe::jackknife;
 use serde::Serialize;
 
 use std::collections::BTreeMap;
 
 use crate::data::StudyData;
-use crate::estimate::{AnalysisConfig, Estimates, Flaw, Key, Kind, Status, estimate_with};
+use crate::estimate::{Estimates, Flaw, Key, Kind, Status, estimate_with};
+use crate::regime::AnalysisConfig;
 
 /// How the uncertainty of one estimate was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -85,29 +88,6 @@ impl Uncertainties {
             replicas: 0,
         }
     }
-}
-
-/// The jackknife standard error of values from `G` replicas (`None` with fewer than
-/// two): `sqrt((G-1)/G Σ (θ_g - θ̄)^2)`.
-///
-/// ```
-/// use granular_analysis::jackknife::jackknife_se;
-/// // replicas of a mean of x = [1,2,3,4]: leave-one-out means
-/// let reps = [3.0, 8.0 / 3.0, 7.0 / 3.0, 2.0];
-/// let se = jackknife_se(&reps).unwrap();
-/// // equals the usual standard error of the mean, s / sqrt(n)
-/// let s = (5.0f64 / 3.0).sqrt();
-/// assert!((se - s / 2.0).abs() < 1e-12);
-/// ```
-#[must_use]
-pub fn jackknife_se(values: &[f64]) -> Option<f64> {
-    let g = values.len();
-    if g < 2 {
-        return None;
-    }
-    let mean = values.iter().sum::<f64>() / g as f64;
-    let ss: f64 = values.iter().map(|v| (v - mean).powi(2)).sum();
-    Some(((g - 1) as f64 / g as f64 * ss).sqrt())
 }
 
 /// Estimates on the full data and jackknife uncertainties from the replicas, with the
@@ -205,7 +185,7 @@ fn combine_raw(est: Estimates, reps: &[Replica]) -> (Estimates, Uncertainties) {
                 .filter_map(|r| r.get(&e.key).copied())
                 .filter(|v| v.is_finite())
                 .collect();
-            match (e.value, jackknife_se(&vals)) {
+            match (e.value, jackknife::standard_error(&vals)) {
                 (Some(v), Some(se)) => {
                     let mean = vals.iter().sum::<f64>() / vals.len() as f64;
                     Uncertainty {
@@ -265,10 +245,10 @@ mod tests {
     fn imprecise_exponents_and_their_descendants_are_unreliable() {
         use EstimateId as I;
         let items = vec![
-            est(I::Eta, 0.37, 0.70, &[]),
+            est(I::ETA, 0.37, 0.70, &[]),
             est(I::X1, 2.9, 0.1, &[]),
-            est(I::Alpha, 1.0, 0.01, &[I::Eta]),
-            est(I::Beta, 1.0, 0.01, &[I::X1]),
+            est(I::ALPHA, 1.0, 0.01, &[I::ETA]),
+            est(I::BETA, 1.0, 0.01, &[I::X1]),
         ];
         let e = Estimates {
             items,
@@ -277,9 +257,9 @@ mod tests {
         };
         let (e, _) = combine(e, &[]);
         let st = |id: EstimateId| e.get(id).unwrap().status;
-        assert_eq!(st(I::Eta), Status::Unreliable);
+        assert_eq!(st(I::ETA), Status::Unreliable);
         assert!(
-            e.get(I::Eta)
+            e.get(I::ETA)
                 .unwrap()
                 .reason
                 .as_ref()
@@ -287,7 +267,7 @@ mod tests {
                 .contains("not determined")
         );
         assert_eq!(st(I::X1), Status::Ok);
-        assert_eq!(st(I::Alpha), Status::Unreliable);
-        assert_eq!(st(I::Beta), Status::Ok);
+        assert_eq!(st(I::ALPHA), Status::Unreliable);
+        assert_eq!(st(I::BETA), Status::Ok);
     }
 }

@@ -1,10 +1,10 @@
 //! Typed correlation tables of a case (`docs/correlations.md`): `C(r,t)` and
 //! `S(k,t)` of the three coarse-grained fields, and the distributions `P(rho)`,
-//! neighbour distances, occupied and empty run lengths. [`porod`] holds the
-//! measurements on them (length scale, floor and tail of `S`, cusp of `C`).
+//! neighbour distances, occupied and empty run lengths. The measurements on them
+//! (length scale, floor and tail of `S`, cusp of `C`) are in [`crate::fit::porod`].
 //!
 //! ```
-//! use granular_analysis::correlations::{BinnedRows, Field};
+//! use granular_analysis::data::correlations::{BinnedRows, Field};
 //! use granular_observe::table::Table;
 //! let mut t = Table::new(&["t", "r_lo", "r_hi", "r", "mean", "stderr", "count"]);
 //! t.push(vec![4.0, 0.0, 0.0, 0.0, 2.0, 0.1, 8.0]);
@@ -14,9 +14,7 @@
 //! assert_eq!(Field::Occupation.name(), "occupation");
 //! ```
 
-pub mod porod;
-
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use granular_observe::table::Table;
 use granular_observe::table_id::TableId;
@@ -225,12 +223,10 @@ impl CorrelationData {
     }
 }
 
-/// A table by id, with the path to name in errors (as `crate::data` reads them).
-pub(crate) type Source<'a> =
-    dyn Fn(TableId) -> Result<Option<(Table, PathBuf)>, AnalysisError> + 'a;
-
 /// Reads the correlation tables of a case; `None` when it has none.
-pub(crate) fn load(get: &Source<'_>) -> Result<Option<CorrelationData>, AnalysisError> {
+pub(crate) fn load(
+    get: &super::read::Source<'_>,
+) -> Result<Option<CorrelationData>, AnalysisError> {
     let read = |id: TableId, cols: [&str; 3]| -> Result<Option<BinnedRows>, AnalysisError> {
         get(id)?
             .map(|(t, p)| BinnedRows::from_table(&t, &p, cols))

@@ -1,0 +1,173 @@
+//! [`Dataset`]: a run directory's tables with its jackknife replicas, what `granular
+//! analyze`, `granular figures` and `granular validate` analyse.
+//!
+//! The run directory is read through the one reader of run directories,
+//! [`SavedRun`]. A run written by `granular run` holds the accumulator state of every
+//! case (`state/<case>.acc`); the tables are a pure function of it. When every case
+//! has its state, the full tables are computed from the states, and jackknife replica
+//! `k` from them with one block left out (only the blocks that hold realizations in
+//! every case count). So a run still in progress, or interrupted before it wrote its
+//! tables, is analysed from its last checkpoint. Without states (tables made by
+//! another program in the run-directory format, say) the tables are read from
+//! `tables/<case>/*.csv` and there are no replicas.
+//!
+//! ```no_run
+//! use granular_analysis::data::Dataset;
+//! let set = Dataset::open("runs/quick".as_ref())?;
+//! println!("{} cases, {} replicas", set.data.cases.len(), set.replica_count());
+//! let first = set.replica(0)?; // the tables with the first live block left out
+//! # Ok::<(), granular_analysis::AnalysisError>(())
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use granular_ensemble::saved::SavedRun;
+use granular_ensemble::study::Study;
+use granular_observe::jackknife;
+use granular_observe::state::CaseState;
+use granular_observe::table::Table;
+use granular_observe::table_id::TableId;
+use granular_observe::tables::{case_tables, replica_tables};
+
+use super::StudyData;
+use super::read::{case_from_files, case_from_tables};
+use crate::error::AnalysisError;
+
+/// A run directory read back: its full tables and, when it has accumulator states,
+/// the means to build jackknife replicas.
+#[derive(Debug)]
+pub struct Dataset {
+    /// The run directory.
+    pub run: SavedRun,
+    /// The full tables.
+    pub data: StudyData,
+    blocks: Option<Blocks>,
+}
+
+/// The accumulator states of a run.
+#[derive(Debug)]
+struct Blocks {
+    states: Vec<CaseState>,
+    /// Blocks that hold realizations in every case.
+    live: Vec<usize>,
+}
+
+impl Dataset {
+    /// Reads the run directory `dir`: from its accumulator states when every case has
+    /// one, else from its tables. Errors: not a run directory, unreadable or malformed
+    /// files.
+    pub fn open(dir: &Path) -> Result<Dataset, AnalysisError> {
+        let run = SavedRun::open(dir)?;
+        let blocks = run.states()?.map(|states| Blocks::new(run.study(), states));
+        let data = match &blocks {
+            Some(b) => b.tables(run.study(), None)?,
+            None => {
+                let mut cases = Vec::with_capacity(run.cases().len());
+                for case in run.cases() {
+                    cases.push(case_from_files(&run, case)?);
+                }
+                study_data(run.study(), cases)
+            }
+        };
+        Ok(Dataset { run, data, blocks })
+    }
+
+    /// The run directory.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        self.run.path()
+    }
+
+    /// The study the run was made from.
+    #[must_use]
+    pub fn study(&self) -> &Study {
+        self.run.study()
+    }
+
+    /// Whether the tables come from the accumulator states (every case has one).
+    #[must_use]
+    pub fn has_states(&self) -> bool {
+        self.blocks.is_some()
+    }
+
+    /// Number of jackknife replicas (live blocks; 0 without states).
+    #[must_use]
+    pub fn replica_count(&self) -> usize {
+        self.blocks.as_ref().map_or(0, |b| b.live.len())
+    }
+
+    /// Replica `k` (`0 <= k < replica_count()`): every case's tables with the `k`-th
+    /// live block left out.
+    pub fn replica(&self, k: usize) -> Result<StudyData, AnalysisError> {
+        let b = self.blocks.as_ref().ok_or_else(|| AnalysisError::Replica {
+            index: k,
+            message: "the run directory has no accumulator states".into(),
+        })?;
+        let g = *b.live.get(k).ok_or_else(|| AnalysisError::Replica {
+            index: k,
+            message: format!("only {} replicas", b.live.len()),
+        })?;
+        b.tables(self.study(), Some(g))
+    }
+
+    /// `f` on the full data with its delete-one-block jackknife standard error
+    /// (`NaN` with fewer than two replicas, or when `f` fails on a replica).
+    pub fn jackknife(
+        &self,
+        f: impl Fn(&StudyData) -> Option<f64>,
+    ) -> Result<(f64, f64), AnalysisError> {
+        let full = f(&self.data).unwrap_or(f64::NAN);
+        let mut reps = Vec::with_capacity(self.replica_count());
+        for k in 0..self.replica_count() {
+            match f(&self.replica(k)?) {
+                Some(v) => reps.push(v),
+                None => return Ok((full, f64::NAN)),
+            }
+        }
+        Ok((full, jackknife::standard_error(&reps).unwrap_or(f64::NAN)))
+    }
+}
+
+/// The cases with the study's transition interval, at its base times only.
+fn study_data(study: &Study, cases: Vec<super::CaseData>) -> StudyData {
+    let schedule = &study.schedule;
+    let base: Vec<f64> = (0..schedule.len())
+        .filter(|&i| schedule.is_base(i))
+        .map(|i| schedule.times()[i])
+        .collect();
+    let mut data = StudyData {
+        cases,
+        dt: Some(schedule.dt()),
+    };
+    data.keep_base_times(Some(&base));
+    data
+}
+
+impl Blocks {
+    fn new(study: &Study, states: Vec<CaseState>) -> Blocks {
+        let live = (0..study.blocks)
+            .filter(|&g| {
+                states
+                    .iter()
+                    .all(|s| s.blocks.get(g).is_some_and(|t| t.realizations > 0))
+            })
+            .collect();
+        Blocks { states, live }
+    }
+
+    /// Every case's tables, with block `left_out` removed.
+    fn tables(&self, study: &Study, left_out: Option<usize>) -> Result<StudyData, AnalysisError> {
+        let ctx = study.table_context();
+        let mut cases = Vec::with_capacity(study.cases.len());
+        for (case, state) in study.cases.iter().zip(&self.states) {
+            let list = match left_out {
+                None => case_tables(&ctx, &state.blocks),
+                Some(g) => replica_tables(&ctx, &state.blocks, g),
+            };
+            let tables: BTreeMap<TableId, Table> = list.into_iter().collect();
+            cases.push(case_from_tables(case, &tables)?);
+        }
+        Ok(study_data(study, cases))
+    }
+}
