@@ -1,7 +1,6 @@
 //! `load`: a run directory read back as numbers (what the Python package turns into
-//! data frames), through the one reader of run directories,
-//! [`SavedRun`](granular_ensemble::saved::SavedRun). Tables are the CSV files as
-//! written, so every value is the one written, bit for bit.
+//! data frames), through the one reader of run directories, [`SavedRun`]. Tables are
+//! the CSV files as written, so every value is the one written, bit for bit.
 
 use crate::error::{Error, input};
 use granular_ensemble::config::Case;
@@ -16,9 +15,11 @@ pub fn load(dir: &Path) -> Result<SavedRun, Error> {
     SavedRun::open(dir).map_err(error)
 }
 
-/// Every case of `run` with its tables (`tables/<case>/*.csv` by file stem, in name
-/// order), in the study's order.
-pub fn tables(run: &SavedRun) -> Result<Vec<(&Case, Vec<(String, Table)>)>, Error> {
+/// A case's tables as written: `(file stem, table)`, in name order.
+pub type CaseTables = Vec<(String, Table)>;
+
+/// Every case of `run` with its tables (`tables/<case>/*.csv`), in the study's order.
+pub fn tables(run: &SavedRun) -> Result<Vec<(&Case, CaseTables)>, Error> {
     run.cases()
         .iter()
         .map(|case| Ok((case, run.table_files(case).map_err(error)?)))

@@ -132,8 +132,8 @@ pub fn load<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<(String, Bound<'py, 
     let (manifest, loaded) = py
         .detach(|| -> Result<(String, Vec<LoadedCase>), Error> {
             let run = granular_api::load::load(&dir)?;
-            let manifest = serde_json::to_string(run.manifest())
-                .map_err(|e| Error::Failed(Box::new(e)))?;
+            let manifest =
+                serde_json::to_string(run.manifest()).map_err(|e| Error::Failed(Box::new(e)))?;
             let cases = granular_api::load::tables(&run)?
                 .into_iter()
                 .map(|(case, tables)| (case.name.clone(), case.law.label(), tables))

@@ -269,6 +269,16 @@ pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, Validat
             "Frachebourg PRL 82, 1502 (1999), computed",
         ));
     }
+    out.extend(sticky_density(&data, fit_from, tol));
+    out.extend(sticky_distribution(&data, dist_t, dist_tol));
+    Ok(out)
+}
+
+/// Sticky gas: the aggregate density and the mean mass, extrapolated from `n t^(2/3)`
+/// at `t >= fit_from`.
+fn sticky_density(data: &Run, fit_from: f64, tol: f64) -> Vec<Check> {
+    let g = "sticky gas";
+    let mut out = Vec::new();
     // n t^{2/3} = a - b t^{-1/3}, fitted over t >= fit_from
     let fit = |c: &CaseData| -> Option<(f64, f64)> {
         let pts: Vec<(f64, f64, f64)> = c
@@ -311,8 +321,13 @@ pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, Validat
         tol,
         FMP,
     ));
-    // t^{4/3} N(M,t) against f(z), bin by bin, at a few z
-    let t: f64 = dist_t;
+    out
+}
+
+/// Sticky gas: `t^(4/3) N(M,t)` against `f(z)`, bin by bin, at a few `z` at time `t`.
+fn sticky_distribution(data: &Run, t: f64, dist_tol: f64) -> Vec<Check> {
+    let g = "sticky gas";
+    let mut out = Vec::new();
     let scale = t.powf(2.0 / 3.0);
     for z in [0.25, 0.5, 1.0, 2.0] {
         let ratio = |c: &CaseData| -> Option<f64> {
@@ -340,7 +355,7 @@ pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, Validat
             "FMP eq. 105, computed",
         ));
     }
-    Ok(out)
+    out
 }
 
 /// Haff's law at early times, against time and against collisions per particle.

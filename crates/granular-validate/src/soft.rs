@@ -126,9 +126,18 @@ fn bad(e: impl std::fmt::Display) -> ValidateError {
 
 /// The checks that need no study: two-body curve, conservation, convergence.
 pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    let delta = 0.02;
+    let mut out = two_body(tier, delta)?;
+    out.push(energy_conservation(tier, delta)?);
+    out.push(second_order(tier, delta)?);
+    Ok(out)
+}
+
+/// The two-body `r(v)` of the engine against the integrated equation of motion, and
+/// its first-order tail, at `chi = 0.2, 1, 2`.
+fn two_body(tier: Tier, delta: f64) -> Result<Vec<Check>, ValidateError> {
     let mut out = Vec::new();
     let g = "soft contacts, two-body";
-    let delta = 0.02;
     let per_decade = match tier {
         Tier::Fast => 1,
         Tier::Full => 2,
@@ -178,6 +187,11 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
             "first-order theory: delta = C^(-1/chi) (soft::contact)",
         ));
     }
+    Ok(out)
+}
+
+/// The energy of an undamped soft gas stays constant.
+fn energy_conservation(tier: Tier, delta: f64) -> Result<Check, ValidateError> {
     let g = "soft contacts, integrator";
     // energy with the damping off
     let (n, t_max) = match tier {
@@ -204,7 +218,7 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
             worst = ratio;
         }
     }
-    out.push(Check::new(
+    Ok(Check::new(
         g,
         format!(
             "(E_kin + E_pot) / initial, worst of t = 1..{t_max}, N = {n}, gamma = 0 ({} collisions)",
@@ -214,8 +228,15 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
         1.0,
         2e-4,
         "velocity Verlet: no drift (phase errors of rms 5e-5 per contact, zero mean)",
-    ));
-    // second order: the systematic error of a damped contact at 40 and 80 steps
+    ))
+}
+
+/// The integrator is of second order: the systematic error of a damped contact at 40
+/// and 80 steps per contact.
+fn second_order(tier: Tier, delta: f64) -> Result<Check, ValidateError> {
+    let g = "soft contacts, integrator";
+    let s = SoftSettings::default();
+    let c = Contact::from_chi_delta(1.0, delta, s.a, s.contact_time).map_err(bad)?;
     let v = delta;
     let r_ref = reference_at(&c, v);
     let phases = match tier {
@@ -240,7 +261,7 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
         Ok(sum / f64::from(phases))
     };
     let (e40, e80) = (mean_error(40.0)?, mean_error(80.0)?);
-    out.push(Check::new(
+    Ok(Check::new(
         g,
         format!(
             "error of r at v = delta (chi = 1), 40 over 80 steps per contact ({e40:.2e} / {e80:.2e})"
@@ -249,6 +270,5 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
         4.0,
         0.25,
         "second-order integrator: 2^2",
-    ));
-    Ok(out)
+    ))
 }

@@ -171,3 +171,48 @@ impl Blocks {
         Ok(study_data(study, cases))
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use granular_ensemble::config::Config;
+    use granular_ensemble::rundir::{RunDir, Status, manifest};
+    use granular_ensemble::study::ProgramInfo;
+
+    /// Regression: read from the accumulator states, a tabulated case measured from a
+    /// soft contact had no `delta` (its points do not say which contact they came
+    /// from), so a tabulated study had no family to analyse.
+    #[test]
+    fn tabulated_cases_from_states_keep_their_contact() {
+        let text = "version = 1\n[system]\nn = 50\n[dynamics]\nlaw = \"tabulated\"\nchi = 2.0\n\
+                    delta = [0.5, 1.0]\n[ensemble]\nrealizations = 2\nseed = 5\nblocks = 2\n\
+                    [observe]\ntimes = { kind = \"powers_of_two\", t_max = 4 }\n";
+        let program = ProgramInfo {
+            name: "granular".into(),
+            version: "0".into(),
+            git_revision: "unknown".into(),
+            build: "test".into(),
+            toolchain: String::new(),
+        };
+        let study = Study::new(&Config::from_toml(text, "t.toml").unwrap(), program).unwrap();
+        let n = study.schedule.len();
+        let states: Vec<CaseState> = study
+            .cases
+            .iter()
+            .map(|c| CaseState::new(&study.fingerprint, &c.name, study.blocks, n))
+            .collect();
+        let m = manifest(&study, &states, Status::Running, 0..2, None, Vec::new());
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("run");
+        drop(RunDir::create(&dir, &study, &m, &states, false).unwrap());
+        let set = Dataset::open(&dir).unwrap();
+        assert!(set.has_states());
+        let deltas: Vec<Option<f64>> = set.data.cases.iter().map(|c| c.delta()).collect();
+        assert_eq!(deltas, [Some(0.5), Some(1.0)]);
+        let fams = crate::data::families::families(&set.data);
+        assert_eq!(fams.len(), 1);
+        assert_eq!(fams[0].key, "tabulated_chi_2");
+        assert_eq!(set.data.step_cases().len(), 2);
+    }
+}

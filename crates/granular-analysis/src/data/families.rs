@@ -9,7 +9,7 @@
 
 use granular_core::restitution::Law;
 
-use super::format::key_number;
+use super::text::key_number;
 use super::{CaseData, StudyData};
 
 /// One family of cases.

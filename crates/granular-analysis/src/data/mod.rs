@@ -13,7 +13,7 @@
 //! | [`read`] | a case's typed tables from numeric tables (files or memory) |
 //! | [`dataset`] | [`Dataset`]: a run directory with its jackknife replicas |
 //! | [`families`] | families of cases that differ only in `delta` |
-//! | [`format`] | numbers as text (reports, family names) |
+//! | [`text`] | numbers as text (reports, family names) |
 //!
 //! A missing table file is not an error (the field is `None`, and the analyses that
 //! need it say so); a table that exists but cannot be parsed, or lacks a column, is.
@@ -29,9 +29,9 @@
 pub mod correlations;
 pub mod dataset;
 pub mod families;
-pub mod format;
 pub mod read;
 pub mod tables;
+pub mod text;
 
 use granular_core::restitution::Law;
 use granular_ensemble::config::ContactScale;

@@ -106,10 +106,10 @@ pub fn verdict(e: &Estimate, stat: Option<f64>, syst: Option<f64>) -> Verdict {
     if d.abs() <= 2.0 && c > wide {
         return not(format!(
             "the combined uncertainty {} (statistical {}, systematic {}) exceeds max(25% of the paper's value, 0.1) = {}: agreement within it would mean nothing",
-            crate::data::format::short(c),
-            stat.map_or("—".into(), crate::data::format::short),
-            syst.map_or("—".into(), crate::data::format::short),
-            crate::data::format::short(wide)
+            crate::data::text::short(c),
+            stat.map_or("—".into(), crate::data::text::short),
+            syst.map_or("—".into(), crate::data::text::short),
+            crate::data::text::short(wide)
         ));
     }
     if d.abs() <= 2.0 {

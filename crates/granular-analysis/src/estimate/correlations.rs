@@ -30,7 +30,7 @@ use super::selection::{CurveRef, Measure, Rule};
 use super::types::Kind;
 use super::types::{Flaw, Part, Range};
 use crate::data::correlations::{BinnedRow, BinnedRows, Field};
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::data::{CaseData, StudyData};
 use crate::fit::Anchor;
 use crate::fit::porod::{
@@ -475,36 +475,8 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
             lo,
             hi,
         };
-        let mut p = if free {
-            let Some(f) = cusp_free(&rows, lo, hi) else {
-                continue;
-            };
-            let mut p = Part::new(Some(&case.name), None, f.theta, f.theta_se);
-            p.quality = Some(f.chi2_dof);
-            p.other.push(("c".into(), f.floor));
-            p.other.push(("spike".into(), rows[0].mean - f.floor));
-            p.range = Some(Range {
-                variable: "r".into(),
-                lo,
-                hi,
-                points: f.points,
-            });
-            judge_floor_fit(&mut p, &f);
-            p
-        } else {
-            let Some(f) = cusp_fit(&rows, lo, hi) else {
-                continue;
-            };
-            let mut p = Part::new(Some(&case.name), None, f.slope, f.slope_se);
-            p.range = Some(Range {
-                variable: "r".into(),
-                lo,
-                hi,
-                points: f.dof + 2,
-            });
-            p.quality = Some(f.chi2_dof());
-            a.judge_fit(&mut p, &f, lo, hi, true);
-            p
+        let Some(mut p) = cusp_part(a, &case.name, &rows, free, (lo, hi)) else {
+            continue;
         };
         p.other.push(("t".into(), t));
         p.other.push(("L".into(), l));
@@ -524,6 +496,44 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
 }
 
 /// The status rules of a floor-and-power fit.
+/// One time's cusp fit over `r` in `lo..=hi`, judged: the fit with a free constant
+/// (`free`) or the plain fit of `ln(C(0) - C(r))`.
+fn cusp_part(
+    a: &Pass<'_>,
+    case: &str,
+    rows: &[BinnedRow],
+    free: bool,
+    (lo, hi): (f64, f64),
+) -> Option<Part> {
+    if free {
+        let f = cusp_free(rows, lo, hi)?;
+        let mut p = Part::new(Some(case), None, f.theta, f.theta_se);
+        p.quality = Some(f.chi2_dof);
+        p.other.push(("c".into(), f.floor));
+        p.other.push(("spike".into(), rows[0].mean - f.floor));
+        p.range = Some(Range {
+            variable: "r".into(),
+            lo,
+            hi,
+            points: f.points,
+        });
+        judge_floor_fit(&mut p, &f);
+        Some(p)
+    } else {
+        let f = cusp_fit(rows, lo, hi)?;
+        let mut p = Part::new(Some(case), None, f.slope, f.slope_se);
+        p.range = Some(Range {
+            variable: "r".into(),
+            lo,
+            hi,
+            points: f.dof + 2,
+        });
+        p.quality = Some(f.chi2_dof());
+        a.judge_fit(&mut p, &f, lo, hi, true);
+        Some(p)
+    }
+}
+
 fn judge_floor_fit(p: &mut Part, f: &crate::fit::porod::FloorTail) {
     if f.at_edge {
         p.unreliable(
@@ -626,38 +636,10 @@ fn breakdowns(a: &mut Pass<'_>) {
         .collect();
     let mut points = Vec::new();
     for (name, delta) in &step {
-        let key = Key::of_case(I::POROD_BREAKDOWN, name);
-        let mut d = Draft::new(
-            key.clone(),
-            &format!(
-                "time after which the occupation length L_phi(t) (first zero of C_phi) exceeds {BREAKDOWN_BOXES} boxes at every later observation (a gas of point clusters stays below one box), log-log interpolation"
-            ),
-        );
-        d.e.symbol = format!("t_P(delta={delta})");
-        let width = tables(a.data, name, Field::Occupation)
-            .ok()
-            .and_then(|c| c.times().first().and_then(|&t| box_width(&c.at(t))));
-        match width {
-            Some(w) => {
-                let m = CorrMeasure::Breakdown {
-                    case: name.clone(),
-                    field: Field::Occupation,
-                    level: BREAKDOWN_BOXES * w,
-                };
-                match m.run(a.data) {
-                    Ok((t, se)) => {
-                        d.add(Part::new(Some(name), None, t, se), Measure::Correlation(m));
-                        points.push((*delta, key.clone(), se / t));
-                    }
-                    Err(why) => d.skip(format!("{name}: {why}")),
-                }
-            }
-            None => d.skip(format!("{name}: no occupation correlation table")),
-        }
-        a.finish(d);
+        points.extend(breakdown_time(a, name, *delta));
         let (Some(t1), Some(tp)) = (
             a.get(Key::of_case(I::T1, name)).cloned(),
-            a.get(key).cloned(),
+            a.get(Key::of_case(I::POROD_BREAKDOWN, name)).cloned(),
         ) else {
             continue;
         };
@@ -671,45 +653,7 @@ fn breakdowns(a: &mut Pass<'_>) {
         e.symbol = format!("t_P/t1(delta={delta})");
         a.push(e, rule);
     }
-    let mut d = Draft::new(
-        I::POROD_BREAKDOWN_DELTA_EXPONENT,
-        "weighted least-squares line of ln t_P vs ln delta over the step cases with a breakdown time",
-    );
-    if points.len() < 2 {
-        d.e.insufficient(&format!(
-            "{} delta(s) with a Porod breakdown time; the line needs two",
-            points.len()
-        ));
-        a.push(d.e, Rule::Nothing);
-    } else {
-        let m = Measure::LineThrough {
-            points: points.clone(),
-        };
-        let values = |k: &Key| a.value(k.clone());
-        if let Ok(super::selection::Outcome::Fit(f, _)) = m.run(a.data, a.cfg, &values) {
-            let mut p = Part::new(None, None, f.slope, f.slope_se);
-            p.range = Some(Range {
-                variable: "delta".into(),
-                lo: points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
-                hi: points.iter().map(|p| p.0).fold(0.0, f64::max),
-                points: points.len(),
-            });
-            p.quality = Some(f.chi2_dof());
-            p.other.push(("amplitude_ln".into(), f.intercept));
-            if points.len() < 3 {
-                p.unreliable(
-                    Flaw::TooFewCurves,
-                    "only two deltas: the line is not tested".into(),
-                );
-            } else if f.weighted && f.chi2_dof() > crate::fit::chi2_dof_limit(f.dof) {
-                p.unreliable(Flaw::PoorFit, format!("chi2/dof = {:.2}", f.chi2_dof()));
-            }
-            d.add(p, m);
-        } else {
-            d.skip("the breakdown times do not determine a line".into());
-        }
-        a.finish(d);
-    }
+    breakdown_exponent(a, &points);
     if let (Some(p), Some(t)) = (
         a.get(I::POROD_BREAKDOWN_DELTA_EXPONENT).cloned(),
         a.get(I::T1_DELTA_EXPONENT).cloned(),
@@ -722,6 +666,85 @@ fn breakdowns(a: &mut Pass<'_>) {
         );
         a.push(e, rule);
     }
+}
+
+/// `t_P[<case>]`; returns `(delta, key, relative error)` of a case that has one, a
+/// point of the line `ln t_P` against `ln delta`.
+fn breakdown_time(a: &mut Pass<'_>, name: &str, delta: f64) -> Option<(f64, Key, f64)> {
+    let key = Key::of_case(I::POROD_BREAKDOWN, name);
+    let mut d = Draft::new(
+        key.clone(),
+        &format!(
+            "time after which the occupation length L_phi(t) (first zero of C_phi) exceeds {BREAKDOWN_BOXES} boxes at every later observation (a gas of point clusters stays below one box), log-log interpolation"
+        ),
+    );
+    d.e.symbol = format!("t_P(delta={delta})");
+    let width = tables(a.data, name, Field::Occupation)
+        .ok()
+        .and_then(|c| c.times().first().and_then(|&t| box_width(&c.at(t))));
+    let mut point = None;
+    match width {
+        Some(w) => {
+            let m = CorrMeasure::Breakdown {
+                case: name.to_string(),
+                field: Field::Occupation,
+                level: BREAKDOWN_BOXES * w,
+            };
+            match m.run(a.data) {
+                Ok((t, se)) => {
+                    d.add(Part::new(Some(name), None, t, se), Measure::Correlation(m));
+                    point = Some((delta, key, se / t));
+                }
+                Err(why) => d.skip(format!("{name}: {why}")),
+            }
+        }
+        None => d.skip(format!("{name}: no occupation correlation table")),
+    }
+    a.finish(d);
+    point
+}
+
+/// `porod_breakdown_delta_exponent`: the line through the breakdown times.
+fn breakdown_exponent(a: &mut Pass<'_>, points: &[(f64, Key, f64)]) {
+    let mut d = Draft::new(
+        I::POROD_BREAKDOWN_DELTA_EXPONENT,
+        "weighted least-squares line of ln t_P vs ln delta over the step cases with a breakdown time",
+    );
+    if points.len() < 2 {
+        d.e.insufficient(&format!(
+            "{} delta(s) with a Porod breakdown time; the line needs two",
+            points.len()
+        ));
+        a.push(d.e, Rule::Nothing);
+        return;
+    }
+    let m = Measure::LineThrough {
+        points: points.to_vec(),
+    };
+    let values = |k: &Key| a.value(k.clone());
+    if let Ok(super::selection::Outcome::Fit(f, _)) = m.run(a.data, a.cfg, &values) {
+        let mut p = Part::new(None, None, f.slope, f.slope_se);
+        p.range = Some(Range {
+            variable: "delta".into(),
+            lo: points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
+            hi: points.iter().map(|p| p.0).fold(0.0, f64::max),
+            points: points.len(),
+        });
+        p.quality = Some(f.chi2_dof());
+        p.other.push(("amplitude_ln".into(), f.intercept));
+        if points.len() < 3 {
+            p.unreliable(
+                Flaw::TooFewCurves,
+                "only two deltas: the line is not tested".into(),
+            );
+        } else if f.weighted && f.chi2_dof() > crate::fit::chi2_dof_limit(f.dof) {
+            p.unreliable(Flaw::PoorFit, format!("chi2/dof = {:.2}", f.chi2_dof()));
+        }
+        d.add(p, m);
+    } else {
+        d.skip("the breakdown times do not determine a line".into());
+    }
+    a.finish(d);
 }
 
 #[cfg(test)]

@@ -97,7 +97,7 @@ pub fn jackknife(full: &StudyData, replicas: &[StudyData]) -> (Estimates, Uncert
     jackknife_with(full, replicas, &AnalysisConfig::default())
 }
 
-/// [`jackknife`] with a configuration.
+/// [`jackknife()`] with a configuration.
 #[must_use]
 pub fn jackknife_with(
     full: &StudyData,

@@ -3,13 +3,17 @@
 //!
 //! | module | relations | ids |
 //! | --- | --- | --- |
-//! | [`crossovers`] | `t_c`, `t1 ~ delta^(-2/x1)` | `t_c[<case>]`, `t1[<case>]`, `t1_delta_exponent` |
-//! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2` |
-//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `energy_slope` |
-//! | [`fragmentation`] | `W_f = m^eta f_w(t / m^(x2/x1))` | `eta` |
-//! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `large_m_amplitude`, `large_m_exponent` |
+//! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2`, `sigma_plateau_slope`, `paper_x1`, `paper_x2_over_x1` |
+//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `energy_slope`, `energy_kink`, `uc2_delta_ratio` |
+//! | [`crossovers`] | `t_c`, `t1 ~ delta^(-2/x1)`, the rise of `W_f` | `t_c[<case>]`, `t1[<case>]`, `t1_delta_exponent`, `t_f[<case>]`, `rise_over_t1` |
+//! | [`fragmentation`] | `W_f = m^eta f_w(t / m^(x2/x1))` | `eta`, `paper_eta` |
+//! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `large_m_amplitude`, `large_m_exponent`, `paper_large_m`, `paper_alpha`, `paper_beta` |
 //! | [`correlations`] | `L(t)`, the Porod cusp and tail, the breakdown time `t_P ~ delta^p` | `corr_length_slope`, `cusp_exponent`, `tail_exponent`, `occupation_*`, `porod_breakdown*`, `check_porod_t1_exponent` |
 //! | [`checks`] | the paper's consistency relations | `check_*` |
+//!
+//! Each module declares its estimates (see [`id`]): one record each, with the name,
+//! symbol, relation, kind, the paper's value and, for a test of the paper's own
+//! collapse, its form.
 //!
 //! [`estimate_with`] takes a [`StudyData`] (never files) and runs the families in
 //! order (each sees the estimates of those before it). Every estimate is an

@@ -14,7 +14,7 @@ use super::selection::{
 use super::types::{Estimate, Flaw, Part, Range, Region, Status, find};
 use crate::collapse::{CollapseResult, ParamRange};
 use crate::data::StudyData;
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::fit::{self, Anchor, LineFit, LogPoint};
 use crate::regime::AnalysisConfig;
 use crate::regime::series::{usable, within};

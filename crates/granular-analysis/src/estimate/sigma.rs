@@ -341,6 +341,50 @@ fn x1_slope(a: &mut Pass<'_>) {
     a.finish(d);
 }
 
+/// The sizes of one case's collapse over sizes (exact `m`, by `pick_sizes`) and
+/// their curves, each for `t_c(m) <= t <= sigma_collapse_span t1(delta, m)`.
+fn size_candidates(
+    case: &crate::data::CaseData,
+    sigma: &crate::data::SizeTable,
+    cfg: &crate::regime::AnalysisConfig,
+) -> (Vec<f64>, Vec<Candidate>) {
+    let tc_of = |m: f64| coherence_time(case, m, cfg).ok();
+    let usable_after_tc = |m: f64| match tc_of(m) {
+        Some(tc) => usable(&sigma.at_size(m), cfg)
+            .iter()
+            .filter(|p| p.x() >= tc * (1.0 - 1e-9))
+            .count(),
+        None => 0,
+    };
+    let sizes = pick_sizes(
+        sigma,
+        &usable_after_tc,
+        cfg.min_collapse_size,
+        cfg.min_curve_points + 2,
+        cfg.size_ratio,
+        cfg.max_sizes,
+    );
+    let candidates = sizes
+        .iter()
+        .filter_map(|&m| {
+            Some(Candidate {
+                param: m,
+                label: format!("m={m}"),
+                curve: CurveRef::Sized {
+                    case: case.name.clone(),
+                    qty: Qty::Sigma,
+                    src: Source::Exact(m),
+                },
+                lo: tc_of(m)?,
+                hi: crossover_time_of(case, Source::Exact(m), cfg)
+                    .map_or(f64::INFINITY, |t| t.0 * cfg.sigma_collapse_span),
+                only: None,
+            })
+        })
+        .collect();
+    (sizes, candidates)
+}
+
 fn x2_over_x1(a: &mut Pass<'_>) {
     let mut d = Draft::new(
         I::X2_OVER_X1,
@@ -360,40 +404,7 @@ fn x2_over_x1(a: &mut Pass<'_>) {
             d.skip(format!("{}: no sigma.csv", case.name));
             continue;
         };
-        let tc_of = |m: f64| coherence_time(case, m, cfg).ok();
-        let usable_after_tc = |m: f64| match tc_of(m) {
-            Some(tc) => usable(&sigma.at_size(m), cfg)
-                .iter()
-                .filter(|p| p.x() >= tc * (1.0 - 1e-9))
-                .count(),
-            None => 0,
-        };
-        let sizes = pick_sizes(
-            sigma,
-            &usable_after_tc,
-            cfg.min_collapse_size,
-            cfg.min_curve_points + 2,
-            cfg.size_ratio,
-            cfg.max_sizes,
-        );
-        let candidates = sizes
-            .iter()
-            .filter_map(|&m| {
-                Some(Candidate {
-                    param: m,
-                    label: format!("m={m}"),
-                    curve: CurveRef::Sized {
-                        case: case.name.clone(),
-                        qty: Qty::Sigma,
-                        src: Source::Exact(m),
-                    },
-                    lo: tc_of(m)?,
-                    hi: crossover_time_of(case, Source::Exact(m), cfg)
-                        .map_or(f64::INFINITY, |t| t.0 * cfg.sigma_collapse_span),
-                    only: None,
-                })
-            })
-            .collect();
+        let (sizes, candidates) = size_candidates(case, sigma, cfg);
         let request = CollapseRequest {
             candidates,
             params: vec![ParamRange::new("c", 0.0, 3.0)],

@@ -5,8 +5,8 @@ use serde::Serialize;
 
 use super::id::{Key, PaperValue};
 use super::selection::Selection;
-use crate::data::format::short;
 use crate::data::same;
+use crate::data::text::short;
 use crate::regime::AnalysisConfig;
 
 /// Whether an estimate is a result.

@@ -7,7 +7,7 @@ use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, T_AXIS, figure, spread};
 use crate::data::CaseData;
 use crate::data::correlations::{BinnedRows, Field, base_times};
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::estimate::correlations::{BREAKDOWN_BOXES, LATE_FACTOR};
 use crate::estimate::{EstimateId as I, Key};
 use crate::fit::porod::{length, length_curve};
@@ -215,7 +215,6 @@ impl Builder<'_> {
             "k L_phi",
             "(S_phi(k) - F) / C_phi(0)",
         );
-        let mut b = Panel::new("cusp exponents by time (1: Porod)", T_AXIS, "cusp exponent");
         if let Some((case, label)) = self.corr_ref() {
             a.title = format!("S_phi / C_phi(0), {label}, t >= {LATE_FACTOR} t1");
             t_panel.title = format!("S_phi minus its fitted floor, {label}");
@@ -276,6 +275,15 @@ impl Builder<'_> {
             a.missing("no occupation floor fit after 4 t1 (L_phi below the grid)".into());
             t_panel.missing("no occupation floor fit after 4 t1".into());
         }
+        a.legend = Legend::LowerLeft;
+        t_panel.legend = Legend::LowerLeft;
+        figure(&FIGURES[2], vec![a, t_panel, self.cusps_by_time()])
+    }
+
+    /// Fig. 13 (c): the cusp exponents of the velocity and occupation fields by time,
+    /// with each case's `t1`.
+    fn cusps_by_time(&self) -> Panel {
+        let mut b = Panel::new("cusp exponents by time (1: Porod)", T_AXIS, "cusp exponent");
         for (i, (case, label)) in self.corr_cases().iter().enumerate() {
             for (id, tag, fill) in [
                 (I::CUSP_EXPONENT, "velocity", true),
@@ -310,9 +318,7 @@ impl Builder<'_> {
         } else {
             b.missing("no cusp exponent measured".into());
         }
-        a.legend = Legend::LowerLeft;
-        t_panel.legend = Legend::LowerLeft;
         b.legend = Legend::LowerRight;
-        figure(&FIGURES[2], vec![a, t_panel, b])
+        b
     }
 }

@@ -160,46 +160,19 @@ fn legend_pos(l: Legend) -> SeriesLabelPosition {
     }
 }
 
+/// Font sizes of a panel: title, axis labels, legend and notes.
+fn font_sizes(small: bool) -> (u32, u32, u32) {
+    if small { (13, 11, 10) } else { (18, 15, 12) }
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
     small: bool,
 ) -> Result<(), String> {
-    let (fs_title, fs_label, fs_legend) = if small { (13, 11, 10) } else { (18, 15, 12) };
-    let (w, h) = area.dim_in_pixel();
+    let (fs_title, fs_label, fs_legend) = font_sizes(small);
     let Some(((x0, x1), (y0, y1))) = bounds(p) else {
-        area.draw(&Text::new(
-            p.title.clone(),
-            (10, 10),
-            (FAMILY, fs_title).into_font(),
-        ))
-        .map_err(err)?;
-        let width = if small { 55 } else { 90 };
-        // "no data" once, then the panel's notes: why, and what else it would have said
-        let lines: Vec<String> = if p.notes.is_empty() {
-            Vec::new()
-        } else {
-            std::iter::once("no data:".to_string())
-                .chain(p.notes.iter().flat_map(|n| wrap(n, width)))
-                .collect()
-        };
-        for (i, n) in lines.iter().enumerate() {
-            area.draw(&Text::new(
-                n.clone(),
-                (10, (h / 3) as i32 + 18 * i as i32),
-                (FAMILY, fs_label).into_font().color(&RED),
-            ))
-            .map_err(err)?;
-        }
-        if p.notes.is_empty() {
-            area.draw(&Text::new(
-                "no data".to_string(),
-                ((w / 3) as i32, (h / 2) as i32),
-                (FAMILY, fs_label).into_font().color(&RED),
-            ))
-            .map_err(err)?;
-        }
-        return Ok(());
+        return draw_without_data(area, p, small);
     };
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FAMILY, fs_title))
@@ -225,76 +198,13 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(err)?;
-    let clip = |v: f64, lo: f64, hi: f64| v.clamp(lo, hi);
     for (i, s) in p.series.iter().enumerate() {
         let color = match (s.color, s.style) {
             (Some(c), _) => COLORS[c % COLORS.len()],
             (None, Style::Guide | Style::Line) => BLACK,
             (None, _) => COLORS[i % COLORS.len()],
         };
-        match s.style {
-            Style::Markers | Style::Open => {
-                let bars: Vec<(f64, f64, f64, f64)> = s
-                    .points
-                    .iter()
-                    .filter(|q| q.2.is_finite() && q.2 > 0.0)
-                    .map(|&(x, y, e)| (x, clip(y - e, y0, y1), y, clip(y + e, y0, y1)))
-                    .collect();
-                chart
-                    .draw_series(bars.into_iter().map(|(x, lo, y, hi)| {
-                        ErrorBar::new_vertical(x, lo, y, hi, color.stroke_width(1), 4)
-                    }))
-                    .map_err(err)?;
-                let filled = s.style == Style::Markers;
-                let shape = move |c: (f64, f64)| {
-                    if filled {
-                        Circle::new(c, 3, color.filled())
-                    } else {
-                        Circle::new(c, 3, color.stroke_width(1))
-                    }
-                };
-                let drawn = chart
-                    .draw_series(s.points.iter().map(|&(x, y, _)| shape((x, y))))
-                    .map_err(err)?;
-                if !s.label.is_empty() {
-                    drawn.label(&s.label).legend(move |(x, y)| {
-                        if filled {
-                            Circle::new((x + 8, y), 3, color.filled())
-                        } else {
-                            Circle::new((x + 8, y), 3, color.stroke_width(1))
-                        }
-                    });
-                }
-            }
-            Style::Line => {
-                let drawn = chart
-                    .draw_series(LineSeries::new(
-                        s.points.iter().map(|&(x, y, _)| (x, y)),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(err)?;
-                if !s.label.is_empty() {
-                    drawn.label(&s.label).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-                    });
-                }
-            }
-            Style::Guide => {
-                let drawn = chart
-                    .draw_series(DashedLineSeries::new(
-                        s.points.iter().map(|&(x, y, _)| (x, y)),
-                        6,
-                        4,
-                        color.stroke_width(1),
-                    ))
-                    .map_err(err)?;
-                if !s.label.is_empty() {
-                    drawn.label(&s.label).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(1))
-                    });
-                }
-            }
-        }
+        draw_series(&mut chart, s, color, (y0, y1))?;
     }
     chart
         .configure_series_labels()
@@ -313,6 +223,126 @@ fn draw_panel<DB: DrawingBackend>(
             (FAMILY, fs_legend).into_font().color(&RGBColor(150, 0, 0)),
         ))
         .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// A panel without data: its title, "no data" once, then its notes (why, and what
+/// else it would have said).
+fn draw_without_data<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    small: bool,
+) -> Result<(), String> {
+    let (fs_title, fs_label, _) = font_sizes(small);
+    let (w, h) = area.dim_in_pixel();
+    area.draw(&Text::new(
+        p.title.clone(),
+        (10, 10),
+        (FAMILY, fs_title).into_font(),
+    ))
+    .map_err(err)?;
+    let width = if small { 55 } else { 90 };
+    let lines: Vec<String> = if p.notes.is_empty() {
+        Vec::new()
+    } else {
+        std::iter::once("no data:".to_string())
+            .chain(p.notes.iter().flat_map(|n| wrap(n, width)))
+            .collect()
+    };
+    for (i, n) in lines.iter().enumerate() {
+        area.draw(&Text::new(
+            n.clone(),
+            (10, (h / 3) as i32 + 18 * i as i32),
+            (FAMILY, fs_label).into_font().color(&RED),
+        ))
+        .map_err(err)?;
+    }
+    if p.notes.is_empty() {
+        area.draw(&Text::new(
+            "no data".to_string(),
+            ((w / 3) as i32, (h / 2) as i32),
+            (FAMILY, fs_label).into_font().color(&RED),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// One series in its style: markers with error bars (clipped to the panel's `y`
+/// range), a solid line or a dashed guide, with its legend entry when labelled.
+fn draw_series<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    s: &super::panel::Series,
+    color: RGBColor,
+    (y0, y1): (f64, f64),
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    match s.style {
+        Style::Markers | Style::Open => {
+            let bars: Vec<(f64, f64, f64, f64)> = s
+                .points
+                .iter()
+                .filter(|q| q.2.is_finite() && q.2 > 0.0)
+                .map(|&(x, y, e)| (x, (y - e).clamp(y0, y1), y, (y + e).clamp(y0, y1)))
+                .collect();
+            chart
+                .draw_series(bars.into_iter().map(|(x, lo, y, hi)| {
+                    ErrorBar::new_vertical(x, lo, y, hi, color.stroke_width(1), 4)
+                }))
+                .map_err(err)?;
+            let filled = s.style == Style::Markers;
+            let shape = move |c: (f64, f64)| {
+                if filled {
+                    Circle::new(c, 3, color.filled())
+                } else {
+                    Circle::new(c, 3, color.stroke_width(1))
+                }
+            };
+            let drawn = chart
+                .draw_series(s.points.iter().map(|&(x, y, _)| shape((x, y))))
+                .map_err(err)?;
+            if !s.label.is_empty() {
+                drawn.label(&s.label).legend(move |(x, y)| {
+                    if filled {
+                        Circle::new((x + 8, y), 3, color.filled())
+                    } else {
+                        Circle::new((x + 8, y), 3, color.stroke_width(1))
+                    }
+                });
+            }
+        }
+        Style::Line => {
+            let drawn = chart
+                .draw_series(LineSeries::new(
+                    s.points.iter().map(|&(x, y, _)| (x, y)),
+                    color.stroke_width(2),
+                ))
+                .map_err(err)?;
+            if !s.label.is_empty() {
+                drawn.label(&s.label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                });
+            }
+        }
+        Style::Guide => {
+            let drawn = chart
+                .draw_series(DashedLineSeries::new(
+                    s.points.iter().map(|&(x, y, _)| (x, y)),
+                    6,
+                    4,
+                    color.stroke_width(1),
+                ))
+                .map_err(err)?;
+            if !s.label.is_empty() {
+                drawn.label(&s.label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(1))
+                });
+            }
+        }
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use super::{
     Builder, FigureInfo, T_AXIS, figure, fit_label, in_range, paper_guide, part_line, pts,
 };
 use crate::data::StudyData;
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::estimate::{EstimateId as I, Status};
 use crate::regime::series::Qty;
 use crate::theory;
@@ -140,34 +140,7 @@ impl Builder<'_> {
                 );
             }
         }
-        if let Some((lo, hi)) = p.xrange() {
-            let k = theory::sticky_energy();
-            p.line(
-                format!("sticky gas E t^(2/3) = {k:.4} (exact)"),
-                vec![(lo, k), (hi, k)],
-                Style::Guide,
-                None,
-            );
-            // Haff's law E0 / (1 + t/t0)^2 for the first step case
-            if let Some(h) = haff(self.data) {
-                let ymin = p.yrange().map_or(0.0, |r| r.0) * 0.7;
-                let curve: Vec<(f64, f64)> = (0..=60)
-                    .map(|i| lo * (hi / lo).powf(f64::from(i) / 60.0))
-                    .map(|t| (t, h.e0 / (1.0 + t / h.t0).powi(2) * t.powf(2.0 / 3.0)))
-                    .take_while(|&(_, y)| y >= ymin)
-                    .collect();
-                p.line(
-                    format!(
-                        "Haff E0/(1+t/t0)^2, t0 = {} (r0 = {})",
-                        short(h.t0),
-                        short(h.r0)
-                    ),
-                    curve,
-                    Style::Guide,
-                    Some(9),
-                );
-            }
-        }
+        energy_guides(&mut p, self.data);
         let cases = if p.has_data() { self.cases } else { &[] };
         for (case, delta) in cases {
             if let Some(tc) = self.crossover(I::TC, case) {
@@ -186,6 +159,39 @@ impl Builder<'_> {
         }
         p.legend = Legend::LowerRight;
         figure(&FIGURES[2], vec![p])
+    }
+}
+
+/// The energy figure's guides over the data's time range: the sticky gas's
+/// `E t^(2/3)` and Haff's law of the first case with a known `r0`.
+fn energy_guides(p: &mut Panel, data: &StudyData) {
+    if let Some((lo, hi)) = p.xrange() {
+        let k = theory::sticky_energy();
+        p.line(
+            format!("sticky gas E t^(2/3) = {k:.4} (exact)"),
+            vec![(lo, k), (hi, k)],
+            Style::Guide,
+            None,
+        );
+        // Haff's law E0 / (1 + t/t0)^2 for the first step case
+        if let Some(h) = haff(data) {
+            let ymin = p.yrange().map_or(0.0, |r| r.0) * 0.7;
+            let curve: Vec<(f64, f64)> = (0..=60)
+                .map(|i| lo * (hi / lo).powf(f64::from(i) / 60.0))
+                .map(|t| (t, h.e0 / (1.0 + t / h.t0).powi(2) * t.powf(2.0 / 3.0)))
+                .take_while(|&(_, y)| y >= ymin)
+                .collect();
+            p.line(
+                format!(
+                    "Haff E0/(1+t/t0)^2, t0 = {} (r0 = {})",
+                    short(h.t0),
+                    short(h.r0)
+                ),
+                curve,
+                Style::Guide,
+                Some(9),
+            );
+        }
     }
 }
 

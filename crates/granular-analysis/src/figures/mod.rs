@@ -36,7 +36,7 @@ pub use draw::{PANEL, figure_size, panel_width, render};
 pub use growth::{Haff, haff};
 pub use panel::{Figure, Legend, Panel, Series, Style};
 
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::data::{CaseData, Curve, StudyData, same};
 use crate::error::AnalysisError;
 use crate::estimate::{EstimateId as I, Estimates, Key, Part, Status};

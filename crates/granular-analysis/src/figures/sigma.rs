@@ -5,8 +5,8 @@ use super::{
     Builder, FigureInfo, NO_STEP, T_AXIS, figure, fit_label, in_range, paper_guide, part_line, pts,
     reason, scaled,
 };
-use crate::data::format::short;
 use crate::data::same;
+use crate::data::text::short;
 use crate::estimate::EstimateId as I;
 use crate::regime::series::{Qty, size_series};
 

@@ -4,9 +4,9 @@
 use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, NO_STEP, figure, in_range, part_line, pts, reason, scaled};
 use super::{first_used, spread};
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::data::{CaseData, Curve, same};
-use crate::estimate::{EstimateId as I, Status};
+use crate::estimate::{EstimateId as I, Region, Status};
 use crate::regime::rules::{fixed_time, large_region};
 use crate::regime::series::{n_curve, n_times};
 use crate::theory;
@@ -80,7 +80,6 @@ impl Builder<'_> {
     }
 
     pub(crate) fn fig8(&self) -> Figure {
-        let mc = self.mc();
         let mut pa = Panel::new("(a) own large-m collapse", "m / t^b", "t^a N(m,t)");
         let mut pb = Panel::new(
             "(b) sticky-gas scaling t^(4/3) N vs m / t^(2/3)",
@@ -124,6 +123,43 @@ impl Builder<'_> {
                 reason(self.est, I::LARGE_M_AMPLITUDE)
             )),
         }
+        self.large_m_curves(case, own, &regions, &times, [&mut pa, &mut pb]);
+        if let Some((lo, hi)) = pb.xrange() {
+            let curve: Vec<(f64, f64)> = (0..80)
+                .map(|i| lo * (hi / lo).powf(f64::from(i) / 79.0))
+                .filter_map(|z| drawn_sticky_scaling(z).map(|f| (z, f)))
+                .collect();
+            pb.line(
+                "sticky gas f(z), exact (aggregates)".into(),
+                curve,
+                Style::Guide,
+                None,
+            );
+        }
+        pb.notes.push(
+            "filled: the own collapse's region (m > 2 m*, compact); f(z) is the exact aggregate distribution, not fitted"
+                .into(),
+        );
+        if !pb.has_data() {
+            pb.missing(format!("no size distribution for {}", case.name));
+        }
+        pa.legend = Legend::LowerLeft;
+        pb.legend = Legend::LowerLeft;
+        figure(&FIGURES[1], vec![pa, pb])
+    }
+
+    /// Fig. 8's curves at each time: (a) scaled by the own collapse's exponents `own`,
+    /// (b) by the sticky gas's; filled where the own collapse's region (or, without
+    /// one, the large-m rule after `t_c`) holds them.
+    fn large_m_curves(
+        &self,
+        case: &CaseData,
+        own: Option<(f64, f64)>,
+        regions: &[Region],
+        times: &[f64],
+        [pa, pb]: [&mut Panel; 2],
+    ) {
+        let mc = self.mc();
         let tc = self.crossover(I::TC, case);
         for (i, &t) in times.iter().enumerate() {
             let cv = n_curve(case, t);
@@ -156,33 +192,20 @@ impl Builder<'_> {
                 &|x| used(x / f),
             );
         }
-        if let Some((lo, hi)) = pb.xrange() {
-            let curve: Vec<(f64, f64)> = (0..80)
-                .map(|i| lo * (hi / lo).powf(f64::from(i) / 79.0))
-                .filter_map(|z| drawn_sticky_scaling(z).map(|f| (z, f)))
-                .collect();
-            pb.line(
-                "sticky gas f(z), exact (aggregates)".into(),
-                curve,
-                Style::Guide,
-                None,
-            );
-        }
-        pb.notes.push(
-            "filled: the own collapse's region (m > 2 m*, compact); f(z) is the exact aggregate distribution, not fitted"
-                .into(),
-        );
-        if !pb.has_data() {
-            pb.missing(format!("no size distribution for {}", case.name));
-        }
-        pa.legend = Legend::LowerLeft;
-        pb.legend = Legend::LowerLeft;
-        figure(&FIGURES[1], vec![pa, pb])
     }
 
     pub(crate) fn fig9(&self) -> Figure {
-        let mc = self.mc();
         let tau = self.est.get(I::TAU).and_then(|e| e.value);
+        let pa = self.own_small_m_t();
+        let pb = self.own_small_m_delta(tau);
+        let (qa, qb) = (self.paper_small_m_t(), self.paper_small_m_delta());
+        figure(&FIGURES[2], vec![qa, pa, qb, pb])
+    }
+
+    /// Fig. 9 (b): the own small-m collapse in `t` at the reference delta (or the
+    /// nearest delta that has one), with the `-tau` line.
+    fn own_small_m_t(&self) -> Panel {
+        let mc = self.mc();
         let mut pa = Panel::new("(b) own small-m collapse in t", "m / t^b", "t^alpha N(m,t)");
         // the reference delta when its collapse exists, else the nearest delta with one
         let with_part = self
@@ -243,6 +266,13 @@ impl Builder<'_> {
             )),
         }
         pa.legend = Legend::LowerLeft;
+        pa
+    }
+
+    /// Fig. 9 (d): the own small-m collapse in `delta` at its fixed time, with the
+    /// `-tau` line.
+    fn own_small_m_delta(&self, tau: Option<f64>) -> Panel {
+        let mc = self.mc();
         let mut pb = Panel::new(
             "(d) own small-m collapse in delta",
             "m / delta^b'",
@@ -293,8 +323,7 @@ impl Builder<'_> {
             None => pb.missing(format!("beta not estimated: {}", reason(self.est, I::BETA))),
         }
         pb.legend = Legend::LowerLeft;
-        let (qa, qb) = (self.paper_small_m_t(), self.paper_small_m_delta());
-        figure(&FIGURES[2], vec![qa, pa, qb, pb])
+        pb
     }
 
     /// The paper's test in words: `S` at its exponents beside the best free `S`.

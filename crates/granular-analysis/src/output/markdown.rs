@@ -3,7 +3,7 @@
 //! the methods and the figures. One function per section.
 
 use super::{AnalysisOutput, ClaimRow, Row, pm};
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::estimate::jackknife::UncertaintyMethod;
 use crate::estimate::{EstimateId, Kind, Part, Status, Verdict};
 

@@ -12,7 +12,7 @@ use granular_core::restitution::Law;
 use granular_ensemble::rundir::Status as RunStatus;
 use granular_ensemble::saved::SavedRun;
 
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::data::{CaseData, Dataset, StudyData};
 use crate::error::AnalysisError;
 use crate::estimate::claims;
@@ -147,7 +147,7 @@ impl AnalysisOutput {
 #[serde(untagged)]
 pub enum LawSummary {
     /// The law as recorded in the manifest.
-    Law(Law),
+    Law(Box<Law>),
     /// A soft or tabulated law by its contact's scales.
     Contact {
         /// `soft` or `tabulated`.
@@ -169,7 +169,7 @@ impl LawSummary {
                 delta: case.delta(),
                 chi: case.chi(),
             },
-            law => LawSummary::Law(law),
+            law => LawSummary::Law(Box::new(law)),
         }
     }
 }
@@ -380,6 +380,29 @@ pub fn write_outputs(dir: &Path, out: &AnalysisOutput) -> Result<Vec<PathBuf>, A
 #[cfg(test)]
 mod tests {
     use super::pm;
+
+    #[test]
+    fn a_case_law_reads_as_its_record_or_by_its_contact() {
+        use super::{CaseData, LawSummary};
+        use granular_core::restitution::{Law, Tabulated};
+        use granular_ensemble::config::ContactScale;
+        let step = CaseData::empty(
+            "delta_0.004",
+            Law::Step {
+                r0: 0.1,
+                delta: 0.004,
+            },
+        );
+        let json = |c: &CaseData| serde_json::to_string(&LawSummary::of(c)).unwrap_or_default();
+        assert_eq!(json(&step), r#"{"law":"step","r0":0.1,"delta":0.004}"#);
+        let points = Tabulated::new(&[0.1, 1.0], &[0.9, 0.5]).unwrap_or_else(|e| panic!("{e}"));
+        let mut tab = CaseData::empty("tabulated_chi_2_delta_0.5", Law::Tabulated(points));
+        tab.contact = Some(ContactScale {
+            chi: 2.0,
+            delta: 0.5,
+        });
+        assert_eq!(json(&tab), r#"{"law":"tabulated","delta":0.5,"chi":2.0}"#);
+    }
 
     #[test]
     fn value_and_error_share_their_last_digit() {

@@ -3,7 +3,7 @@
 //! collapse (the definitions are in the parent module's docs).
 
 use super::{Crossing, compact_up_to, crossover_size, falls_below};
-use crate::data::format::short;
+use crate::data::text::short;
 use crate::data::{CaseData, StudyData, same};
 use crate::fit::LogPoint;
 use crate::regime::AnalysisConfig;

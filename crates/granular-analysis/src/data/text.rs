@@ -2,7 +2,7 @@
 //! in the names of case families (`soft_chi_0.2`).
 //!
 //! ```
-//! use granular_analysis::data::format::{key_number, short};
+//! use granular_analysis::data::text::{key_number, short};
 //! assert_eq!(short(2.718281828), "2.7183");
 //! assert_eq!(short(16384.0), "16384");
 //! assert_eq!(short(1.5e-5), "1.500e-5");
