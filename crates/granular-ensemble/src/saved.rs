@@ -185,7 +185,7 @@ mod tests {
     fn study() -> Study {
         let text = "version = 1\n[system]\nn = 50\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
                     delta = [0.01, 0.02]\n[ensemble]\nrealizations = 4\nseed = 5\nblocks = 2\n\
-                    [observe]\ntimes = { kind = \"powers_of_two\", t_max = 4 }\n";
+                    [observe]\ntimes = { kind = \"powers_of_two\", t_min = 0.0625, t_max = 4, per_octave = 8 }\n";
         let program = ProgramInfo {
             name: "granular".into(),
             version: "0".into(),
@@ -213,6 +213,10 @@ mod tests {
         let names: Vec<&str> = run.cases().iter().map(|c| c.name.as_str()).collect();
         assert_eq!(names, ["delta_0.01", "delta_0.02"]);
         assert_eq!(run.manifest().status, Status::Running);
+        // every time read back to the bit (0.0625 2^(6/8) = 0.10511205190671433 read as
+        // ...431 without exact float parsing)
+        assert_eq!(run.manifest().schedule.times, s.schedule.times());
+        assert_eq!(run.study().schedule.times(), s.schedule.times());
         assert_eq!(run.entry("delta_0.02").unwrap().realizations_done, 0);
         assert_eq!(run.states().unwrap().unwrap().len(), 2);
         let case = &run.cases()[1];
