@@ -10,14 +10,13 @@
 //! | `energy_slope` | slope of `E` vs `t` | `t >= t_c` |
 
 use super::id::{Declaration, EstimateId, paper};
-use super::types::Kind;
+use super::types::{Kind, Part};
 use granular_observe::table_id::TableId;
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
 use super::pass::{Draft, FitRequest, Pass};
 use super::selection::{CurveRef, Measure, Outcome, Pick};
-use super::types::Part;
 use crate::data::CaseData;
 use crate::fit::{Anchor, LogPoint};
 use crate::regime::rules::coherence_time;
