@@ -15,6 +15,7 @@
 pub mod clusters;
 pub mod correlations;
 pub mod exact;
+pub mod jackknife;
 pub mod observer;
 pub mod rate_tables;
 pub mod rates;

@@ -8,7 +8,7 @@
 
 use crate::table::Table;
 use crate::table_id::{Layout, TableId};
-use crate::tables::{Context, exact_count, ratio, tt};
+use crate::tables::{Context, bins, exact_count, ratio, total, tt};
 use crate::tally::{Tally, TimeTally, TransitionTally};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -38,10 +38,18 @@ fn fragmented(m: u32, x: &TransitionTally) -> u64 {
     x.to.range(..m).map(|(_, c)| *c).sum()
 }
 
-/// A closure whose result borrows from its argument (for the borrow checker).
-fn picker<F: for<'x> Fn(&'x Tally) -> Option<&'x Transitions>>(f: F) -> F {
-    f
+/// The clusters of sizes `lo..=hi` whose successor was seen, `(size, clusters)`.
+fn successors_in(
+    t: Option<&Transitions>,
+    lo: u32,
+    hi: u32,
+) -> impl Iterator<Item = (u32, u64)> + '_ {
+    t.into_iter()
+        .flat_map(move |t| t.range(lo..=hi).map(|(m, tr)| (*m, seen(tr))))
 }
+
+/// The transitions a rate set records at a time.
+type TransitionsOf<'f> = dyn for<'t> Fn(&'t TimeTally) -> Option<&'t Transitions> + 'f;
 
 /// The rate tables of `rows`, from the transitions `get` picks at a time.
 #[must_use]
@@ -49,7 +57,7 @@ pub fn rate_tables(
     ctx: &Context<'_>,
     rows: &RateRows,
     live: &[&Tally],
-    get: &dyn Fn(&TimeTally) -> Option<&Transitions>,
+    get: &TransitionsOf<'_>,
 ) -> Vec<(TableId, Table)> {
     let mut trans = Table::new(Layout::Transitions.columns());
     let mut frag = Table::new(Layout::Rates.columns());
@@ -62,75 +70,67 @@ pub fn rate_tables(
             continue;
         };
         let head = [ctx.times[i], from, to];
-        let at = picker(|b: &Tally| get(tt(b, i)));
-        let one = |b: &Tally, m: u32| at(b).and_then(|x| x.get(&m)).cloned().unwrap_or_default();
+        let one = |b: &Tally, m: u32| {
+            get(tt(b, i))
+                .and_then(|x| x.get(&m))
+                .cloned()
+                .unwrap_or_default()
+        };
         let ms: BTreeSet<u32> = (live.iter())
-            .flat_map(|b| at(b).into_iter().flat_map(|x| x.keys().copied()))
+            .flat_map(|b| get(tt(b, i)).into_iter().flat_map(|x| x.keys().copied()))
             .collect();
         for &m in &ms {
-            let count: u64 = live.iter().map(|b| seen(&one(b, m))).sum();
+            let count = total(live, i, &|x| get(x).and_then(|t| t.get(&m)).map_or(0, seen)) as f64;
             let targets: BTreeSet<u32> =
                 live.iter().flat_map(|b| one(b, m).to.into_keys()).collect();
-            let row =
-                |mean: f64, se: f64| [&head[..], &[f64::from(m), mean, se, count as f64]].concat();
             for &target in &targets {
                 let (mean, se) = ratio(live, rate, |b| {
                     let x = one(b, m);
-                    (
-                        exact_count(x.to.get(&target).copied().unwrap_or(0)),
-                        exact_count(seen(&x)),
-                    )
+                    let c = x.to.get(&target).copied().unwrap_or(0);
+                    (exact_count(c), exact_count(seen(&x)))
                 });
-                let r = [
-                    &head[..],
-                    &[f64::from(m), f64::from(target), mean, se, count as f64],
-                ]
-                .concat();
-                trans.push(r);
+                trans.push(
+                    [
+                        &head[..],
+                        &[f64::from(m), f64::from(target), mean, se, count],
+                    ]
+                    .concat(),
+                );
             }
-            let (mean, se) = ratio(live, rate, |b| {
+            let row =
+                |(mean, se): (f64, f64)| [&head[..], &[f64::from(m), mean, se, count]].concat();
+            frag.push(row(ratio(live, rate, |b| {
                 let x = one(b, m);
                 (exact_count(fragmented(m, &x)), exact_count(seen(&x)))
-            });
-            frag.push(row(mean, se));
-            let (mean, se) = ratio(live, 1.0, |b| {
+            })));
+            split.push(row(ratio(live, 1.0, |b| {
                 let x = one(b, m);
                 (exact_count(x.split), exact_count(seen(&x)))
-            });
-            split.push(row(mean, se));
+            })));
         }
         let Some(&max) = ms.iter().next_back() else {
             continue;
         };
-        for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let sum_bin = |b: &Tally, f: &dyn Fn(u32, &TransitionTally) -> u64| -> u64 {
-                at(b).map_or(0, |x| x.range(lo..=hi).map(|(m, tr)| f(*m, tr)).sum())
+        for bin in bins(ctx, live, i, max, |x, lo, hi| successors_in(get(x), lo, hi)) {
+            let sum = |x: &TimeTally, f: &dyn Fn(u32, &TransitionTally) -> u64| -> u64 {
+                get(x).map_or(0, |t| {
+                    t.range(bin.lo..=bin.hi).map(|(m, tr)| f(*m, tr)).sum()
+                })
             };
-            let count: u64 = live.iter().map(|b| sum_bin(b, &|_, tr| seen(tr))).sum();
-            if count == 0 {
-                continue;
-            }
-            let weighted: f64 = (live.iter())
-                .flat_map(|b| at(b).into_iter().flat_map(|x| x.range(lo..=hi)))
-                .map(|(m, tr)| f64::from(*m) * seen(tr) as f64)
-                .sum();
-            let bin = [f64::from(lo), f64::from(hi), weighted / count as f64];
-            let row =
-                |mean: f64, se: f64| [&head[..], &bin[..], &[mean, se, count as f64]].concat();
-            let (mean, se) = ratio(live, rate, |b| {
+            let parts = |b: &Tally, f: &dyn Fn(u32, &TransitionTally) -> u64| {
+                let x = tt(b, i);
                 (
-                    exact_count(sum_bin(b, &fragmented)),
-                    exact_count(sum_bin(b, &|_, tr| seen(tr))),
+                    exact_count(sum(x, f)),
+                    exact_count(sum(x, &|_, tr| seen(tr))),
                 )
-            });
-            frag_b.push(row(mean, se));
-            let (mean, se) = ratio(live, 1.0, |b| {
-                (
-                    exact_count(sum_bin(b, &|_, tr| tr.split)),
-                    exact_count(sum_bin(b, &|_, tr| seen(tr))),
-                )
-            });
-            split_b.push(row(mean, se));
+            };
+            // the bin's row with the span after its time: t, t_from, t_to, m_lo, ...
+            let row = |v: (f64, f64)| {
+                let r = bin.row(v);
+                [&head[..], &r[1..]].concat()
+            };
+            frag_b.push(row(ratio(live, rate, |b| parts(b, &fragmented))));
+            split_b.push(row(ratio(live, 1.0, |b| parts(b, &|_, tr| tr.split))));
         }
     }
     vec![

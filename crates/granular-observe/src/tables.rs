@@ -4,16 +4,18 @@
 //! (for a per-realization mean, `b` counts realizations; for a per-cluster mean, `b`
 //! counts clusters). Its standard error is the jackknife over blocks:
 //! `θ_{-g} = c (A - a_g) / (B - b_g)`, `stderr^2 = (G-1)/G Σ_g (θ_{-g} - θ̄)^2` over the
-//! `G` blocks that hold at least one realization. The leave-one-out sums are formed
-//! exactly, so tables are a pure function of the block tallies. The file layout is
+//! `G` blocks that hold at least one realization ([`crate::jackknife`]). The
+//! leave-one-out sums are formed exactly, so tables are a pure function of the block
+//! tallies. The file layout is
 //! documented in `docs/run-directory.md`.
 
 use crate::correlations::tables::{CorrelationContext, correlation_tables};
 use crate::exact::ExactSum;
+use crate::jackknife;
 use crate::rates::RatePlan;
 use crate::table::Table;
 use crate::table_id::{Layout, TableId};
-use crate::tally::{SizeTally, Tally, TimeTally};
+use crate::tally::{ClusterTally, SizeTally, Tally, TimeTally};
 use std::collections::{BTreeMap, BTreeSet};
 
 pub use crate::rate_tables::RateRows;
@@ -82,39 +84,15 @@ pub(crate) fn exact_count(c: u64) -> ExactSum {
     s
 }
 
-/// A ratio estimate over blocks: `(mean, stderr)`.
+/// A ratio estimate over blocks, `scale * Σ a / Σ b`: `(mean, stderr)`
+/// ([`jackknife::ratio`]).
 pub(crate) fn ratio(
     blocks: &[&Tally],
     scale: f64,
     f: impl Fn(&Tally) -> (ExactSum, ExactSum),
 ) -> (f64, f64) {
     let parts: Vec<(ExactSum, ExactSum)> = blocks.iter().map(|b| f(b)).collect();
-    let mut a = ExactSum::default();
-    let mut b = ExactSum::default();
-    for (x, y) in &parts {
-        a.merge(x);
-        b.merge(y);
-    }
-    let mean = if b.is_zero() {
-        f64::NAN
-    } else {
-        scale * a.value() / b.value()
-    };
-    let g = parts.len();
-    if g < 2 {
-        return (mean, f64::NAN);
-    }
-    let mut loo = Vec::with_capacity(g);
-    for (x, y) in &parts {
-        let d = b.minus(y);
-        if d.is_zero() {
-            return (mean, f64::NAN);
-        }
-        loo.push(scale * a.minus(x).value() / d.value());
-    }
-    let avg = loo.iter().sum::<f64>() / g as f64;
-    let var = loo.iter().map(|v| (v - avg).powi(2)).sum::<f64>() * (g as f64 - 1.0) / g as f64;
-    (mean, var.sqrt())
+    jackknife::ratio(&parts, |a, b| scale * a / b)
 }
 
 #[inline]
@@ -155,95 +133,6 @@ pub fn replica_variant_tables(
     variants_of(ctx, kept)
 }
 
-fn variants_of<'a>(
-    ctx: &Context<'_>,
-    blocks: impl Iterator<Item = &'a Tally>,
-) -> Vec<(String, Vec<(TableId, Table)>)> {
-    let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
-    ctx.rates
-        .iter()
-        .enumerate()
-        .skip(1)
-        .map(|(r, rows)| {
-            let k = r - 1;
-            let mut out = Vec::new();
-            if rows.clusters {
-                let clusters = clusters_of(k);
-                out.extend(cluster_scalars(ctx, &live, &|x| {
-                    clusters(x).map(|c| (c.clusters, c.largest_size, c.largest_sigma))
-                }));
-                out.extend(size_tables(ctx, &live, &|x| {
-                    clusters(x).map(|c| &c.by_size)
-                }));
-            }
-            out.extend(crate::rate_tables::rate_tables(ctx, rows, &live, &|x| {
-                x.variants.get(k).map(|v| &v.transitions)
-            }));
-            (rows.name.clone().unwrap_or_default(), out)
-        })
-        .collect()
-}
-
-/// Variant `k`'s clusters at a time.
-fn clusters_of(
-    k: usize,
-) -> impl for<'x> Fn(&'x TimeTally) -> Option<&'x crate::tally::ClusterTally> {
-    move |x| x.variants.get(k).map(|v| &v.clusters)
-}
-
-/// A table of one value per observation time: `scale` times the per-realization mean of
-/// `f` (times without realizations left out).
-fn scalar_table(
-    ctx: &Context<'_>,
-    live: &[&Tally],
-    scale: f64,
-    f: &dyn Fn(&TimeTally) -> ExactSum,
-) -> Table {
-    let mut t = Table::new(Layout::Time.columns());
-    for i in 0..ctx.times.len() {
-        let r: u64 = live.iter().map(|b| tt(b, i).realizations).sum();
-        if r == 0 {
-            continue;
-        }
-        let (m, s) = ratio(live, scale, |b| (f(tt(b, i)), realizations(tt(b, i))));
-        t.push(vec![ctx.times[i], m, s, r as f64]);
-    }
-    t
-}
-
-/// At one time: Σ clusters, Σ largest size, Σ largest sigma.
-type ClusterSums = (u64, u64, ExactSum);
-
-/// The cluster count per box and the largest cluster's size and sigma, from `f`:
-/// (clusters, Σ largest size, Σ largest sigma) at a time.
-fn cluster_scalars(
-    ctx: &Context<'_>,
-    live: &[&Tally],
-    f: &dyn Fn(&TimeTally) -> Option<ClusterSums>,
-) -> Vec<(TableId, Table)> {
-    let part = |x: &TimeTally, k: usize| -> ExactSum {
-        f(x).map_or_else(ExactSum::default, |(c, size, sigma)| match k {
-            0 => exact_count(c),
-            1 => exact_count(size),
-            _ => sigma,
-        })
-    };
-    vec![
-        (
-            TableId::ClusterCount,
-            scalar_table(ctx, live, 1.0 / ctx.boxes as f64, &|x| part(x, 0)),
-        ),
-        (
-            TableId::LargestSize,
-            scalar_table(ctx, live, 1.0, &|x| part(x, 1)),
-        ),
-        (
-            TableId::LargestSigma,
-            scalar_table(ctx, live, 1.0, &|x| part(x, 2)),
-        ),
-    ]
-}
-
 /// The tables with block `left_out` removed: a delete-one-block jackknife replica, for
 /// uncertainties of quantities derived from several table entries (fits, collapses).
 #[must_use]
@@ -267,121 +156,275 @@ fn tables_of<'a>(
     blocks: impl Iterator<Item = &'a Tally>,
 ) -> Vec<(TableId, Table)> {
     let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
-    let mut out = vec![(
-        TableId::Energy,
-        scalar_table(ctx, &live, 1.0, &|x| x.energy),
-    )];
-    for (k, id) in [
-        TableId::CollisionsTotal,
-        TableId::CollisionsElastic,
-        TableId::CollisionsInelastic,
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        out.push((
-            id,
-            scalar_table(ctx, &live, 1.0, &|x| exact_count(x.collisions[k])),
-        ));
-    }
-    out.extend(cluster_scalars(ctx, &live, &|x| {
-        Some((x.clusters, x.largest_size, x.largest_sigma))
-    }));
-    out.extend(size_tables(ctx, &live, &|x| Some(&x.by_size)));
+    let live = &live[..];
+    let scalar = |id, scale, f: &dyn Fn(&TimeTally) -> ExactSum| scalar(ctx, live, id, scale, f);
+    let mut out = vec![
+        scalar(TableId::Energy, 1.0, &|x| x.energy),
+        scalar(TableId::CollisionsTotal, 1.0, &|x| {
+            exact_count(x.collisions[0])
+        }),
+        scalar(TableId::CollisionsElastic, 1.0, &|x| {
+            exact_count(x.collisions[1])
+        }),
+        scalar(TableId::CollisionsInelastic, 1.0, &|x| {
+            exact_count(x.collisions[2])
+        }),
+    ];
+    out.extend(cluster_tables(ctx, live, &|x| Clusters::Nominal(x)));
     if let Some(rows) = ctx.rates.first() {
-        out.extend(crate::rate_tables::rate_tables(ctx, rows, &live, &|x| {
+        out.extend(crate::rate_tables::rate_tables(ctx, rows, live, &|x| {
             Some(&x.transitions)
         }));
     }
-    let sticky = live
+    // sticky gas aggregates
+    if live
         .iter()
-        .any(|b| b.times.iter().any(|x| x.aggregates > 0));
-    if sticky {
-        out.extend(aggregate_tables(ctx, &live));
+        .any(|b| b.times.iter().any(|x| x.aggregates > 0))
+    {
+        out.push(scalar(TableId::AggregateDensity, 1.0 / ctx.length, &|x| {
+            exact_count(x.aggregates)
+        }));
+        out.extend(aggregate_tables(ctx, live));
     }
     if let Some(cc) = &ctx.correlations {
-        out.extend(correlation_tables(cc, ctx.times, &live));
+        out.extend(correlation_tables(cc, ctx.times, live));
     }
     out
 }
 
-/// Sums over blocks of `f` at time `i`.
-fn total(live: &[&Tally], i: usize, f: &dyn Fn(&TimeTally) -> u64) -> u64 {
+fn variants_of<'a>(
+    ctx: &Context<'_>,
+    blocks: impl Iterator<Item = &'a Tally>,
+) -> Vec<(String, Vec<(TableId, Table)>)> {
+    let live: Vec<&Tally> = blocks.filter(|b| b.realizations > 0).collect();
+    let live = &live[..];
+    (ctx.rates.iter().enumerate().skip(1))
+        .map(|(r, rows)| {
+            let k = r - 1;
+            let mut out = Vec::new();
+            if rows.clusters {
+                out.extend(cluster_tables(ctx, live, &|x| {
+                    Clusters::Variant(x.variants.get(k).map(|v| &v.clusters))
+                }));
+            }
+            out.extend(crate::rate_tables::rate_tables(ctx, rows, live, &|x| {
+                x.variants.get(k).map(|v| &v.transitions)
+            }));
+            (rows.name.clone().unwrap_or_default(), out)
+        })
+        .collect()
+}
+
+/// The clusters of one coarse graining at a time: the nominal ones (a time's own
+/// fields) or a separator variant's ([`ClusterTally`], absent where it has none).
+pub(crate) enum Clusters<'t> {
+    /// The time's nominal clusters.
+    Nominal(&'t TimeTally),
+    /// A variant's clusters.
+    Variant(Option<&'t ClusterTally>),
+}
+
+impl<'t> Clusters<'t> {
+    /// Σ clusters, Σ largest size, Σ largest sigma.
+    fn sums(&self) -> (u64, u64, ExactSum) {
+        match self {
+            Clusters::Nominal(x) => (x.clusters, x.largest_size, x.largest_sigma),
+            Clusters::Variant(Some(c)) => (c.clusters, c.largest_size, c.largest_sigma),
+            Clusters::Variant(None) => (0, 0, ExactSum::default()),
+        }
+    }
+
+    /// The clusters by size.
+    fn by_size(&self) -> Option<&'t BTreeMap<u32, SizeTally>> {
+        match self {
+            Clusters::Nominal(x) => Some(&x.by_size),
+            Clusters::Variant(c) => c.map(|c| &c.by_size),
+        }
+    }
+}
+
+/// The cluster count per box, the largest cluster's size and sigma, and the per-size
+/// tables of the clusters `pick` chooses at a time.
+fn cluster_tables(
+    ctx: &Context<'_>,
+    live: &[&Tally],
+    pick: &dyn for<'t> Fn(&'t TimeTally) -> Clusters<'t>,
+) -> Vec<(TableId, Table)> {
+    let scalar = |id, scale, f: &dyn Fn(&TimeTally) -> ExactSum| scalar(ctx, live, id, scale, f);
+    let mut out = vec![
+        scalar(TableId::ClusterCount, 1.0 / ctx.boxes as f64, &|x| {
+            exact_count(pick(x).sums().0)
+        }),
+        scalar(TableId::LargestSize, 1.0, &|x| {
+            exact_count(pick(x).sums().1)
+        }),
+        scalar(TableId::LargestSigma, 1.0, &|x| pick(x).sums().2),
+    ];
+    out.extend(size_tables(ctx, live, &|x| pick(x).by_size()));
+    out
+}
+
+/// `Σ_g f(block g at time i)`.
+pub(crate) fn total(live: &[&Tally], i: usize, f: &dyn Fn(&TimeTally) -> u64) -> u64 {
     live.iter().map(|b| f(tt(b, i))).sum()
 }
 
-/// `N(m, t)` per box, `<sigma>` and `<u_c^2>` per exact size and per size bin, from the
-/// clusters by size that `sizes` picks at a time.
-fn size_tables(
+/// A per-realization scalar: `scale * Σ f / Σ realizations` at every time with a
+/// realization.
+fn scalar(
     ctx: &Context<'_>,
     live: &[&Tally],
-    sizes: &dyn Fn(&TimeTally) -> Option<&BTreeMap<u32, SizeTally>>,
-) -> Vec<(TableId, Table)> {
-    let by = |x: &TimeTally, m: u32| sizes(x).and_then(|s| s.get(&m)).copied();
-    let mut number = Table::new(Layout::Size.columns());
-    let (mut sigma, mut uc2) = (number.clone(), number.clone());
-    let mut number_b = Table::new(Layout::Binned.columns());
-    let (mut sigma_b, mut uc2_b) = (number_b.clone(), number_b.clone());
+    id: TableId,
+    scale: f64,
+    f: &dyn Fn(&TimeTally) -> ExactSum,
+) -> (TableId, Table) {
+    let mut t = Table::new(Layout::Time.columns());
+    for (i, &time) in ctx.times.iter().enumerate() {
+        let r = total(live, i, &|x| x.realizations);
+        if r == 0 {
+            continue;
+        }
+        let (m, s) = ratio(live, scale, |b| (f(tt(b, i)), realizations(tt(b, i))));
+        t.push(vec![time, m, s, r as f64]);
+    }
+    (id, t)
+}
+
+/// One logarithmic bin of keys (sizes, masses) at one time, with samples in it.
+pub(crate) struct Bin {
+    pub(crate) lo: u32,
+    pub(crate) hi: u32,
+    /// Samples (clusters, aggregates) in the bin, over all blocks.
+    pub(crate) count: u64,
+    /// The row's first columns: `t, m_lo, m_hi, m_mean` (the sample-weighted mean key).
+    pub(crate) head: [f64; 4],
+}
+
+impl Bin {
+    /// The row `head, mean, stderr, count`.
+    pub(crate) fn row(&self, (mean, se): (f64, f64)) -> Vec<f64> {
+        [&self.head[..], &[mean, se, self.count as f64]].concat()
+    }
+}
+
+/// The bins of keys `1..=max` at time `i` that hold samples: `in_bin(x, lo, hi)` lists
+/// the `(key, samples)` of a block's tally `x` with keys in `lo..=hi`.
+pub(crate) fn bins<'t, I>(
+    ctx: &Context<'_>,
+    live: &[&'t Tally],
+    i: usize,
+    max: u32,
+    in_bin: impl Fn(&'t TimeTally, u32, u32) -> I,
+) -> Vec<Bin>
+where
+    I: Iterator<Item = (u32, u64)>,
+{
+    let mut out = Vec::new();
+    for (lo, hi) in ctx.bins.bins_up_to(max) {
+        let count: u64 = live
+            .iter()
+            .map(|b| in_bin(tt(b, i), lo, hi).map(|(_, c)| c).sum::<u64>())
+            .sum();
+        if count == 0 {
+            continue;
+        }
+        let weighted: f64 = live
+            .iter()
+            .flat_map(|b| in_bin(tt(b, i), lo, hi))
+            .map(|(m, c)| f64::from(m) * c as f64)
+            .sum();
+        let head = [
+            ctx.times[i],
+            f64::from(lo),
+            f64::from(hi),
+            weighted / count as f64,
+        ];
+        out.push(Bin {
+            lo,
+            hi,
+            count,
+            head,
+        });
+    }
+    out
+}
+
+/// The clusters of sizes `lo..=hi` in `sizes`, `(size, clusters)`.
+fn clusters_in(
+    sizes: Option<&BTreeMap<u32, SizeTally>>,
+    lo: u32,
+    hi: u32,
+) -> impl Iterator<Item = (u32, u64)> + '_ {
+    sizes
+        .into_iter()
+        .flat_map(move |s| s.range(lo..=hi).map(|(m, s)| (*m, s.clusters)))
+}
+
+/// The aggregates of masses `lo..=hi`, `(mass, aggregates)`.
+fn aggregates_in(x: &TimeTally, lo: u32, hi: u32) -> impl Iterator<Item = (u32, u64)> + '_ {
+    x.aggregate_masses.range(lo..=hi).map(|(m, c)| (*m, *c))
+}
+
+/// The clusters by size a [`Clusters`] pick gives at a time.
+type SizesOf<'f> = dyn for<'t> Fn(&'t TimeTally) -> Option<&'t BTreeMap<u32, SizeTally>> + 'f;
+
+/// `N(m,t)`, `<sigma>(m,t)`, `<u_c^2>(m,t)`, exact and binned, of the clusters by size
+/// that `sizes` picks at a time.
+fn size_tables(ctx: &Context<'_>, live: &[&Tally], sizes: &SizesOf<'_>) -> Vec<(TableId, Table)> {
     let per_box = 1.0 / ctx.boxes as f64;
-    for i in 0..ctx.times.len() {
-        let t = ctx.times[i];
+    let mut number = Table::new(Layout::Size.columns());
+    let mut sigma = number.clone();
+    let mut uc2 = number.clone();
+    let mut number_b = Table::new(Layout::Binned.columns());
+    let mut sigma_b = number_b.clone();
+    let mut uc2_b = number_b.clone();
+    let pick = |s: &SizeTally, k: usize| if k == 0 { s.sigma } else { s.uc2 };
+    let of = |x: &TimeTally, m: u32| sizes(x).and_then(|s| s.get(&m)).copied();
+    for (i, &t) in ctx.times.iter().enumerate() {
         let ms: BTreeSet<u32> = live
             .iter()
             .flat_map(|b| sizes(tt(b, i)).into_iter().flat_map(|s| s.keys().copied()))
             .collect();
+        let clusters = |x: &TimeTally, m: u32| of(x, m).map_or(0, |s| s.clusters);
         for &m in &ms {
-            let count = total(live, i, &|x| by(x, m).map_or(0, |s| s.clusters));
+            let count = total(live, i, &|x| clusters(x, m)) as f64;
             let (mean, se) = ratio(live, per_box, |b| {
-                let x = tt(b, i);
-                (
-                    exact_count(by(x, m).map_or(0, |s| s.clusters)),
-                    realizations(x),
-                )
+                (exact_count(clusters(tt(b, i), m)), realizations(tt(b, i)))
             });
-            number.push(vec![t, f64::from(m), mean, se, count as f64]);
-            for (table, pick) in [(&mut sigma, 0), (&mut uc2, 1)] {
-                let (mean, se) = ratio(live, 1.0, |b| match by(tt(b, i), m) {
-                    Some(s) => (
-                        if pick == 0 { s.sigma } else { s.uc2 },
-                        exact_count(s.clusters),
-                    ),
+            number.push(vec![t, f64::from(m), mean, se, count]);
+            for (k, table) in [&mut sigma, &mut uc2].into_iter().enumerate() {
+                let (mean, se) = ratio(live, 1.0, |b| match of(tt(b, i), m) {
+                    Some(s) => (pick(&s, k), exact_count(s.clusters)),
                     None => (ExactSum::default(), ExactSum::default()),
                 });
-                table.push(vec![t, f64::from(m), mean, se, count as f64]);
+                table.push(vec![t, f64::from(m), mean, se, count]);
             }
         }
         let Some(&max) = ms.iter().next_back() else {
             continue;
         };
-        for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let range = |x: &TimeTally| -> Vec<(u32, SizeTally)> {
-                sizes(x).map_or_else(Vec::new, |s| {
-                    s.range(lo..=hi).map(|(m, v)| (*m, *v)).collect()
-                })
-            };
-            let in_bin = |x: &TimeTally| range(x).iter().map(|(_, s)| s.clusters).sum::<u64>();
-            let count = total(live, i, &in_bin);
-            if count == 0 {
-                continue;
-            }
-            let weighted: f64 = (live.iter().flat_map(|b| range(tt(b, i))))
-                .map(|(m, s)| f64::from(m) * s.clusters as f64)
-                .sum();
-            let width = f64::from(hi - lo + 1);
-            let (mean, se) = ratio(live, 1.0 / (ctx.boxes as f64 * width), |b| {
-                (exact_count(in_bin(tt(b, i))), realizations(tt(b, i)))
-            });
-            let head = [t, f64::from(lo), f64::from(hi), weighted / count as f64];
-            number_b.push([&head[..], &[mean, se, count as f64]].concat());
-            for (table, pick) in [(&mut sigma_b, 0), (&mut uc2_b, 1)] {
-                let (mean, se) = ratio(live, 1.0, |b| {
+        let in_bin = |x: &TimeTally, lo: u32, hi: u32| -> u64 {
+            clusters_in(sizes(x), lo, hi).map(|(_, c)| c).sum()
+        };
+        for bin in bins(ctx, live, i, max, |x, lo, hi| clusters_in(sizes(x), lo, hi)) {
+            let width = f64::from(bin.hi - bin.lo + 1);
+            number_b.push(bin.row(ratio(live, 1.0 / (ctx.boxes as f64 * width), |b| {
+                (
+                    exact_count(in_bin(tt(b, i), bin.lo, bin.hi)),
+                    realizations(tt(b, i)),
+                )
+            })));
+            for (k, table) in [&mut sigma_b, &mut uc2_b].into_iter().enumerate() {
+                table.push(bin.row(ratio(live, 1.0, |b| {
                     let mut a = ExactSum::default();
-                    for (_, s) in range(tt(b, i)) {
-                        a.merge(if pick == 0 { &s.sigma } else { &s.uc2 });
+                    for (_, s) in sizes(tt(b, i))
+                        .into_iter()
+                        .flat_map(|s| s.range(bin.lo..=bin.hi))
+                    {
+                        a.merge(&pick(s, k));
                     }
-                    (a, exact_count(in_bin(tt(b, i))))
-                });
-                table.push([&head[..], &[mean, se, count as f64]].concat());
+                    (a, exact_count(in_bin(tt(b, i), bin.lo, bin.hi)))
+                })));
             }
         }
     }
@@ -395,61 +438,38 @@ fn size_tables(
     ]
 }
 
-/// The sticky gas's aggregates: density, `N(M, t)` by mass and per mass bin.
+/// Sticky gas: `N(M,t)` of aggregates per unit length, exact and binned.
 fn aggregate_tables(ctx: &Context<'_>, live: &[&Tally]) -> Vec<(TableId, Table)> {
     let per_length = 1.0 / ctx.length;
-    let density = scalar_table(ctx, live, per_length, &|x| exact_count(x.aggregates));
     let mut agg = Table::new(Layout::Mass.columns());
     let mut agg_b = Table::new(Layout::Binned.columns());
-    for i in 0..ctx.times.len() {
-        let t = ctx.times[i];
+    for (i, &t) in ctx.times.iter().enumerate() {
         let masses: BTreeSet<u32> = live
             .iter()
             .flat_map(|b| tt(b, i).aggregate_masses.keys().copied())
             .collect();
+        let of_mass = |x: &TimeTally, m: u32| x.aggregate_masses.get(&m).copied().unwrap_or(0);
         for &m in &masses {
-            let count = total(live, i, &|x| {
-                x.aggregate_masses.get(&m).copied().unwrap_or(0)
-            });
+            let count = total(live, i, &|x| of_mass(x, m));
             let (mean, se) = ratio(live, per_length, |b| {
                 let x = tt(b, i);
-                (
-                    exact_count(x.aggregate_masses.get(&m).copied().unwrap_or(0)),
-                    realizations(x),
-                )
+                (exact_count(of_mass(x, m)), realizations(x))
             });
             agg.push(vec![t, f64::from(m), mean, se, count as f64]);
         }
         let Some(&max) = masses.iter().next_back() else {
             continue;
         };
-        for (lo, hi) in ctx.bins.bins_up_to(max) {
-            let in_bin = |x: &TimeTally| {
-                x.aggregate_masses
-                    .range(lo..=hi)
-                    .map(|(_, c)| *c)
-                    .sum::<u64>()
-            };
-            let count = total(live, i, &in_bin);
-            if count == 0 {
-                continue;
-            }
-            let weighted: f64 = live
-                .iter()
-                .flat_map(|b| tt(b, i).aggregate_masses.range(lo..=hi))
-                .map(|(m, c)| f64::from(*m) * *c as f64)
-                .sum();
-            let width = f64::from(hi - lo + 1);
-            let (mean, se) = ratio(live, per_length / width, |b| {
+        for bin in bins(ctx, live, i, max, aggregates_in) {
+            let width = f64::from(bin.hi - bin.lo + 1);
+            agg_b.push(bin.row(ratio(live, per_length / width, |b| {
                 let x = tt(b, i);
-                (exact_count(in_bin(x)), realizations(x))
-            });
-            let head = [t, f64::from(lo), f64::from(hi), weighted / count as f64];
-            agg_b.push([&head[..], &[mean, se, count as f64]].concat());
+                let c: u64 = aggregates_in(x, bin.lo, bin.hi).map(|(_, c)| c).sum();
+                (exact_count(c), realizations(x))
+            })));
         }
     }
     vec![
-        (TableId::AggregateDensity, density),
         (TableId::AggregateNumber, agg),
         (TableId::AggregateNumberBinned, agg_b),
     ]

@@ -4,13 +4,13 @@
 use crate::ValidateError;
 use crate::studies::Tier;
 use granular_analysis::data::CaseData;
-use granular_analysis::jackknife::jackknife_se;
-use granular_analysis::run::RunData;
+use granular_analysis::data::Dataset;
 use granular_analysis::theory;
 use granular_core::engine::Engine;
 use granular_core::engine::hybrid::HybridEngine;
 use granular_core::restitution::{Law, Step};
 use granular_ensemble::study::Study;
+use granular_observe::jackknife::standard_error;
 use serde::Serialize;
 use std::path::Path;
 
@@ -155,15 +155,15 @@ fn percent(tolerance: f64) -> String {
     format!("{p:.digits$}%")
 }
 
-/// A run directory loaded by the analysis loader: the full tables and jackknife
-/// replicas from the accumulator states.
-struct Run(RunData);
+/// A run directory read by the analysis: the full tables and jackknife replicas from
+/// the accumulator states.
+struct Run(Dataset);
 
 impl Run {
     fn load(dir: &Path) -> Result<Self, ValidateError> {
-        let run = RunData::open(dir)
+        let run = Dataset::open(dir)
             .map_err(|e| ValidateError::Table(format!("{}: {e}", dir.display())))?;
-        if run.study().is_none() {
+        if !run.has_states() {
             return Err(ValidateError::Table(format!(
                 "{}: no accumulator states",
                 dir.display()
@@ -173,7 +173,7 @@ impl Run {
     }
 
     fn study(&self) -> &Study {
-        self.0.study().expect("checked when loaded")
+        self.0.study()
     }
 
     /// `f` on the first case of the full data, with its delete-one-block jackknife
@@ -207,7 +207,7 @@ fn paired_ratio(a: &Run, b: &Run, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64,
     let se = match (a.replica_values(f), b.replica_values(f)) {
         (Some(x), Some(y)) if x.len() == y.len() => {
             let ratios: Vec<f64> = x.iter().zip(&y).map(|(p, q)| p / q).collect();
-            jackknife_se(&ratios).unwrap_or(f64::NAN)
+            standard_error(&ratios).unwrap_or(f64::NAN)
         }
         _ => f64::NAN,
     };
@@ -269,6 +269,16 @@ pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, Validat
             "Frachebourg PRL 82, 1502 (1999), computed",
         ));
     }
+    out.extend(sticky_density(&data, fit_from, tol));
+    out.extend(sticky_distribution(&data, dist_t, dist_tol));
+    Ok(out)
+}
+
+/// Sticky gas: the aggregate density and the mean mass, extrapolated from `n t^(2/3)`
+/// at `t >= fit_from`.
+fn sticky_density(data: &Run, fit_from: f64, tol: f64) -> Vec<Check> {
+    let g = "sticky gas";
+    let mut out = Vec::new();
     // n t^{2/3} = a - b t^{-1/3}, fitted over t >= fit_from
     let fit = |c: &CaseData| -> Option<(f64, f64)> {
         let pts: Vec<(f64, f64, f64)> = c
@@ -311,8 +321,13 @@ pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, Validat
         tol,
         FMP,
     ));
-    // t^{4/3} N(M,t) against f(z), bin by bin, at a few z
-    let t: f64 = dist_t;
+    out
+}
+
+/// Sticky gas: `t^(4/3) N(M,t)` against `f(z)`, bin by bin, at a few `z` at time `t`.
+fn sticky_distribution(data: &Run, t: f64, dist_tol: f64) -> Vec<Check> {
+    let g = "sticky gas";
+    let mut out = Vec::new();
     let scale = t.powf(2.0 / 3.0);
     for z in [0.25, 0.5, 1.0, 2.0] {
         let ratio = |c: &CaseData| -> Option<f64> {
@@ -340,7 +355,7 @@ pub fn sticky(dir: &Path, _all: &Path, tier: Tier) -> Result<Vec<Check>, Validat
             "FMP eq. 105, computed",
         ));
     }
-    Ok(out)
+    out
 }
 
 /// Haff's law at early times, against time and against collisions per particle.

@@ -15,15 +15,15 @@
 use crate::ValidateError;
 use crate::checks::Check;
 use crate::studies::Tier;
+use granular_analysis::data::Dataset;
 use granular_analysis::data::{CaseData, StudyData};
-use granular_analysis::jackknife::jackknife_se;
-use granular_analysis::run::RunData;
 use granular_core::engine::Engine;
 use granular_core::engine::soft::contact::Contact;
 use granular_core::engine::soft::two_body::{measure, reference, reference_at};
 use granular_core::engine::soft::{SoftEngine, SoftLaw, SoftSettings};
 use granular_core::init::InitialState;
 use granular_core::ring::Ring;
+use granular_observe::jackknife::standard_error;
 use std::path::Path;
 
 /// The soft-versus-tabulated study of a tier (`law` is `soft` or `tabulated`).
@@ -57,7 +57,7 @@ dt = 0
 /// A ratio of one quantity of the first case between two runs with the same blocks,
 /// with its paired delete-one-block jackknife error (replica `k` of both runs leaves
 /// out the same block: the same seeds).
-fn paired_ratio(a: &RunData, b: &RunData, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64, f64) {
+fn paired_ratio(a: &Dataset, b: &Dataset, f: &dyn Fn(&CaseData) -> Option<f64>) -> (f64, f64) {
     let ratio = |x: &StudyData, y: &StudyData| -> Option<f64> {
         Some(f(x.cases.first()?)? / f(y.cases.first()?)?)
     };
@@ -76,11 +76,11 @@ fn paired_ratio(a: &RunData, b: &RunData, f: &dyn Fn(&CaseData) -> Option<f64>) 
             None => return (full, f64::NAN),
         }
     }
-    (full, jackknife_se(&reps).unwrap_or(f64::NAN))
+    (full, standard_error(&reps).unwrap_or(f64::NAN))
 }
 
-fn open(dir: &Path) -> Result<RunData, ValidateError> {
-    RunData::open(dir).map_err(|e| ValidateError::Table(format!("{}: {e}", dir.display())))
+fn open(dir: &Path) -> Result<Dataset, ValidateError> {
+    Dataset::open(dir).map_err(|e| ValidateError::Table(format!("{}: {e}", dir.display())))
 }
 
 /// The tabulated run (in `dir`) against the soft run (`all/soft`).
@@ -126,9 +126,18 @@ fn bad(e: impl std::fmt::Display) -> ValidateError {
 
 /// The checks that need no study: two-body curve, conservation, convergence.
 pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
+    let delta = 0.02;
+    let mut out = two_body(tier, delta)?;
+    out.push(energy_conservation(tier, delta)?);
+    out.push(second_order(tier, delta)?);
+    Ok(out)
+}
+
+/// The two-body `r(v)` of the engine against the integrated equation of motion, and
+/// its first-order tail, at `chi = 0.2, 1, 2`.
+fn two_body(tier: Tier, delta: f64) -> Result<Vec<Check>, ValidateError> {
     let mut out = Vec::new();
     let g = "soft contacts, two-body";
-    let delta = 0.02;
     let per_decade = match tier {
         Tier::Fast => 1,
         Tier::Full => 2,
@@ -178,6 +187,11 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
             "first-order theory: delta = C^(-1/chi) (soft::contact)",
         ));
     }
+    Ok(out)
+}
+
+/// The energy of an undamped soft gas stays constant.
+fn energy_conservation(tier: Tier, delta: f64) -> Result<Check, ValidateError> {
     let g = "soft contacts, integrator";
     // energy with the damping off
     let (n, t_max) = match tier {
@@ -204,7 +218,7 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
             worst = ratio;
         }
     }
-    out.push(Check::new(
+    Ok(Check::new(
         g,
         format!(
             "(E_kin + E_pot) / initial, worst of t = 1..{t_max}, N = {n}, gamma = 0 ({} collisions)",
@@ -214,8 +228,15 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
         1.0,
         2e-4,
         "velocity Verlet: no drift (phase errors of rms 5e-5 per contact, zero mean)",
-    ));
-    // second order: the systematic error of a damped contact at 40 and 80 steps
+    ))
+}
+
+/// The integrator is of second order: the systematic error of a damped contact at 40
+/// and 80 steps per contact.
+fn second_order(tier: Tier, delta: f64) -> Result<Check, ValidateError> {
+    let g = "soft contacts, integrator";
+    let s = SoftSettings::default();
+    let c = Contact::from_chi_delta(1.0, delta, s.a, s.contact_time).map_err(bad)?;
     let v = delta;
     let r_ref = reference_at(&c, v);
     let phases = match tier {
@@ -240,7 +261,7 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
         Ok(sum / f64::from(phases))
     };
     let (e40, e80) = (mean_error(40.0)?, mean_error(80.0)?);
-    out.push(Check::new(
+    Ok(Check::new(
         g,
         format!(
             "error of r at v = delta (chi = 1), 40 over 80 steps per contact ({e40:.2e} / {e80:.2e})"
@@ -249,6 +270,5 @@ pub fn direct(tier: Tier) -> Result<Vec<Check>, ValidateError> {
         4.0,
         0.25,
         "second-order integrator: 2^2",
-    ));
-    Ok(out)
+    ))
 }

@@ -3,13 +3,17 @@
 //!
 //! | module | relations | ids |
 //! | --- | --- | --- |
-//! | [`crossovers`] | `t_c`, `t1 ~ delta^(-2/x1)` | `t_c[<case>]`, `t1[<case>]`, `t1_delta_exponent` |
-//! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2` |
-//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `energy_slope` |
-//! | [`fragmentation`] | `W_f = m^eta f_w(t / m^(x2/x1))` | `eta` |
-//! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `large_m_amplitude`, `large_m_exponent` |
+//! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2`, `sigma_plateau_slope`, `paper_x1`, `paper_x2_over_x1` |
+//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `energy_slope`, `energy_kink`, `uc2_delta_ratio` |
+//! | [`crossovers`] | `t_c`, `t1 ~ delta^(-2/x1)`, the rise of `W_f` | `t_c[<case>]`, `t1[<case>]`, `t1_delta_exponent`, `t_f[<case>]`, `rise_over_t1` |
+//! | [`fragmentation`] | `W_f = m^eta f_w(t / m^(x2/x1))` | `eta`, `paper_eta` |
+//! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `large_m_amplitude`, `large_m_exponent`, `paper_large_m`, `paper_alpha`, `paper_beta` |
 //! | [`correlations`] | `L(t)`, the Porod cusp and tail, the breakdown time `t_P ~ delta^p` | `corr_length_slope`, `cusp_exponent`, `tail_exponent`, `occupation_*`, `porod_breakdown*`, `check_porod_t1_exponent` |
 //! | [`checks`] | the paper's consistency relations | `check_*` |
+//!
+//! Each module declares its estimates (see [`id`]): one record each, with the name,
+//! symbol, relation, kind, the paper's value and, for a test of the paper's own
+//! collapse, its form.
 //!
 //! [`estimate_with`] takes a [`StudyData`] (never files) and runs the families in
 //! order (each sees the estimates of those before it). Every estimate is an
@@ -17,7 +21,7 @@
 //! fit-based standard error, the fit ranges or collapse regions used ([`Part`]), a
 //! status, and the paper's value for comparison only. What each estimate measured is
 //! recorded as an explicit [`Selection`], which jackknife replicas replay
-//! ([`crate::jackknife`](mod@crate::jackknife)).
+//! ([`crate::estimate::jackknife`](mod@crate::estimate::jackknife)).
 //!
 //! # Where each exponent is measured
 //!
@@ -48,19 +52,23 @@
 //!
 //! A new family of scaling relations is one more module: a `pub(crate) fn
 //! estimate(a: &mut Pass)` that makes its estimates with `pass::Draft`,
-//! `pass::Pass::power_fit` and `pass::Pass::collapse` (or pushes derived ones), its
-//! ids in [`EstimateId`], its `CLAIMS` (the paper's statements it tests,
-//! [`claims::Claim`]), and one line in [`FAMILIES`]. Replicas, the report and
+//! `pass::Pass::power_fit` and `pass::Pass::collapse` (or pushes derived ones), the
+//! declaration of each of its estimates (`impl EstimateId { pub const ...:
+//! EstimateId = EstimateId::declare(&Declaration { .. }) }`: name, symbol, relation,
+//! kind, the paper's value and form, see [`id`]) and their list `ESTIMATES`, its
+//! `CLAIMS` (the paper's statements it tests, [`claims::Claim`]), and one entry in
+//! [`FAMILIES`]. A new estimate in an existing family is one declaration, one line in
+//! its `ESTIMATES` and the code that makes it. Replicas, the report and
 //! `analysis.json` pick it up from the [`Selection`] and the estimates.
 
 pub mod checks;
 pub mod claims;
-pub mod config;
 pub mod correlations;
 pub mod crossovers;
 pub mod fragmentation;
 pub mod growth;
 pub mod id;
+pub mod jackknife;
 pub(crate) mod pass;
 pub mod selection;
 pub mod sigma;
@@ -69,12 +77,12 @@ pub mod systematic;
 pub mod types;
 
 pub use claims::{Claim, Verdict};
-pub use config::AnalysisConfig;
-pub use id::{EstimateId, Key};
+pub use id::{Declaration, EstimateId, Key, PaperValue};
 pub use selection::Selection;
-pub use types::{Estimate, Estimates, Flaw, Kind, Part, Range, Region, Status, short};
+pub use types::{Estimate, Estimates, Flaw, Kind, Part, Range, Region, Status};
 
 use crate::data::StudyData;
+use crate::regime::AnalysisConfig;
 
 /// A family of scaling relations: how it estimates, and the paper's claims it tests.
 #[derive(Debug, Clone, Copy)]
@@ -83,6 +91,8 @@ pub struct Family {
     pub name: &'static str,
     /// Makes its estimates (it may use those of the families before it).
     pub(crate) estimate: fn(&mut pass::Pass<'_>),
+    /// The estimates it declares (`impl EstimateId` in its module), in report order.
+    pub estimates: &'static [EstimateId],
     /// The paper's claims it tests, in the paper's order.
     pub claims: &'static [Claim],
 }
@@ -92,36 +102,43 @@ pub const FAMILIES: [Family; 7] = [
     Family {
         name: "sigma",
         estimate: sigma::estimate,
+        estimates: &sigma::ESTIMATES,
         claims: &sigma::CLAIMS,
     },
     Family {
         name: "growth",
         estimate: growth::estimate,
+        estimates: &growth::ESTIMATES,
         claims: &growth::CLAIMS,
     },
     Family {
         name: "crossovers",
         estimate: crossovers::estimate,
+        estimates: &crossovers::ESTIMATES,
         claims: &crossovers::CLAIMS,
     },
     Family {
         name: "fragmentation",
         estimate: fragmentation::estimate,
+        estimates: &fragmentation::ESTIMATES,
         claims: &fragmentation::CLAIMS,
     },
     Family {
         name: "sizes",
         estimate: sizes::estimate,
+        estimates: &sizes::ESTIMATES,
         claims: &sizes::CLAIMS,
     },
     Family {
         name: "correlations",
         estimate: correlations::estimate,
+        estimates: &correlations::ESTIMATES,
         claims: &correlations::CLAIMS,
     },
     Family {
         name: "checks",
         estimate: checks::estimate,
+        estimates: &checks::ESTIMATES,
         claims: &checks::CLAIMS,
     },
 ];

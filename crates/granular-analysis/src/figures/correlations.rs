@@ -5,11 +5,12 @@
 
 use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, T_AXIS, figure, spread};
-use crate::correlations::porod::{length, length_curve};
-use crate::correlations::{BinnedRows, Field, base_times};
 use crate::data::CaseData;
+use crate::data::correlations::{BinnedRows, Field, base_times};
+use crate::data::text::short;
 use crate::estimate::correlations::{BREAKDOWN_BOXES, LATE_FACTOR};
-use crate::estimate::{EstimateId as I, Key, short};
+use crate::estimate::{EstimateId as I, Key};
+use crate::fit::porod::{length, length_curve};
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 3] = [
@@ -67,10 +68,6 @@ impl Builder<'_> {
             .cloned()
     }
 
-    fn t1_of(&self, case: &CaseData) -> Option<f64> {
-        self.est.value(Key::of_case(I::T1, &case.name))
-    }
-
     pub(crate) fn fig11(&self) -> Figure {
         let mut p = Panel::new(
             "length scales: L_v (velocity) and L_phi (occupation)",
@@ -122,7 +119,7 @@ impl Builder<'_> {
                 );
             }
             for (i, (case, label)) in self.corr_cases().iter().enumerate() {
-                if let Some(t) = self.est.value(Key::of_case(I::PorodBreakdown, &case.name)) {
+                if let Some(t) = self.est.value(Key::of_case(I::POROD_BREAKDOWN, &case.name)) {
                     p.vertical(format!("t_P ({label}) = {}", short(t)), t, Some(i));
                 }
             }
@@ -218,11 +215,10 @@ impl Builder<'_> {
             "k L_phi",
             "(S_phi(k) - F) / C_phi(0)",
         );
-        let mut b = Panel::new("cusp exponents by time (1: Porod)", T_AXIS, "cusp exponent");
         if let Some((case, label)) = self.corr_ref() {
             a.title = format!("S_phi / C_phi(0), {label}, t >= {LATE_FACTOR} t1");
             t_panel.title = format!("S_phi minus its fitted floor, {label}");
-            let key = Key::of_case(I::OccupationFloor, &format!("{}:late", case.name));
+            let key = Key::of_case(I::OCCUPATION_FLOOR, &format!("{}:late", case.name));
             let parts = self
                 .est
                 .get(key)
@@ -279,10 +275,19 @@ impl Builder<'_> {
             a.missing("no occupation floor fit after 4 t1 (L_phi below the grid)".into());
             t_panel.missing("no occupation floor fit after 4 t1".into());
         }
+        a.legend = Legend::LowerLeft;
+        t_panel.legend = Legend::LowerLeft;
+        figure(&FIGURES[2], vec![a, t_panel, self.cusps_by_time()])
+    }
+
+    /// Fig. 13 (c): the cusp exponents of the velocity and occupation fields by time,
+    /// with each case's `t1`.
+    fn cusps_by_time(&self) -> Panel {
+        let mut b = Panel::new("cusp exponents by time (1: Porod)", T_AXIS, "cusp exponent");
         for (i, (case, label)) in self.corr_cases().iter().enumerate() {
             for (id, tag, fill) in [
-                (I::CuspExponent, "velocity", true),
-                (I::OccupationCuspExponent, "occupation", false),
+                (I::CUSP_EXPONENT, "velocity", true),
+                (I::OCCUPATION_CUSP_EXPONENT, "occupation", false),
             ] {
                 let mut pts = Vec::new();
                 for w in ["early", "late", "all"] {
@@ -304,7 +309,7 @@ impl Builder<'_> {
         if b.has_data() {
             b.level("Porod: 1".into(), 1.0, None);
             for (i, (case, label)) in self.corr_cases().iter().enumerate() {
-                if let Some(t1) = self.t1_of(case) {
+                if let Some(t1) = self.crossover(I::T1, case) {
                     b.vertical(format!("t1 ({label}) = {}", short(t1)), t1, Some(i));
                 }
             }
@@ -313,9 +318,7 @@ impl Builder<'_> {
         } else {
             b.missing("no cusp exponent measured".into());
         }
-        a.legend = Legend::LowerLeft;
-        t_panel.legend = Legend::LowerLeft;
         b.legend = Legend::LowerRight;
-        figure(&FIGURES[2], vec![a, t_panel, b])
+        b
     }
 }

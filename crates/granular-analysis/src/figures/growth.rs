@@ -5,11 +5,11 @@ use super::{
     Builder, FigureInfo, T_AXIS, figure, fit_label, in_range, paper_guide, part_line, pts,
 };
 use crate::data::StudyData;
-use crate::estimate::{EstimateId as I, Status, short};
-use crate::exact;
-use crate::paper::paper_value;
-use crate::regime::rules::coherence_time;
-use crate::series::Qty;
+use crate::data::text::short;
+use crate::estimate::{EstimateId as I, Status};
+use crate::regime::series::Qty;
+use crate::theory;
+use granular_core::restitution::Law;
 
 /// The figures of this family.
 pub const FIGURES: [FigureInfo; 3] = [
@@ -35,7 +35,7 @@ pub(crate) fn build(b: &Builder<'_>) -> Vec<Figure> {
 impl Builder<'_> {
     pub(crate) fn fig3(&self) -> Figure {
         let y = "<u_c^2>  [initial velocity width^2]";
-        let panels = self.size_panels(Qty::Uc2, I::Uc2Slope, "<u_c^2>", y, false);
+        let panels = self.size_panels(Qty::Uc2, I::UC2_SLOPE, "<u_c^2>", y, false);
         figure(&FIGURES[0], panels)
     }
 
@@ -50,7 +50,7 @@ impl Builder<'_> {
             let Some(s) = &case.largest_sigma else {
                 continue;
             };
-            let part = self.est.part(I::SigmaMaxSlope, Some(&case.name), None);
+            let part = self.est.part(I::SIGMA_MAX_SLOPE, Some(&case.name), None);
             let range = part.and_then(|p| p.range.clone());
             let used = |x: f64| range.as_ref().is_none_or(|r| in_range(x, r.lo, r.hi));
             p.data(format!("delta={delta}"), pts(&s.samples, mc), i, &used);
@@ -66,11 +66,11 @@ impl Builder<'_> {
                 );
             }
         }
-        if let Some(v) = paper_value(I::SigmaMaxSlope)
+        if let Some(v) = I::SIGMA_MAX_SLOPE.paper()
             && let Some(part) = self
                 .cases
                 .iter()
-                .find_map(|(case, _)| self.est.part(I::SigmaMaxSlope, Some(&case.name), None))
+                .find_map(|(case, _)| self.est.part(I::SIGMA_MAX_SLOPE, Some(&case.name), None))
         {
             paper_guide(&mut p, part, v.value);
         }
@@ -104,7 +104,7 @@ impl Builder<'_> {
                 Some(d) => format!("delta={d}"),
                 None => case.name.clone(),
             };
-            let part = self.est.part(I::EnergySlope, Some(&case.name), None);
+            let part = self.est.part(I::ENERGY_SLOPE, Some(&case.name), None);
             let range = part.and_then(|p| p.range.clone());
             let used = |x: f64| range.as_ref().is_none_or(|r| in_range(x, r.lo, r.hi));
             let data: Vec<(f64, f64, f64)> = pts(&e.samples, mc)
@@ -140,37 +140,10 @@ impl Builder<'_> {
                 );
             }
         }
-        if let Some((lo, hi)) = p.xrange() {
-            let k = exact::sticky_energy_constant();
-            p.line(
-                format!("sticky gas E t^(2/3) = {k:.4} (exact)"),
-                vec![(lo, k), (hi, k)],
-                Style::Guide,
-                None,
-            );
-            // Haff's law E0 / (1 + t/t0)^2 for the first step case
-            if let Some(h) = haff(self.data) {
-                let ymin = p.yrange().map_or(0.0, |r| r.0) * 0.7;
-                let curve: Vec<(f64, f64)> = (0..=60)
-                    .map(|i| lo * (hi / lo).powf(f64::from(i) / 60.0))
-                    .map(|t| (t, h.e0 / (1.0 + t / h.t0).powi(2) * t.powf(2.0 / 3.0)))
-                    .take_while(|&(_, y)| y >= ymin)
-                    .collect();
-                p.line(
-                    format!(
-                        "Haff E0/(1+t/t0)^2, t0 = {} (r0 = {})",
-                        short(h.t0),
-                        short(h.r0)
-                    ),
-                    curve,
-                    Style::Guide,
-                    Some(9),
-                );
-            }
-        }
+        energy_guides(&mut p, self.data);
         let cases = if p.has_data() { self.cases } else { &[] };
         for (case, delta) in cases {
-            if let Ok(tc) = coherence_time(case, self.cfg.m_ref(), self.cfg) {
+            if let Some(tc) = self.crossover(I::TC, case) {
                 p.notes.push(format!(
                     "t_c = {} (delta = {delta}): fits start there",
                     short(tc)
@@ -186,6 +159,39 @@ impl Builder<'_> {
         }
         p.legend = Legend::LowerRight;
         figure(&FIGURES[2], vec![p])
+    }
+}
+
+/// The energy figure's guides over the data's time range: the sticky gas's
+/// `E t^(2/3)` and Haff's law of the first case with a known `r0`.
+fn energy_guides(p: &mut Panel, data: &StudyData) {
+    if let Some((lo, hi)) = p.xrange() {
+        let k = theory::sticky_energy();
+        p.line(
+            format!("sticky gas E t^(2/3) = {k:.4} (exact)"),
+            vec![(lo, k), (hi, k)],
+            Style::Guide,
+            None,
+        );
+        // Haff's law E0 / (1 + t/t0)^2 for the first step case
+        if let Some(h) = haff(data) {
+            let ymin = p.yrange().map_or(0.0, |r| r.0) * 0.7;
+            let curve: Vec<(f64, f64)> = (0..=60)
+                .map(|i| lo * (hi / lo).powf(f64::from(i) / 60.0))
+                .map(|t| (t, h.e0 / (1.0 + t / h.t0).powi(2) * t.powf(2.0 / 3.0)))
+                .take_while(|&(_, y)| y >= ymin)
+                .collect();
+            p.line(
+                format!(
+                    "Haff E0/(1+t/t0)^2, t0 = {} (r0 = {})",
+                    short(h.t0),
+                    short(h.r0)
+                ),
+                curve,
+                Style::Guide,
+                Some(9),
+            );
+        }
     }
 }
 
@@ -207,8 +213,8 @@ pub struct Haff {
 pub fn haff(data: &StudyData) -> Option<Haff> {
     data.cases.iter().find_map(|c| {
         let r0 = match c.law {
-            crate::data::Law::Step { r0, .. } | crate::data::Law::Smooth { r0, .. } => r0,
-            crate::data::Law::Constant { r } => r,
+            Law::Step { r0, .. } | Law::Smooth { r0, .. } => Some(r0),
+            Law::Constant { r } => Some(r),
             _ => None,
         }?;
         let e0 = c
