@@ -1,5 +1,13 @@
 //! Consistency relations of the paper, as differences of the program's own estimates
 //! that should vanish (`check_*`).
+//!
+//! Every relation takes the measured exponents. Where the paper's derivation also
+//! puts in a sticky-gas law, the law is measured too: `sigma_max ~ M_max^x2 t^-x1`
+//! takes the measured `M_max ~ t^mu` (`m_max_slope`), and `alpha = a - b/2 + x1/(2 x2)`
+//! (matching `f4`'s large-z `z^(-1/2)` to `f3`'s small-z one with `N = t^-a f3(m/t^b)`)
+//! takes the large-m collapse's measured `a` and `b`. The forms with the paper's
+//! `mu = 2/3` and `a - b/2 = 1` stay beside them as `check_sigma_max_paper_form` and
+//! `check_alpha_paper_form`.
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
@@ -10,11 +18,20 @@ use super::types::Kind;
 
 /// The estimates of this family, each declared once.
 impl EstimateId {
-    /// `alpha - (1 + x1/(2 x2))`.
+    /// `alpha - (a - b/2 + x1/(2 x2))` with the large-m collapse's `a`, `b`.
     pub const CHECK_ALPHA: EstimateId = EstimateId::declare(&Declaration {
         name: "check_alpha",
         symbol: "check_alpha",
-        relation: "alpha - (1 + x1/(2 x2)) = 0",
+        relation: "alpha - (a - b/2 + x1/(2 x2)) = 0, a and b of the large-m collapse (the paper: a - b/2 = 1)",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "eq. (9)"),
+        form: None,
+    });
+    /// `alpha - (1 + x1/(2 x2))`: the paper's form, with the sticky `a = 4/3`, `b = 2/3`.
+    pub const CHECK_ALPHA_PAPER_FORM: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_alpha_paper_form",
+        symbol: "check_alpha_paper_form",
+        relation: "alpha - (1 + x1/(2 x2)) = 0 (the sticky gas's a = 4/3, b = 2/3 assumed)",
         kind: Kind::Check,
         paper: paper(0.0, None, "eq. (9)"),
         form: None,
@@ -28,13 +45,22 @@ impl EstimateId {
         paper: paper(0.0, None, "eq. (11)"),
         form: None,
     });
-    /// `sigma_max` slope `- (2 x2/3 - x1)`.
+    /// `sigma_max` slope `- (x2 mu - x1)` with the measured `M_max ~ t^mu`.
     pub const CHECK_SIGMA_MAX: EstimateId = EstimateId::declare(&Declaration {
         name: "check_sigma_max",
         symbol: "check_sigma_max",
-        relation: "sigma_max slope - (2 x2/3 - x1) = 0",
+        relation: "sigma_max slope - (x2 mu - x1) = 0, mu the measured M_max exponent (the paper: mu = 2/3)",
         kind: Kind::Check,
         paper: paper(0.0, None, "section III, sigma_max ~ M_max^x2 t^-x1"),
+        form: None,
+    });
+    /// `sigma_max` slope `- (2 x2/3 - x1)`: the paper's form, `M_max ~ t^(2/3)` assumed.
+    pub const CHECK_SIGMA_MAX_PAPER_FORM: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_sigma_max_paper_form",
+        symbol: "check_sigma_max_paper_form",
+        relation: "sigma_max slope - (2 x2/3 - x1) = 0 (M_max ~ t^(2/3) assumed)",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "section III, sigma_max ~ t^(2 x2/3 - x1)"),
         form: None,
     });
     /// Free small-m size exponent `- x1/x2`.
@@ -85,10 +111,12 @@ impl EstimateId {
 }
 
 /// The estimates of this family, in report order.
-pub(crate) const ESTIMATES: [EstimateId; 8] = [
+pub(crate) const ESTIMATES: [EstimateId; 10] = [
     EstimateId::CHECK_ALPHA,
+    EstimateId::CHECK_ALPHA_PAPER_FORM,
     EstimateId::CHECK_BETA,
     EstimateId::CHECK_SIGMA_MAX,
+    EstimateId::CHECK_SIGMA_MAX_PAPER_FORM,
     EstimateId::CHECK_SMALL_M_EXPONENT,
     EstimateId::CHECK_DELTA_SIZE_EXPONENT,
     EstimateId::CHECK_LARGE_M,
@@ -99,14 +127,14 @@ pub(crate) const ESTIMATES: [EstimateId; 8] = [
 /// One relation: its id, its inputs and the difference.
 struct Relation {
     id: I,
-    inputs: [Option<I>; 3],
+    inputs: [Option<I>; 4],
     f: fn(&[f64]) -> f64,
 }
 
 /// The paper's claims this family tests.
 pub(crate) const CLAIMS: [Claim; 4] = [
     Claim {
-        statement: "alpha = 1 + x1/(2 x2) with the x1, x2 of sigma",
+        statement: "alpha = 1 + x1/(2 x2) with the x1, x2 of sigma (and the measured large-m a, b for the paper's 1 = a - b/2)",
         figure: "eq. 9",
         estimate: I::CHECK_ALPHA,
         test: None,
@@ -118,7 +146,7 @@ pub(crate) const CLAIMS: [Claim; 4] = [
         test: None,
     },
     Claim {
-        statement: "the sigma_max exponent is 2 x2/3 - x1",
+        statement: "the sigma_max exponent is 2 x2/3 - x1 (sigma_max ~ M_max^x2 t^-x1, with the measured M_max ~ t^mu for the paper's 2/3)",
         figure: "Fig. 4",
         estimate: I::CHECK_SIGMA_MAX,
         test: None,
@@ -134,49 +162,7 @@ pub(crate) const CLAIMS: [Claim; 4] = [
 /// The consistency relations.
 pub(crate) fn estimate(a: &mut Pass<'_>) {
     let x1 = x1_used(a);
-    let relations = [
-        Relation {
-            id: I::CHECK_ALPHA,
-            inputs: [Some(I::ALPHA), Some(I::X2_OVER_X1), None],
-            f: |v| v[0] - (1.0 + 1.0 / (2.0 * v[1])),
-        },
-        Relation {
-            id: I::CHECK_BETA,
-            inputs: [Some(I::BETA), Some(I::X2), None],
-            f: |v| v[0] - 1.0 / v[1],
-        },
-        Relation {
-            id: I::CHECK_SIGMA_MAX,
-            inputs: [Some(I::SIGMA_MAX_SLOPE), Some(x1), Some(I::X2)],
-            f: |v| v[0] - (2.0 * v[2] / 3.0 - v[1]),
-        },
-        Relation {
-            id: I::CHECK_SMALL_M_EXPONENT,
-            inputs: [Some(I::SMALL_M_EXPONENT), Some(I::X2_OVER_X1), None],
-            f: |v| v[0] - 1.0 / v[1],
-        },
-        Relation {
-            id: I::CHECK_DELTA_SIZE_EXPONENT,
-            inputs: [Some(I::DELTA_SIZE_EXPONENT), Some(I::X2), None],
-            f: |v| v[0] - 2.0 / v[1],
-        },
-        Relation {
-            id: I::CHECK_LARGE_M,
-            inputs: [Some(I::LARGE_M_AMPLITUDE), Some(I::LARGE_M_EXPONENT), None],
-            f: |v| v[0] - 2.0 * v[1],
-        },
-        Relation {
-            id: I::CHECK_T1,
-            inputs: [Some(I::T1_DELTA_EXPONENT), Some(x1), None],
-            f: |v| v[0] + 2.0 / v[1],
-        },
-        Relation {
-            id: I::CHECK_X1_SLOPE,
-            inputs: [Some(I::X1_SLOPE), Some(I::X1), None],
-            f: |v| v[0] - v[1],
-        },
-    ];
-    for r in relations {
+    for r in relations(x1) {
         let inputs: Vec<_> = r
             .inputs
             .iter()
@@ -184,9 +170,86 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
             .filter_map(|i| a.get(*i).cloned())
             .collect();
         let refs: Vec<_> = inputs.iter().collect();
+        if refs.len() < r.inputs.iter().flatten().count() {
+            let mut e = super::types::Estimate::new(r.id, "difference of own estimates");
+            e.insufficient("an input estimate was not made");
+            a.push(e, super::selection::Rule::Nothing);
+            continue;
+        }
         let (mut e, rule) = derived(r.id, &refs, r.f, "difference of own estimates");
         e.kind = Kind::Check;
         e.relation = Some(r.id.relation().to_string());
         a.push(e, rule);
     }
+}
+
+/// The relations, with `x1` the estimate the derived quantities use.
+fn relations(x1: I) -> [Relation; 10] {
+    [
+        Relation {
+            id: I::CHECK_ALPHA,
+            inputs: [
+                Some(I::ALPHA),
+                Some(I::X2_OVER_X1),
+                Some(I::LARGE_M_AMPLITUDE),
+                Some(I::LARGE_M_EXPONENT),
+            ],
+            f: |v| v[0] - (v[2] - v[3] / 2.0 + 1.0 / (2.0 * v[1])),
+        },
+        Relation {
+            id: I::CHECK_ALPHA_PAPER_FORM,
+            inputs: [Some(I::ALPHA), Some(I::X2_OVER_X1), None, None],
+            f: |v| v[0] - (1.0 + 1.0 / (2.0 * v[1])),
+        },
+        Relation {
+            id: I::CHECK_BETA,
+            inputs: [Some(I::BETA), Some(I::X2), None, None],
+            f: |v| v[0] - 1.0 / v[1],
+        },
+        Relation {
+            id: I::CHECK_SIGMA_MAX,
+            inputs: [
+                Some(I::SIGMA_MAX_SLOPE),
+                Some(x1),
+                Some(I::X2),
+                Some(I::M_MAX_SLOPE),
+            ],
+            f: |v| v[0] - (v[2] * v[3] - v[1]),
+        },
+        Relation {
+            id: I::CHECK_SIGMA_MAX_PAPER_FORM,
+            inputs: [Some(I::SIGMA_MAX_SLOPE), Some(x1), Some(I::X2), None],
+            f: |v| v[0] - (2.0 * v[2] / 3.0 - v[1]),
+        },
+        Relation {
+            id: I::CHECK_SMALL_M_EXPONENT,
+            inputs: [Some(I::SMALL_M_EXPONENT), Some(I::X2_OVER_X1), None, None],
+            f: |v| v[0] - 1.0 / v[1],
+        },
+        Relation {
+            id: I::CHECK_DELTA_SIZE_EXPONENT,
+            inputs: [Some(I::DELTA_SIZE_EXPONENT), Some(I::X2), None, None],
+            f: |v| v[0] - 2.0 / v[1],
+        },
+        Relation {
+            id: I::CHECK_LARGE_M,
+            inputs: [
+                Some(I::LARGE_M_AMPLITUDE),
+                Some(I::LARGE_M_EXPONENT),
+                None,
+                None,
+            ],
+            f: |v| v[0] - 2.0 * v[1],
+        },
+        Relation {
+            id: I::CHECK_T1,
+            inputs: [Some(I::T1_DELTA_EXPONENT), Some(x1), None, None],
+            f: |v| v[0] + 2.0 / v[1],
+        },
+        Relation {
+            id: I::CHECK_X1_SLOPE,
+            inputs: [Some(I::X1_SLOPE), Some(I::X1), None, None],
+            f: |v| v[0] - v[1],
+        },
+    ]
 }

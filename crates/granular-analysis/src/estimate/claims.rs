@@ -20,12 +20,33 @@
 //! (window under a decade, too few curves, error above 25%, ...), makes the claim
 //! *not testable at this statistics*, with the reason. A poor fit or a failed collapse
 //! is not thinness: the verdict is given, and the caveat beside it.
+//!
+//! [`judge`] gives the verdict of an estimate among all the others of its analysis
+//! ([`Measured`]: each with its statistical and systematic error):
+//!
+//! - A statement that is not a number (sigma "constant for a while") is judged by its
+//!   family's own rule ([`Judge::Verdict`]): *holds* or *fails*, with the finding in
+//!   words.
+//! - A disagreement with a value the paper takes from the sticky gas's asymptotic laws
+//!   (`M_max ~ t^(2/3)`, the large-m collapse) is *disagrees like the sticky gas* when
+//!   the same estimator on the sticky control over the same windows
+//!   ([`crate::estimate::controls`]) gives the same number within two combined
+//!   standard deviations of their difference (jackknifed together, so their
+//!   correlation counts), and that error is small enough to tell the sticky value from
+//!   the paper's (twice it below the distance to the paper's value): the finite-`N`,
+//!   finite-`t` corrections of the sticky gas, not a property of the inelastic gas.
+//! - Qualifiers ([`Qualifier`]) say what the distance to the paper's number does not:
+//!   the best free collapse of a scaling form fails (`S` above 2 by more than twice
+//!   its error: the form itself does not hold, whatever its exponent), or the
+//!   dependence the form claims is not one exponent (its family's
+//!   [`Judge::Qualifier`]).
 
 use serde::Serialize;
 
 use super::id::EstimateId;
-use super::id::PaperValue;
+use super::id::{Key, PaperValue};
 use super::types::{Estimate, Flaw, Status};
+use crate::data::text::short;
 
 /// One claim of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,6 +81,31 @@ pub enum Verdict {
         /// Why.
         why: String,
     },
+    /// More than two combined standard deviations from the paper's value, an
+    /// asymptotic law of the sticky gas, while the same estimator on the sticky control
+    /// at the same `N` and times gives the same number (module docs).
+    DisagreesLikeSticky {
+        /// The distance to the paper's value in combined standard deviations.
+        sigma: f64,
+        /// The sticky control's estimate.
+        sticky: f64,
+        /// Its statistical error.
+        sticky_se: Option<f64>,
+        /// This estimate minus the sticky one.
+        offset: f64,
+        /// The combined (statistical and systematic) error of the difference.
+        offset_se: f64,
+    },
+    /// A statement that is not a number, borne out by the data.
+    Holds {
+        /// What the data show, in words.
+        finding: String,
+    },
+    /// A statement that is not a number, not borne out by the data.
+    Fails {
+        /// What the data show, in words.
+        finding: String,
+    },
 }
 
 impl Verdict {
@@ -70,8 +116,268 @@ impl Verdict {
             Verdict::Agrees { sigma } => format!("agrees ({:.1} σ)", sigma.abs()),
             Verdict::Disagrees { sigma } => format!("**disagrees** ({:.1} σ)", sigma.abs()),
             Verdict::NotTestable { why } => format!("not testable: {why}"),
+            Verdict::DisagreesLikeSticky {
+                sigma,
+                sticky,
+                sticky_se,
+                offset,
+                offset_se,
+            } => format!(
+                "**disagrees** with the asymptotic law ({:.1} σ), as the sticky gas does at the same N and t (sticky: {}; difference {}, {:.1} σ)",
+                sigma.abs(),
+                pm(Some(*sticky), *sticky_se),
+                pm(Some(*offset), Some(*offset_se)),
+                (offset / offset_se).abs()
+            ),
+            Verdict::Holds { finding } => format!("holds: {finding}"),
+            Verdict::Fails { finding } => format!("**does not hold**: {finding}"),
         }
     }
+}
+
+/// What a verdict's distance to the paper's number does not say (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "qualifier", rename_all = "snake_case")]
+pub enum Qualifier {
+    /// The best free collapse of the form's curves has `S` above 2 by more than twice
+    /// its error: the form itself does not hold within errors.
+    FormFails {
+        /// `S` at the free minimum.
+        s_free: f64,
+        /// Its error.
+        s_free_se: f64,
+    },
+    /// The dependence on `delta` at fixed `m` that one scaling form would make one
+    /// exponent differs between sizes beyond its errors.
+    NoSingleForm {
+        /// The smallest size.
+        m_from: f64,
+        /// Its exponent.
+        from: f64,
+        /// Its error.
+        from_se: Option<f64>,
+        /// The largest size in the form's region.
+        m_to: f64,
+        /// Its exponent.
+        to: f64,
+        /// Its error.
+        to_se: Option<f64>,
+        /// Their difference in combined standard deviations of the difference.
+        apart: f64,
+        /// The decades of `delta` the exponents are measured over.
+        decades: f64,
+        /// The size exponent the amplitude exponent was measured with, if fixed.
+        size_exponent: Option<f64>,
+    },
+}
+
+impl Qualifier {
+    /// Text for reports.
+    #[must_use]
+    pub fn text(&self) -> String {
+        match self {
+            Qualifier::FormFails { s_free, s_free_se } => format!(
+                "the best collapse has S = {}: the form itself does not hold within errors",
+                pm(Some(*s_free), Some(*s_free_se))
+            ),
+            Qualifier::NoSingleForm {
+                m_from,
+                from,
+                from_se,
+                m_to,
+                to,
+                to_se,
+                apart,
+                decades,
+                size_exponent,
+            } => {
+                let way = if from > to { "falls" } else { "rises" };
+                let fixed = size_exponent.map_or(String::new(), |b| {
+                    format!(
+                        "; the amplitude exponent is measured with the size scale fixed at delta^{} (2/x2)",
+                        short(b)
+                    )
+                });
+                format!(
+                    "no single scaling form: the delta exponent at fixed m {way} from {} (m = {}) to {} (m = {}), {apart:.1} σ apart, over deltas spanning {decades:.1} decades{fixed}",
+                    pm(Some(*from), *from_se),
+                    short(*m_from),
+                    pm(Some(*to), *to_se),
+                    short(*m_to)
+                )
+            }
+        }
+    }
+}
+
+/// A verdict with its qualifiers, as one line of text: `agrees (0.4 σ), but the best
+/// collapse has S = 7.5 ± 0.3: ...`.
+#[must_use]
+pub fn verdict_text(v: &Verdict, qualifiers: &[Qualifier]) -> String {
+    let mut t = v.text();
+    for q in qualifiers {
+        let joint = if matches!(v, Verdict::Agrees { .. } | Verdict::Holds { .. }) {
+            ", but "
+        } else {
+            "; "
+        };
+        t.push_str(joint);
+        t.push_str(&q.text());
+    }
+    t
+}
+
+/// `value ± error` with the error to two significant digits and the value to the same
+/// decimal place (`2.95 ± 0.12`, `207 ± 17`); scientific notation for tiny or huge
+/// values.
+#[must_use]
+pub fn pm(v: Option<f64>, u: Option<f64>) -> String {
+    match (v, u) {
+        (Some(v), Some(u)) if u.is_finite() && u > 0.0 && v.is_finite() => {
+            let a = v.abs().max(u);
+            if !(1e-3..1e5).contains(&a) {
+                return format!("{v:.3e} ± {u:.2e}");
+            }
+            // decimals so that the error shows two significant digits
+            let d = (1.0 - u.log10().floor()).max(0.0) as usize;
+            format!("{v:.d$} ± {u:.d$}")
+        }
+        (Some(v), _) => short(v),
+        _ => "—".to_string(),
+    }
+}
+
+/// An estimate with its errors, as the verdicts see it.
+#[derive(Debug, Clone, Copy)]
+pub struct Measured<'a> {
+    /// The estimate.
+    pub estimate: &'a Estimate,
+    /// Its statistical error (jackknife, else fit-based).
+    pub stat: Option<f64>,
+    /// Its systematic error.
+    pub syst: Option<f64>,
+}
+
+impl Measured<'_> {
+    /// Its key.
+    #[must_use]
+    pub fn key(&self) -> &Key {
+        &self.estimate.key
+    }
+
+    /// `sqrt(stat^2 + syst^2)`, when there is a statistical error.
+    #[must_use]
+    pub fn error(&self) -> Option<f64> {
+        let s = self.stat.filter(|v| v.is_finite())?;
+        let y = self.syst.filter(|v| v.is_finite()).unwrap_or(0.0);
+        Some(s.hypot(y))
+    }
+}
+
+/// The estimate with this key among `all`.
+#[must_use]
+pub fn find<'a, 'b>(all: &'b [Measured<'a>], key: &Key) -> Option<&'b Measured<'a>> {
+    all.iter().find(|m| m.key() == key)
+}
+
+/// A rule of a family for the verdict on one of its estimates.
+#[derive(Debug, Clone, Copy)]
+pub enum Judge {
+    /// The verdict of a statement that is not a number, by its own rule.
+    Verdict(EstimateId, fn(&Measured<'_>, &[Measured<'_>]) -> Verdict),
+    /// A qualifier of the verdict, when it applies.
+    Qualifier(
+        EstimateId,
+        fn(&Measured<'_>, &[Measured<'_>]) -> Option<Qualifier>,
+    ),
+}
+
+/// The verdict on `m` (none when the paper gives no value and no rule judges it) and
+/// its qualifiers, among all the estimates of the analysis (module docs).
+#[must_use]
+pub fn judge(m: &Measured<'_>, all: &[Measured<'_>]) -> (Option<Verdict>, Vec<Qualifier>) {
+    let e = m.estimate;
+    let global = e.key.case.is_none();
+    let judges = super::FAMILIES.iter().flat_map(|f| f.judges.iter());
+    let own = judges.clone().find_map(|j| match j {
+        Judge::Verdict(id, rule) if global && *id == e.key.id => Some(*rule),
+        _ => None,
+    });
+    let verdict = match own {
+        Some(rule) => Some(rule(m, all)),
+        None if e.paper.is_some() => {
+            let v = verdict(e, m.stat, m.syst);
+            Some(if global { like_sticky(v, e, all) } else { v })
+        }
+        None => None,
+    };
+    let mut qualifiers = Vec::new();
+    if verdict.is_some() && global {
+        qualifiers.extend(form_fails(e, all));
+        qualifiers.extend(judges.filter_map(|j| match j {
+            Judge::Qualifier(id, rule) if *id == e.key.id => rule(m, all),
+            _ => None,
+        }));
+    }
+    (verdict, qualifiers)
+}
+
+/// A disagreement becomes [`Verdict::DisagreesLikeSticky`] when the sticky control's
+/// offset from `e` is zero within two combined standard deviations.
+fn like_sticky(v: Verdict, e: &Estimate, all: &[Measured<'_>]) -> Verdict {
+    let Verdict::Disagrees { sigma } = v else {
+        return v;
+    };
+    let offset_key = Key::of_case(EstimateId::STICKY_OFFSET, e.key.id.name());
+    let Some(off) = find(all, &offset_key) else {
+        return v;
+    };
+    let (Some(offset), Some(offset_se)) = (off.estimate.value, off.error()) else {
+        return v;
+    };
+    let sticky = off
+        .estimate
+        .inputs
+        .get(1)
+        .and_then(|k| find(all, k))
+        .and_then(|s| Some((s.estimate.value?, s.stat)));
+    // the comparison must resolve the disagreement: twice the difference's error below
+    // the distance to the paper's value, else matching the sticky gas means nothing
+    let gap = e
+        .value
+        .zip(e.paper)
+        .map_or(0.0, |(v, p)| (v - p.value).abs());
+    match sticky {
+        Some((sticky, sticky_se))
+            if offset.abs() <= 2.0 * offset_se && offset_se > 0.0 && 2.0 * offset_se < gap =>
+        {
+            Verdict::DisagreesLikeSticky {
+                sigma,
+                sticky,
+                sticky_se,
+                offset,
+                offset_se,
+            }
+        }
+        _ => v,
+    }
+}
+
+/// `S` of the best free collapse above which a form does not hold, when it exceeds
+/// it by twice its error.
+pub const FORM_FAILS_S: f64 = 2.0;
+
+/// [`Qualifier::FormFails`] for the estimate of a claim whose paper's test has a free
+/// collapse with `S > FORM_FAILS_S + 2 se`.
+fn form_fails(e: &Estimate, all: &[Measured<'_>]) -> Option<Qualifier> {
+    let test = super::FAMILIES
+        .iter()
+        .flat_map(|f| f.claims.iter())
+        .find(|c| c.estimate == e.key.id)?
+        .test?;
+    let s = find(all, &Key::of_case(EstimateId::FREE_COLLAPSE_S, test.name()))?;
+    let (s_free, s_free_se) = (s.estimate.value?, s.error()?);
+    (s_free - FORM_FAILS_S > 2.0 * s_free_se).then_some(Qualifier::FormFails { s_free, s_free_se })
 }
 
 /// The combined standard deviation of an estimate against the paper's value.
@@ -139,6 +445,7 @@ fn thin_reason(e: &Estimate) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
@@ -177,5 +484,81 @@ mod tests {
         );
         let v = verdict(&est(6.0, &[]), Some(0.08), Some(0.8));
         assert!(matches!(v, Verdict::Disagrees { .. }), "{v:?}");
+    }
+
+    fn valued(key: Key, v: f64, inputs: &[Key]) -> Estimate {
+        let mut e = Estimate::new(key, "test");
+        e.set(v, 0.01);
+        e.inputs = inputs.to_vec();
+        e
+    }
+
+    fn measured(e: &Estimate, stat: f64) -> Measured<'_> {
+        Measured {
+            estimate: e,
+            stat: Some(stat),
+            syst: None,
+        }
+    }
+
+    #[test]
+    fn a_disagreement_the_sticky_control_shares_is_its_own_verdict() {
+        let id = EstimateId::M_MAX_SLOPE;
+        let sticky_key = Key::of_case(id, "sticky");
+        let offset_key = Key::of_case(EstimateId::STICKY_OFFSET, id.name());
+        let inelastic = valued(id.into(), 0.589, &[]);
+        let sticky = valued(sticky_key.clone(), 0.590, &[]);
+        let judged = |offset: f64, se: f64| {
+            let off = valued(offset_key.clone(), offset, &[id.into(), sticky_key.clone()]);
+            let all = [
+                measured(&inelastic, 0.002),
+                measured(&sticky, 0.002),
+                measured(&off, se),
+            ];
+            judge(&all[0], &all).0.unwrap()
+        };
+        // 0.589 ± 0.002 is 39 σ from 2/3; the sticky gas reads the same within errors
+        let v = judged(-0.001, 0.001);
+        assert!(
+            matches!(v, Verdict::DisagreesLikeSticky { sticky, .. } if (sticky - 0.590).abs() < 1e-12),
+            "{v:?}"
+        );
+        assert!(
+            v.text()
+                .contains("as the sticky gas does at the same N and t")
+        );
+        // a difference of 5 of its errors: a plain disagreement
+        let v = judged(-0.005, 0.001);
+        assert!(matches!(v, Verdict::Disagrees { .. }), "{v:?}");
+        // without a sticky control nothing changes
+        let all = [measured(&inelastic, 0.002)];
+        assert!(matches!(
+            judge(&all[0], &all).0,
+            Some(Verdict::Disagrees { .. })
+        ));
+    }
+
+    #[test]
+    fn an_agreement_whose_best_collapse_fails_says_both() {
+        let id = EstimateId::X2_OVER_X1;
+        let estimate = valued(id.into(), 0.8992, &[]);
+        let s_key = Key::of_case(
+            EstimateId::FREE_COLLAPSE_S,
+            EstimateId::PAPER_X2_OVER_X1.name(),
+        );
+        let text = |s: f64, se: f64| {
+            let free = valued(s_key.clone(), s, &[]);
+            let all = [measured(&estimate, 0.0205), measured(&free, se)];
+            let (v, q) = judge(&all[0], &all);
+            verdict_text(&v.unwrap(), &q)
+        };
+        let t = text(7.5, 0.4);
+        assert!(t.starts_with("agrees"), "{t}");
+        assert!(
+            t.contains("but the best collapse has S = 7.50 ± 0.40: the form itself does not hold"),
+            "{t}"
+        );
+        // S = 2.5 ± 0.4 is not above 2 by twice its error: no qualifier
+        assert_eq!(text(2.5, 0.4), "agrees (0.9 σ)");
     }
 }

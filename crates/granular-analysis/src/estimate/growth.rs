@@ -7,7 +7,14 @@
 //! | `uc2_slope` | slope of `<u_c^2>(m,t)` vs `t` at the reference sizes over the last decade of usable times | `t >= max(t_c(m), t_last/10)` |
 //! | `sigma_max_slope` | slope of `sigma_max` vs `t`, window starting at `t_c` | `t_c <= t <` the time `sigma_max < delta^2` for good |
 //! | `m_max_slope` | slope of `M_max` vs `t` | `t >= t_c` |
+//! | `m_max_slope_corrected` | `p` of `M_max = A t^p (1 + c t^(-1/3))` ([`crate::fit::correction`]) | the points of `m_max_slope` |
 //! | `energy_slope` | slope of `E` vs `t` | `t >= t_c` |
+//! | `energy_slope_corrected` | `p` of `E = A t^p (1 + c t^(-1/3))` | the points of `energy_slope` |
+//! | `energy_amplitude` | `E t^(2/3)`, weighted mean of its logarithm | the points of `energy_slope` |
+//!
+//! The corrected fits and `E t^(2/3)` are made on exactly the points the power-law fits
+//! chose, so that the sticky control ([`crate::estimate::controls`]) replays all of
+//! them over the same windows.
 
 use super::id::{Declaration, EstimateId, paper};
 use super::types::{Kind, Part};
@@ -17,6 +24,7 @@ use super::claims::Claim;
 use super::id::EstimateId as I;
 use super::pass::{Draft, FitRequest, Pass};
 use super::selection::{CurveRef, Measure, Outcome, Pick};
+use super::types::{Flaw, Status};
 use crate::data::CaseData;
 use crate::fit::{Anchor, LogPoint};
 use crate::regime::rules::coherence_time;
@@ -61,6 +69,33 @@ impl EstimateId {
         paper: paper(-2.0 / 3.0, None, "E ~ t^(-2/3), section III"),
         form: None,
     });
+    /// `p` of `M_max = A t^p (1 + c t^(-1/3))`.
+    pub const M_MAX_SLOPE_CORRECTED: EstimateId = EstimateId::declare(&Declaration {
+        name: "m_max_slope_corrected",
+        symbol: "M_max exponent (t^(-1/3) corrected)",
+        relation: "M_max = A t^p (1 + c t^(-1/3)): the power law with the sticky gas's leading correction",
+        kind: Kind::Exponent,
+        paper: paper(2.0 / 3.0, None, "sticky-gas law M_max ~ t^(2/3)"),
+        form: None,
+    });
+    /// `p` of `E = A t^p (1 + c t^(-1/3))`.
+    pub const ENERGY_SLOPE_CORRECTED: EstimateId = EstimateId::declare(&Declaration {
+        name: "energy_slope_corrected",
+        symbol: "E exponent (t^(-1/3) corrected)",
+        relation: "E = A t^p (1 + c t^(-1/3)) in the clustered regime",
+        kind: Kind::Exponent,
+        paper: paper(-2.0 / 3.0, None, "E ~ t^(-2/3), section III"),
+        form: None,
+    });
+    /// `E t^(2/3)` over the window of the energy's power law.
+    pub const ENERGY_AMPLITUDE: EstimateId = EstimateId::declare(&Declaration {
+        name: "energy_amplitude",
+        symbol: "E t^(2/3)",
+        relation: "E t^(2/3) over the window of the energy's power law (a constant when E ~ t^(-2/3))",
+        kind: Kind::Test,
+        paper: None,
+        form: None,
+    });
     /// Change of the energy's slope across `t1`.
     pub const ENERGY_KINK: EstimateId = EstimateId::declare(&Declaration {
         name: "energy_kink",
@@ -86,11 +121,14 @@ impl EstimateId {
 }
 
 /// The estimates of this family, in report order.
-pub(crate) const ESTIMATES: [EstimateId; 6] = [
+pub(crate) const ESTIMATES: [EstimateId; 9] = [
     EstimateId::UC2_SLOPE,
     EstimateId::SIGMA_MAX_SLOPE,
     EstimateId::M_MAX_SLOPE,
+    EstimateId::M_MAX_SLOPE_CORRECTED,
     EstimateId::ENERGY_SLOPE,
+    EstimateId::ENERGY_SLOPE_CORRECTED,
+    EstimateId::ENERGY_AMPLITUDE,
     EstimateId::ENERGY_KINK,
     EstimateId::UC2_DELTA_RATIO,
 ];
@@ -140,7 +178,10 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
     uc2_slope(a);
     sigma_max_slope(a);
     m_max_slope(a);
+    corrected(a, I::M_MAX_SLOPE, I::M_MAX_SLOPE_CORRECTED);
     energy_slope(a);
+    corrected(a, I::ENERGY_SLOPE, I::ENERGY_SLOPE_CORRECTED);
+    energy_amplitude(a);
     energy_kink(a);
     uc2_delta_ratio(a);
 }
@@ -406,6 +447,111 @@ fn energy_slope(a: &mut Pass<'_>) {
             &|_| Ok(f64::INFINITY),
             Anchor::Any,
         );
+    }
+    a.finish(d);
+}
+
+/// The exponent of the corrected power law `y = A t^p (1 + c t^(-1/3))` on the points
+/// each component of `plain` fitted, combined over cases.
+fn corrected(a: &mut Pass<'_>, plain: I, id: I) {
+    let mut d = Draft::new(
+        id,
+        &format!(
+            "fit of y = A t^p (1 + c t^(-1/3)) ({}) on the points of each component of {}; combined over cases",
+            "crate::fit::correction",
+            plain.name()
+        ),
+    );
+    let parts = a.get(plain).map(|e| e.parts.clone()).unwrap_or_default();
+    for (c, p) in a.components(plain).unwrap_or_default().iter().zip(&parts) {
+        let Measure::Slope { pick, sign } = &c.measure else {
+            continue;
+        };
+        let Some(f) = crate::fit::correction::fit(&pick.points(a.data), 1.0 / 3.0) else {
+            d.skip(format!("{}: no corrected fit", p.who()));
+            continue;
+        };
+        let mut q = Part::new(p.case.as_deref(), p.size, sign * f.p, f.p_se);
+        q.range = p.range.clone();
+        q.xs = pick.xs.clone();
+        q.quality = (f.dof > 0).then(|| f.chi2 / f.dof as f64);
+        q.other.push(("c".into(), f.c));
+        q.other.push(("c_se".into(), f.c_se));
+        q.other.push(("amplitude_ln".into(), f.ln_a));
+        if !c.ok {
+            q.status = Status::Unreliable;
+            q.flaws.clone_from(&p.flaws);
+            q.reason.clone_from(&p.reason);
+        }
+        if f.at_edge {
+            q.unreliable(
+                Flaw::EdgeOfBox,
+                format!(
+                    "the correction's amplitude c = {} lies at the end of its range",
+                    crate::data::text::short(f.c)
+                ),
+            );
+        }
+        let limit = crate::fit::chi2_dof_limit(f.dof);
+        if f.dof > 0 && f.chi2 / f.dof as f64 > limit {
+            q.unreliable(
+                Flaw::PoorFit,
+                format!("chi2/dof = {:.2} (limit {limit:.2})", f.chi2 / f.dof as f64),
+            );
+        }
+        let measure = Measure::Corrected {
+            pick: pick.clone(),
+            omega: 1.0 / 3.0,
+            sign: *sign,
+        };
+        d.add(q, measure);
+    }
+    if d.is_empty() {
+        d.skip(format!("no component of {}", plain.name()));
+    }
+    a.finish(d);
+}
+
+/// `E t^(2/3)` on the points of each component of `energy_slope`, combined over cases.
+fn energy_amplitude(a: &mut Pass<'_>) {
+    let mut d = Draft::new(
+        I::ENERGY_AMPLITUDE,
+        "weighted mean of ln(E t^(2/3)) over the points of each component of energy_slope (reported as its exponential); combined over cases",
+    );
+    let parts = a
+        .get(I::ENERGY_SLOPE)
+        .map(|e| e.parts.clone())
+        .unwrap_or_default();
+    for (c, p) in a
+        .components(I::ENERGY_SLOPE)
+        .unwrap_or_default()
+        .iter()
+        .zip(&parts)
+    {
+        let Measure::Slope { pick, .. } = &c.measure else {
+            continue;
+        };
+        let measure = Measure::Level {
+            pick: pick.clone(),
+            power: 2.0 / 3.0,
+            scale: 1.0,
+        };
+        let Ok(out) = measure.run(a.data, a.cfg, &|_| None) else {
+            d.skip(format!("{}: no energy points", p.who()));
+            continue;
+        };
+        let mut q = Part::new(p.case.as_deref(), None, out.value(), out.se());
+        q.range = p.range.clone();
+        q.xs = pick.xs.clone();
+        if !c.ok {
+            q.status = Status::Unreliable;
+            q.flaws.clone_from(&p.flaws);
+            q.reason.clone_from(&p.reason);
+        }
+        d.add(q, measure);
+    }
+    if d.is_empty() {
+        d.skip("no component of energy_slope".into());
     }
     a.finish(d);
 }

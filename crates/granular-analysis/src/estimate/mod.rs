@@ -3,12 +3,13 @@
 //!
 //! | module | relations | ids |
 //! | --- | --- | --- |
-//! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2`, `sigma_plateau_slope`, `paper_x1`, `paper_x2_over_x1` |
-//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `energy_slope`, `energy_kink`, `uc2_delta_ratio` |
+//! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2`, `sigma_plateau`, `sigma_plateau_level[<case>]`, `sigma_plateau_slope`, `paper_x1`, `paper_x2_over_x1` |
+//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `m_max_slope_corrected`, `energy_slope`, `energy_slope_corrected`, `energy_amplitude`, `energy_kink`, `uc2_delta_ratio` |
 //! | [`crossovers`] | `t_c`, `t1 ~ delta^(-2/x1)`, the rise of `W_f` | `t_c[<case>]`, `t1[<case>]`, `t1_delta_exponent`, `t_f[<case>]`, `rise_over_t1` |
 //! | [`fragmentation`] | `W_f = m^eta f_w(t / m^(x2/x1))` | `eta`, `paper_eta` |
-//! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `large_m_amplitude`, `large_m_exponent`, `paper_large_m`, `paper_alpha`, `paper_beta` |
+//! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `n_delta_slope[m=<m>]`, `n_delta_slope_fall`, `large_m_amplitude`, `large_m_exponent`, `paper_large_m`, `paper_alpha`, `paper_beta` |
 //! | [`correlations`] | `L(t)`, the Porod cusp and tail, the breakdown time `t_P ~ delta^p` | `corr_length_slope`, `cusp_exponent`, `tail_exponent`, `occupation_*`, `porod_breakdown*`, `check_porod_t1_exponent` |
+//! | [`controls`] | the sticky control through the inelastic estimators, over the same windows; the free collapses' `S`; the expected largest sticky aggregate | `<id>[sticky]`, `sticky_offset[<id>]`, `free_collapse_s[<test>]`, `m_max_expected` |
 //! | [`checks`] | the paper's consistency relations | `check_*` |
 //!
 //! Each module declares its estimates (see [`id`]): one record each, with the name,
@@ -63,6 +64,7 @@
 
 pub mod checks;
 pub mod claims;
+pub mod controls;
 pub mod correlations;
 pub mod crossovers;
 pub mod fragmentation;
@@ -70,13 +72,14 @@ pub mod growth;
 pub mod id;
 pub mod jackknife;
 pub(crate) mod pass;
+pub mod plateau;
 pub mod selection;
 pub mod sigma;
 pub mod sizes;
 pub mod systematic;
 pub mod types;
 
-pub use claims::{Claim, Verdict};
+pub use claims::{Claim, Judge, Qualifier, Verdict};
 pub use id::{Declaration, EstimateId, Key, PaperValue};
 pub use selection::Selection;
 pub use types::{Estimate, Estimates, Flaw, Kind, Part, Range, Region, Status};
@@ -95,51 +98,67 @@ pub struct Family {
     pub estimates: &'static [EstimateId],
     /// The paper's claims it tests, in the paper's order.
     pub claims: &'static [Claim],
+    /// Its own verdict rules and qualifiers ([`claims::judge`]).
+    pub judges: &'static [Judge],
 }
 
 /// The families in the order they run (one line per family module).
-pub const FAMILIES: [Family; 7] = [
+pub const FAMILIES: [Family; 8] = [
     Family {
         name: "sigma",
         estimate: sigma::estimate,
         estimates: &sigma::ESTIMATES,
         claims: &sigma::CLAIMS,
+        judges: &sigma::JUDGES,
     },
     Family {
         name: "growth",
         estimate: growth::estimate,
         estimates: &growth::ESTIMATES,
         claims: &growth::CLAIMS,
+        judges: &[],
     },
     Family {
         name: "crossovers",
         estimate: crossovers::estimate,
         estimates: &crossovers::ESTIMATES,
         claims: &crossovers::CLAIMS,
+        judges: &[],
     },
     Family {
         name: "fragmentation",
         estimate: fragmentation::estimate,
         estimates: &fragmentation::ESTIMATES,
         claims: &fragmentation::CLAIMS,
+        judges: &[],
     },
     Family {
         name: "sizes",
         estimate: sizes::estimate,
         estimates: &sizes::ESTIMATES,
         claims: &sizes::CLAIMS,
+        judges: &sizes::JUDGES,
     },
     Family {
         name: "correlations",
         estimate: correlations::estimate,
         estimates: &correlations::ESTIMATES,
         claims: &correlations::CLAIMS,
+        judges: &[],
+    },
+    Family {
+        name: "controls",
+        estimate: controls::estimate,
+        estimates: &controls::ESTIMATES,
+        claims: &controls::CLAIMS,
+        judges: &[],
     },
     Family {
         name: "checks",
         estimate: checks::estimate,
         estimates: &checks::ESTIMATES,
         claims: &checks::CLAIMS,
+        judges: &[],
     },
 ];
 

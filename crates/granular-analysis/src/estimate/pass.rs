@@ -9,7 +9,7 @@
 use super::id::{EstimateId, Key};
 use super::selection::{
     CollapseSpec, Component, CurveRef, Linear, Measure, Outcome, Output, Pick, Rule, Selection,
-    Spec,
+    Spec, Term,
 };
 use super::types::{Estimate, Flaw, Part, Range, Region, Status, find};
 use crate::collapse::{CollapseResult, ParamRange};
@@ -448,6 +448,7 @@ impl Pass<'_> {
             self.finish(d);
             return;
         };
+        self.free_s(id, free, who);
         let spec = CollapseSpec {
             params: Vec::new(),
             gx: Linear::fixed(gx, [0.0, 0.0]),
@@ -476,6 +477,62 @@ impl Pass<'_> {
             Err(why) => d.skip(why),
         }
         self.finish(d);
+    }
+}
+
+impl Pass<'_> {
+    /// `free_collapse_s[<test>]` beside the paper's test `id`: the measure at the free
+    /// minimum of `free`, on its curves, replayed at the same coefficients on every
+    /// replica ([`crate::estimate::controls`]). A coefficient that depends on another
+    /// estimate and on a free parameter cannot be fixed; then there is no value.
+    fn free_s(&mut self, id: EstimateId, free: &Collapsed, who: (Option<&str>, Option<f64>)) {
+        let key = Key::of_case(EstimateId::FREE_COLLAPSE_S, id.name());
+        let mut e = Estimate::new(
+            key,
+            "the collapse measure S at the free minimum, on the curves and regions of the program's own free collapse (those of the paper's test), measured at the same coefficients on every replica",
+        );
+        let th = &free.result.params;
+        let fix = |l: &Linear| {
+            let d: f64 = l.k.iter().zip(th).map(|(k, t)| k * t).sum();
+            match l.constant {
+                Term::Fixed(c) => Some(Linear::fixed(c + d, [0.0, 0.0])),
+                Term::Of(ref_id, f) if d == 0.0 => Some(Linear::of(ref_id, f, [0.0, 0.0])),
+                Term::Of(..) => None,
+            }
+        };
+        let (Some(gx), Some(gy)) = (fix(&free.spec.gx), fix(&free.spec.gy)) else {
+            e.insufficient("a coefficient depends on another estimate and on a free parameter");
+            self.push(e, Rule::Nothing);
+            return;
+        };
+        let measure = Measure::Quality {
+            spec: CollapseSpec {
+                params: Vec::new(),
+                gx,
+                gy,
+                ..free.spec.clone()
+            },
+        };
+        let values = |k: &Key| self.value(k.clone());
+        let Ok(Outcome::Quality(q)) = measure.run(self.data, self.cfg, &values) else {
+            e.insufficient("no measure at the free minimum");
+            self.push(e, Rule::Nothing);
+            return;
+        };
+        let n = q.points.max(1) as f64;
+        let se = q.s.max(1.0) * (2.0 / n).sqrt();
+        let mut p = Part::new(who.0, who.1, q.s, se);
+        p.quality = Some(q.s);
+        p.regions = free.regions.clone();
+        p.other.push(("points".into(), n));
+        e.parts.push(p);
+        e.set(q.s, se);
+        let rule = Rule::Combine(vec![Component {
+            measure,
+            weight_se: se,
+            ok: true,
+        }]);
+        self.push(e, rule);
     }
 }
 

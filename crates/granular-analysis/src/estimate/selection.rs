@@ -59,6 +59,29 @@ pub enum CurveRef {
 }
 
 impl CurveRef {
+    /// The same series of another case (the sticky control measured where an
+    /// inelastic case was: "choose once, replay many").
+    #[must_use]
+    pub fn on_case(&self, to: &str) -> CurveRef {
+        let case = to.to_string();
+        match self {
+            CurveRef::Sized { qty, src, .. } => CurveRef::Sized {
+                case,
+                qty: *qty,
+                src: *src,
+            },
+            CurveRef::System { table, .. } => CurveRef::System {
+                case,
+                table: *table,
+            },
+            CurveRef::Distribution { t, .. } => CurveRef::Distribution { case, t: *t },
+            CurveRef::CorrLength { field, .. } => CurveRef::CorrLength {
+                case,
+                field: *field,
+            },
+        }
+    }
+
     /// Its samples in `data` (empty when the case or the table is missing).
     #[must_use]
     pub fn samples(&self, data: &StudyData) -> Curve {
@@ -96,6 +119,15 @@ pub struct Pick {
 }
 
 impl Pick {
+    /// The same abscissae of the same series of another case.
+    #[must_use]
+    pub fn on_case(&self, to: &str) -> Pick {
+        Pick {
+            curve: self.curve.on_case(to),
+            xs: self.xs.clone(),
+        }
+    }
+
     /// The chosen points in `data`: every positive point of the curve at one of the
     /// chosen abscissae (a replica keeps a point the full data used even when its
     /// own error or count fell past a threshold).
@@ -171,6 +203,19 @@ pub struct CollapseSpec {
 }
 
 impl CollapseSpec {
+    /// The same collapse (curves, points, search box, form) on another case.
+    #[must_use]
+    pub fn on_case(&self, to: &str) -> CollapseSpec {
+        CollapseSpec {
+            curves: self
+                .curves
+                .iter()
+                .map(|(p, label, pick)| (*p, label.clone(), pick.on_case(to)))
+                .collect(),
+            ..self.clone()
+        }
+    }
+
     /// The curves in `data`, with at least two points each.
     #[must_use]
     pub fn curves(&self, data: &StudyData) -> Vec<CollapseCurve> {
@@ -318,6 +363,34 @@ pub enum Measure {
     },
     /// A measurement on the correlation tables.
     Correlation(super::correlations::CorrMeasure),
+    /// The level of a curve on the chosen points: the weighted mean of
+    /// `ln(y x^power / scale)` (Birge-scaled error), reported as its exponential
+    /// (`sigma / delta^2` on a plateau, `E t^(2/3)`).
+    Level {
+        /// The points.
+        pick: Pick,
+        /// The power of `x` the values are multiplied by.
+        power: f64,
+        /// What they are divided by.
+        scale: f64,
+    },
+    /// The slope of the weighted line `ln y` vs `ln p` through one chosen point of
+    /// each curve `(p, pick)`: the dependence on a parameter (`delta`) at a fixed
+    /// abscissa.
+    AcrossCases {
+        /// `(parameter, the point)` per curve.
+        points: Vec<(f64, Pick)>,
+    },
+    /// `sign * p` of the fit `y = A x^p (1 + c x^(-omega))` of the chosen points
+    /// ([`crate::fit::correction`]).
+    Corrected {
+        /// The points.
+        pick: Pick,
+        /// The exponent of the correction.
+        omega: f64,
+        /// `-1` for decay exponents.
+        sign: f64,
+    },
 }
 
 /// What a measurement gave on one data set.
@@ -336,6 +409,17 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    /// The fit-based standard error of the value (NaN when there is none).
+    #[must_use]
+    pub fn se(&self) -> f64 {
+        match self {
+            Outcome::Fit(f, _) => f.slope_se,
+            Outcome::Collapse(r, out) => out.of(r).1,
+            Outcome::Value(_, se) => *se,
+            Outcome::Time(..) | Outcome::Quality(_) => f64::NAN,
+        }
+    }
+
     /// The measured value.
     #[must_use]
     pub fn value(&self) -> f64 {
@@ -350,6 +434,45 @@ impl Outcome {
 }
 
 impl Measure {
+    /// The same measurement on another case's series, for the kinds that read
+    /// curves (slopes, levels, corrected slopes, collapses and their measure, slope
+    /// changes, log ratios); `None` for the others.
+    #[must_use]
+    pub fn on_case(&self, to: &str) -> Option<Measure> {
+        Some(match self {
+            Measure::Slope { pick, sign } => Measure::Slope {
+                pick: pick.on_case(to),
+                sign: *sign,
+            },
+            Measure::Level { pick, power, scale } => Measure::Level {
+                pick: pick.on_case(to),
+                power: *power,
+                scale: *scale,
+            },
+            Measure::Corrected { pick, omega, sign } => Measure::Corrected {
+                pick: pick.on_case(to),
+                omega: *omega,
+                sign: *sign,
+            },
+            Measure::Collapse { spec, output } => Measure::Collapse {
+                spec: spec.on_case(to),
+                output: *output,
+            },
+            Measure::Quality { spec } => Measure::Quality {
+                spec: spec.on_case(to),
+            },
+            Measure::SlopeChange { later, earlier } => Measure::SlopeChange {
+                later: later.on_case(to),
+                earlier: earlier.on_case(to),
+            },
+            Measure::LogRatio { num, den } => Measure::LogRatio {
+                num: num.on_case(to),
+                den: den.on_case(to),
+            },
+            _ => return None,
+        })
+    }
+
     /// Measures on `data`; `values` gives the estimates of the same data set.
     pub fn run(
         &self,
@@ -394,6 +517,15 @@ impl Measure {
                 regime::Crossing::At { x, sd_ln } => Ok(Outcome::Time(x, sd_ln)),
                 _ => Err("no rise".into()),
             },
+            Measure::Level { pick, power, scale } => {
+                level(&pick.points(data), *power, *scale).map(|(v, se)| Outcome::Value(v, se))
+            }
+            Measure::AcrossCases { points } => across(data, points).map(|f| Outcome::Fit(f, 1.0)),
+            Measure::Corrected { pick, omega, sign } => {
+                crate::fit::correction::fit(&pick.points(data), *omega)
+                    .map(|f| Outcome::Value(sign * f.p, f.p_se))
+                    .ok_or_else(|| "no corrected fit on the chosen points".to_string())
+            }
             Measure::LineThrough { points } => {
                 let pts: Vec<LogPoint> = points
                     .iter()
@@ -415,6 +547,32 @@ impl Measure {
             }
         }
     }
+}
+
+/// The level `exp(mean ln(y x^power / scale))` of the points (weighted, Birge-scaled)
+/// and its standard error.
+pub fn level(points: &[LogPoint], power: f64, scale: f64) -> Result<(f64, f64), String> {
+    let vals: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| (p.ly + power * p.lx - scale.ln(), p.sd))
+        .collect();
+    let (m, se) = fit::combine(&vals).ok_or("no points")?;
+    Ok((m.exp(), m.exp() * se))
+}
+
+/// The line `ln y` vs `ln p` through one point of each curve.
+fn across(data: &StudyData, points: &[(f64, Pick)]) -> Result<LineFit, String> {
+    let pts: Vec<LogPoint> = points
+        .iter()
+        .filter_map(|(p, pick)| {
+            let q = pick.points(data).into_iter().next()?;
+            Some(LogPoint { lx: p.ln(), ..q })
+        })
+        .collect();
+    if pts.len() < points.len() {
+        return Err("a chosen point is missing".into());
+    }
+    line_through(&pts).ok_or_else(|| "the points do not determine a line".into())
 }
 
 /// The weighted mean of `ln(a / b)` at the abscissae both curves have, and its error.

@@ -8,11 +8,29 @@
 //! | `x1_slope` | `-`slope of `sigma(m,t)` vs `t` at the reference sizes | `t_c(m) <= t < t1(delta, m)` |
 //! | `x2_over_x1` | 1-D collapse over sizes of `sigma` vs `t m^-c`, per case | sizes `m >= min_collapse_size`, each `t_c(m) <= t <= sigma_collapse_span t1(delta, m)` |
 //! | `x2` | `c x1` | |
+//! | `sigma_plateau` | the longest window after `t1` on which `sigma(m_ref, t)` is constant within errors and resolved ([`crate::fit::flat`]), per case, in octaves; the claim's test ("constant for a while": at least `plateau_min_octaves`) | consecutive usable points at `t >= t1(delta, m_ref)` |
+//! | `sigma_plateau_level[<case>]` | `sigma / delta^2` on that window (weighted mean of its logarithm) | the window's points |
+//! | `sigma_plateau_slope` | slope of `sigma(m_ref)` over `t1 ... 4 t1`, every point (secondary: a fixed window on the steep knee after `t1`) | `t1 <= t <= 4 t1` |
+//!
+//! **Constant for a while.** The paper: "at large times, sigma deviates from the power
+//! law behaviour and is constant for a while". Per delta, among the windows of
+//! consecutive usable points of the `m_ref` series after `t1` (at least the fit rules'
+//! `min_points`), the widest in `ln t` whose power-law slope is within two standard
+//! errors of zero, whose slope error is at most `plateau_max_slope_se` (resolved: able
+//! to tell a plateau from a decay) and whose `chi2/dof` passes the fit rules' limit. It
+//! is reported with its extent in octaves, its ends and its level `sigma / delta^2`
+//! (with a jackknife error: the window's points are measured again on every replica).
+//! The claim holds when every delta whose data after `t1` span at least
+//! `plateau_min_octaves` has such a window at least that long; a delta whose data are
+//! shorter cannot test it. Where there is no plateau the verdict says what the data
+//! show: the flattest resolved window of at least that length and its slope. The
+//! measurement and the verdict in words are in [`crate::estimate::plateau`].
 
-use super::claims::Claim;
+use super::claims::{Claim, Judge};
 use super::id::EstimateId as I;
 use super::id::{Declaration, EstimateId, paper};
 use super::pass::{Candidate, CollapseRequest, Draft, FitRequest, Pass, derived};
+use super::plateau;
 use super::selection::{CurveRef, Linear, Output};
 use super::types::{Kind, Status};
 use crate::collapse::ParamRange;
@@ -59,7 +77,30 @@ impl EstimateId {
         paper: paper(2.66, Some(0.08), "eq. (5b), collapse of Fig. 2b"),
         form: None,
     });
-    /// Slope of `sigma(m_ref)` over `[t1, 4 t1]`: "constant for a while".
+    /// The longest flat window of `sigma(m_ref)` after `t1`, in octaves: "constant for
+    /// a while" (module docs).
+    pub const SIGMA_PLATEAU: EstimateId = EstimateId::declare(&Declaration {
+        name: "sigma_plateau",
+        symbol: "octaves of constant sigma after t1",
+        relation: "sigma(m_ref, t) is constant within errors for a while after t1 (Fig. 1): the longest flat window after t1 (the shortest over the deltas that can test it)",
+        kind: Kind::Test,
+        paper: paper(
+            1.0,
+            None,
+            "Fig. 1: \"sigma deviates from the power law and is constant for a while\", read as at least one octave",
+        ),
+        form: None,
+    });
+    /// `sigma / delta^2` on the flat window of one case (`sigma_plateau_level[<case>]`).
+    pub const SIGMA_PLATEAU_LEVEL: EstimateId = EstimateId::declare(&Declaration {
+        name: "sigma_plateau_level",
+        symbol: "sigma/delta^2 on the plateau",
+        relation: "the level of sigma(m_ref) on its flat window after t1, in units of delta^2",
+        kind: Kind::Test,
+        paper: None,
+        form: None,
+    });
+    /// Slope of `sigma(m_ref)` over `[t1, 4 t1]` (secondary: a fixed window).
     pub const SIGMA_PLATEAU_SLOPE: EstimateId = EstimateId::declare(&Declaration {
         name: "sigma_plateau_slope",
         symbol: "d ln sigma/d ln t after t1",
@@ -93,11 +134,13 @@ impl EstimateId {
 }
 
 /// The estimates of this family, in report order.
-pub(crate) const ESTIMATES: [EstimateId; 7] = [
+pub(crate) const ESTIMATES: [EstimateId; 9] = [
     EstimateId::X1,
     EstimateId::X1_SLOPE,
     EstimateId::X2_OVER_X1,
     EstimateId::X2,
+    EstimateId::SIGMA_PLATEAU,
+    EstimateId::SIGMA_PLATEAU_LEVEL,
     EstimateId::SIGMA_PLATEAU_SLOPE,
     EstimateId::PAPER_X1,
     EstimateId::PAPER_X2_OVER_X1,
@@ -137,10 +180,14 @@ pub(crate) const CLAIMS: [Claim; 5] = [
     Claim {
         statement: "after the crossover sigma is constant for a while",
         figure: "Fig. 1",
-        estimate: I::SIGMA_PLATEAU_SLOPE,
+        estimate: I::SIGMA_PLATEAU,
         test: None,
     },
 ];
+
+/// The verdict rules of this family: "constant for a while" is a statement, not a
+/// number.
+pub(crate) const JUDGES: [Judge; 1] = [Judge::Verdict(I::SIGMA_PLATEAU, plateau::verdict)];
 
 /// The sigma family: `x1`, `x1_slope`, `x2_over_x1`, `x2`.
 pub(crate) fn estimate(a: &mut Pass<'_>) {
@@ -148,15 +195,16 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
     x1_slope(a);
     x2_over_x1(a);
     x2(a);
+    plateau::plateau(a);
     plateau_slope(a);
 }
 
-/// The slope of `sigma(m_ref)` over `[t1, 4 t1]`, every point: the paper's "constant
-/// for a while" after the crossover is a slope of 0.
+/// The slope of `sigma(m_ref)` over `[t1, 4 t1]`, every point (secondary: the claim's
+/// test is [`plateau::plateau`]; this fixed window holds the steep knee just after `t1`).
 fn plateau_slope(a: &mut Pass<'_>) {
     let mut d = Draft::new(
         I::SIGMA_PLATEAU_SLOPE,
-        "power-law fit of sigma(m_ref, t) vs t over t1(delta, m_ref) <= t <= 4 t1, every point (no window choice); combined over cases",
+        "power-law fit of sigma(m_ref, t) vs t over t1(delta, m_ref) <= t <= 4 t1, every point (no window choice); combined over cases; secondary (the claim's test is sigma_plateau)",
     );
     let cfg = a.cfg;
     let m = cfg.m_ref();

@@ -10,14 +10,16 @@
 //! | `tau` | `-`slope of `N(m,t)` vs `m`, window anchored at the smallest sizes, at the latest time with a resolved small-m region | same region |
 //! | `beta` | 1-D collapse over `delta` at fixed `t` of `N delta^beta` vs `m delta^-b'`, `b' = 2/x2` | same region at the fixed time |
 //! | `delta_size_exponent` | the same with `(beta, b')` free (secondary) | same |
+//! | `n_delta_slope[m=<m>]` | slope of `ln N(m; delta)` vs `ln delta` at the fixed time over every delta, at each of `delta_exponent_sizes` (the bin containing `m`) | the fixed time of `beta` |
+//! | `n_delta_slope_fall` | `n_delta_slope` at the smallest minus the largest of those sizes inside every delta's small-m region: zero for one scaling form | same |
 //! | `large_m_amplitude`, `large_m_exponent` | 2-D collapse over times of `N t^a` vs `m t^-b` (sticky law `4/3`, `2/3`) | `t >= t_c`, `m >= max(min_collapse_size, large_m_margin m*(t))`, sizes still compact (`sigma < <u_c^2>`) |
 
-use super::claims::Claim;
+use super::claims::{Claim, Judge, Measured, Qualifier, find};
 use super::id::EstimateId as I;
-use super::id::{Declaration, EstimateId, paper};
-use super::pass::{Candidate, CollapseRequest, Draft, FitRequest, Pass};
-use super::selection::{CurveRef, Linear, Output, Rule};
-use super::types::Kind;
+use super::id::{Declaration, EstimateId, Key, paper};
+use super::pass::{Candidate, CollapseRequest, Draft, FitRequest, Pass, derived};
+use super::selection::{Component, CurveRef, Linear, Measure, Output, Pick, Rule};
+use super::types::{Estimate, Flaw, Kind, Part, Status};
 use crate::collapse::ParamRange;
 use crate::data::CaseData;
 use crate::fit::Anchor;
@@ -71,6 +73,24 @@ impl EstimateId {
         paper: paper(2.0 / 2.66, None, "eq. (10), m / delta^(2/x2)"),
         form: None,
     });
+    /// The delta exponent of `N(m; delta)` at one fixed size (`n_delta_slope[m=<m>]`).
+    pub const N_DELTA_SLOPE: EstimateId = EstimateId::declare(&Declaration {
+        name: "n_delta_slope",
+        symbol: "d ln N/d ln delta at fixed m",
+        relation: "N(m, delta) at fixed m and t: one scaling form N = delta^-beta f5(m / delta^b') with f5(z) ~ z^-tau makes it tau b' - beta at every m << m*",
+        kind: Kind::Exponent,
+        paper: None,
+        form: None,
+    });
+    /// How much the delta exponent at fixed `m` changes across the small-m region.
+    pub const N_DELTA_SLOPE_FALL: EstimateId = EstimateId::declare(&Declaration {
+        name: "n_delta_slope_fall",
+        symbol: "change of d ln N/d ln delta over the small-m region",
+        relation: "d ln N/d ln delta at the smallest minus the largest size inside every delta's small-m region = 0 (one scaling form)",
+        kind: Kind::Check,
+        paper: None,
+        form: None,
+    });
     /// Amplitude exponent of the large-m collapse.
     pub const LARGE_M_AMPLITUDE: EstimateId = EstimateId::declare(&Declaration {
         name: "large_m_amplitude",
@@ -119,12 +139,14 @@ impl EstimateId {
 }
 
 /// The estimates of this family, in report order.
-pub(crate) const ESTIMATES: [EstimateId; 10] = [
+pub(crate) const ESTIMATES: [EstimateId; 12] = [
     EstimateId::ALPHA,
     EstimateId::SMALL_M_EXPONENT,
     EstimateId::TAU,
     EstimateId::BETA,
     EstimateId::DELTA_SIZE_EXPONENT,
+    EstimateId::N_DELTA_SLOPE,
+    EstimateId::N_DELTA_SLOPE_FALL,
     EstimateId::LARGE_M_AMPLITUDE,
     EstimateId::LARGE_M_EXPONENT,
     EstimateId::PAPER_LARGE_M,
@@ -169,12 +191,17 @@ pub(crate) const CLAIMS: [Claim; 5] = [
     },
 ];
 
+/// The qualifiers of this family: `beta` is one exponent only if the delta dependence
+/// at fixed `m` is.
+pub(crate) const JUDGES: [Judge; 1] = [Judge::Qualifier(I::BETA, no_single_form)];
+
 /// The size-distribution family: `alpha`, `small_m_exponent`, `tau`, `beta`,
 /// `delta_size_exponent`, `large_m_amplitude`, `large_m_exponent`.
 pub(crate) fn estimate(a: &mut Pass<'_>) {
     small_m_time(a);
     tau(a);
     small_m_delta(a);
+    delta_exponents(a);
     large_m(a);
 }
 
@@ -445,6 +472,186 @@ fn small_m_delta(a: &mut Pass<'_>) {
     a.finish(beta);
 }
 
+/// `n_delta_slope[m=<m>]` at each of `delta_exponent_sizes` and `n_delta_slope_fall`
+/// (module docs), at the fixed time of `beta` (none with fewer than two deltas).
+fn delta_exponents(a: &mut Pass<'_>) {
+    let cfg = a.cfg;
+    let Some(t) = fixed_time(a.data, cfg).filter(|_| a.data.step_cases().len() >= 2) else {
+        return;
+    };
+    // the size exponent beta was measured with, for the words
+    let b_fixed = a
+        .get(I::BETA)
+        .and_then(|e| e.parts.first())
+        .and_then(|p| p.get("b'"))
+        .unwrap_or(f64::NAN);
+    let cases = a.data.step_cases();
+    let region_hi = cases
+        .iter()
+        .filter_map(|(c, _)| small_region(c, t, cfg).map(|r| r.1))
+        .reduce(f64::min);
+    let mut inside = Vec::new();
+    for &m in &cfg.delta_exponent_sizes {
+        let in_region = region_hi.is_some_and(|hi| m >= cfg.small_m_min_size && m <= hi);
+        let (e, rule) = delta_exponent(a, t, m, in_region);
+        if in_region && e.value.is_some() {
+            inside.push(e.clone());
+        }
+        a.push(e, rule);
+    }
+    let (Some(first), Some(last)) = (inside.first(), inside.last().filter(|_| inside.len() >= 2))
+    else {
+        let mut e = Estimate::new(I::N_DELTA_SLOPE_FALL, "difference of own estimates");
+        e.relation = Some(I::N_DELTA_SLOPE_FALL.relation().to_string());
+        e.insufficient(&format!(
+            "fewer than two of the sizes {:?} with a delta exponent lie in every delta's small-m region at t = {t}",
+            cfg.delta_exponent_sizes
+        ));
+        a.push(e, Rule::Nothing);
+        return;
+    };
+    let (mut e, rule) = derived(
+        I::N_DELTA_SLOPE_FALL,
+        &[first, last],
+        |v| v[0] - v[1],
+        "difference of own estimates: n_delta_slope at the smallest minus the largest size inside every delta's small-m region",
+    );
+    let mut p = Part::new(
+        None,
+        None,
+        e.value.unwrap_or(f64::NAN),
+        e.fit_se.unwrap_or(f64::NAN),
+    );
+    let size = |x: &Estimate| x.parts.first().and_then(|q| q.size).unwrap_or(f64::NAN);
+    let decades = first
+        .parts
+        .first()
+        .and_then(|q| q.get("decades"))
+        .unwrap_or(f64::NAN);
+    p.other = vec![
+        ("t".into(), t),
+        ("m_from".into(), size(first)),
+        ("m_to".into(), size(last)),
+        ("decades".into(), decades),
+        ("b'".into(), b_fixed),
+    ];
+    e.parts.push(p);
+    e.relation = Some(I::N_DELTA_SLOPE_FALL.relation().to_string());
+    a.push(e, rule);
+}
+
+/// `n_delta_slope[m=<m>]`: the line `ln N` vs `ln delta` through the bin containing `m`
+/// of every delta at time `t`.
+fn delta_exponent(a: &Pass<'_>, t: f64, m: f64, in_region: bool) -> (Estimate, Rule) {
+    let mut e = Estimate::new(
+        Key::of_case(
+            I::N_DELTA_SLOPE,
+            &format!("m={}", crate::data::text::short(m)),
+        ),
+        "weighted line ln N(m, t) vs ln delta through every step case at the fixed time of beta, N of the logarithmic bin containing m (binned N per unit m)",
+    );
+    e.symbol = format!("d ln N/d ln delta at m = {}", crate::data::text::short(m));
+    let mut points = Vec::new();
+    for (case, delta) in a.data.step_cases() {
+        let pts = usable(&n_curve(case, t), a.cfg);
+        let near = pts
+            .iter()
+            .min_by(|p, q| (p.lx - m.ln()).abs().total_cmp(&(q.lx - m.ln()).abs()))
+            .filter(|p| (p.lx - m.ln()).abs() < 0.1);
+        if let Some(p) = near {
+            let curve = CurveRef::Distribution {
+                case: case.name.clone(),
+                t,
+            };
+            points.push((
+                delta,
+                Pick {
+                    curve,
+                    xs: vec![p.x()],
+                },
+            ));
+        }
+    }
+    let measure = Measure::AcrossCases { points };
+    let Ok(out) = measure.run(a.data, a.cfg, &|_| None) else {
+        e.insufficient(&format!(
+            "fewer than two deltas with a usable N at m = {m}, t = {t}"
+        ));
+        return (e, Rule::Nothing);
+    };
+    let Measure::AcrossCases { points } = &measure else {
+        return (e, Rule::Nothing);
+    };
+    let ds: Vec<f64> = points.iter().map(|p| p.0).collect();
+    let lo = ds.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = ds.iter().copied().fold(0.0, f64::max);
+    let mut p = Part::new(None, Some(m), out.value(), out.se());
+    if let super::selection::Outcome::Fit(f, _) = &out {
+        p.quality = Some(f.chi2_dof());
+    }
+    p.other = vec![
+        ("t".into(), t),
+        ("deltas".into(), ds.len() as f64),
+        ("decades".into(), (hi / lo).log10()),
+        ("in_region".into(), f64::from(u8::from(in_region))),
+    ];
+    if ds.len() < 3 {
+        p.unreliable(
+            Flaw::TooFewCurves,
+            format!("{} deltas: two points always lie on a line", ds.len()),
+        );
+    }
+    let ok = p.status == Status::Ok;
+    e.set(p.value, p.se);
+    if !ok {
+        e.unreliable(&p.flaws.clone(), &p.reason.clone().unwrap_or_default());
+    }
+    if !in_region {
+        e.note("outside the small-m region of some delta at this time: not part of the scaling form's test".into());
+    }
+    e.parts.push(p);
+    let rule = Rule::Combine(vec![Component {
+        measure,
+        weight_se: out.se(),
+        ok,
+    }]);
+    (e, rule)
+}
+
+/// [`Qualifier::NoSingleForm`] for `beta` when `n_delta_slope_fall` differs from zero by
+/// more than twice its combined error.
+fn no_single_form(m: &Measured<'_>, all: &[Measured<'_>]) -> Option<Qualifier> {
+    let fall = find(all, &Key::from(I::N_DELTA_SLOPE_FALL))?;
+    let (v, err) = (fall.estimate.value?, fall.error()?);
+    if v.abs() <= 2.0 * err || err <= 0.0 {
+        return None;
+    }
+    let p = fall.estimate.parts.first()?;
+    let end = |k: usize| -> Option<(f64, Option<f64>)> {
+        let x = find(all, fall.estimate.inputs.get(k)?)?;
+        Some((x.estimate.value?, x.stat))
+    };
+    let ((from, from_se), (to, to_se)) = (end(0)?, end(1)?);
+    let b = m
+        .estimate
+        .parts
+        .first()
+        .and_then(|q| q.get("b'"))
+        .or(p.get("b'"))
+        .filter(|b| b.is_finite());
+    Some(Qualifier::NoSingleForm {
+        m_from: p.get("m_from")?,
+        from,
+        from_se,
+        m_to: p.get("m_to")?,
+        to,
+        to_se,
+        apart: v.abs() / err,
+        decades: p.get("decades").unwrap_or(f64::NAN),
+        size_exponent: b,
+    })
+}
+
 fn large_m(a: &mut Pass<'_>) {
     let method = "2-D collapse over times of ln(N t^a) vs ln(m t^-b), a in [0, 4], b in [0.05, 2], binned sizes m >= max(min_collapse_size, large_m_margin m*(t)) that are still compact (sigma < <u_c^2>), times t >= t_c; per step case, combined";
     let mut amp = Draft::new(I::LARGE_M_AMPLITUDE, method);
@@ -492,4 +699,68 @@ fn large_m(a: &mut Pass<'_>) {
         reference.as_ref(),
         (ref_case.as_deref(), None),
     );
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::estimate::claims::{judge, verdict_text};
+
+    fn valued(key: Key, v: f64, part: Option<Part>, inputs: &[Key]) -> Estimate {
+        let mut e = Estimate::new(key, "test");
+        e.set(v, 0.01);
+        e.parts.extend(part);
+        e.inputs = inputs.to_vec();
+        e
+    }
+
+    #[test]
+    fn beta_says_when_the_delta_dependence_is_not_one_exponent() {
+        let small = Key::of_case(I::N_DELTA_SLOPE, "m=2");
+        let large = Key::of_case(I::N_DELTA_SLOPE, "m=30");
+        let mut bp = Part::new(None, None, 0.05, 0.03);
+        bp.other.push(("b'".into(), 0.74));
+        let beta = valued(I::BETA.into(), 0.05, Some(bp), &[]);
+        let x = valued(small.clone(), 1.40, None, &[]);
+        let y = valued(large.clone(), 0.90, None, &[]);
+        let text = |fall: f64, se: f64| {
+            let mut p = Part::new(None, None, fall, se);
+            p.other = vec![
+                ("m_from".into(), 2.0),
+                ("m_to".into(), 30.0),
+                ("decades".into(), 0.9),
+            ];
+            let f = valued(
+                I::N_DELTA_SLOPE_FALL.into(),
+                fall,
+                Some(p),
+                &[small.clone(), large.clone()],
+            );
+            let m = |e| Measured {
+                estimate: e,
+                stat: Some(0.05),
+                syst: None,
+            };
+            let all = [
+                m(&beta),
+                m(&x),
+                m(&y),
+                Measured {
+                    stat: Some(se),
+                    ..m(&f)
+                },
+            ];
+            let (v, q) = judge(&all[0], &all);
+            verdict_text(&v.unwrap(), &q)
+        };
+        let t = text(0.5, 0.05);
+        assert!(
+            t.contains("no single scaling form: the delta exponent at fixed m falls from 1.400 ± 0.050 (m = 2) to 0.900 ± 0.050 (m = 30), 10.0 σ apart"),
+            "{t}"
+        );
+        assert!(t.contains("delta^0.74 (2/x2)"), "{t}");
+        // a change within twice its error is no finding
+        assert!(!text(0.08, 0.05).contains("no single"));
+    }
 }

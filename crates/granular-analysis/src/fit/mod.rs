@@ -1,6 +1,8 @@
 //! The fit layer (with [`crate::collapse`] beside it): weighted least-squares
-//! power-law fits and the automatic fit-range rule; [`porod`] holds the measurements on
-//! the correlation tables (length scales, cusp fits, floor-and-tail fits).
+//! power-law fits and the automatic fit-range rule; [`flat`] the longest window on
+//! which a power law is a constant within errors; [`correction`] the power law with its
+//! leading `t^(-1/3)` correction; [`porod`] holds the measurements on the correlation
+//! tables (length scales, cusp fits, floor-and-tail fits).
 //!
 //! A power law `y = A x^s` is a straight line in `(ln x, ln y)`. The standard error of
 //! `ln y` is `stderr / mean` (delta method). [`wls`] fits the line with weights
@@ -32,6 +34,8 @@
 //! assert_eq!((w.lo, w.hi), (0, 6));
 //! ```
 
+pub mod correction;
+pub mod flat;
 pub mod porod;
 
 use serde::Serialize;

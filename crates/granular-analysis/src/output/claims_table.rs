@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::Row;
-use crate::estimate::{FAMILIES, Key, Verdict};
+use crate::estimate::{FAMILIES, Key, Qualifier, Verdict};
 
 /// The paper's own test of a scaling form: the collapse measure at its exponents on
 /// the curves of the free collapse, beside the free minimum.
@@ -52,6 +52,8 @@ pub struct ClaimRow {
     pub test: Option<PaperTest>,
     /// The verdict.
     pub verdict: Verdict,
+    /// What the verdict's distance does not say ([`Qualifier`]).
+    pub qualifiers: Vec<Qualifier>,
     /// What to keep in mind (a poor fit, a failed collapse), when the verdict stands
     /// despite it.
     pub caveat: Option<String>,
@@ -87,6 +89,7 @@ pub fn claims_rows(rows: &[Row]) -> Vec<ClaimRow> {
                 paper_uncertainty: r.paper_uncertainty,
                 test,
                 verdict,
+                qualifiers: r.qualifiers.clone(),
                 caveat,
             })
         })

@@ -5,7 +5,7 @@
 use super::{AnalysisOutput, ClaimRow, Row, pm};
 use crate::data::text::short;
 use crate::estimate::jackknife::UncertaintyMethod;
-use crate::estimate::{EstimateId, Kind, Part, Status, Verdict};
+use crate::estimate::{EstimateId, Kind, Part, Status, claims};
 
 fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
@@ -42,11 +42,12 @@ fn status_word(r: &Row) -> String {
     }
 }
 
-/// The verdict against the paper, or why there is none.
+/// The verdict against the paper with its qualifiers, or why there is none.
 fn verdict_word(r: &Row) -> String {
-    r.verdict
-        .as_ref()
-        .map_or_else(|| "no paper value".into(), Verdict::text)
+    r.verdict.as_ref().map_or_else(
+        || "no paper value".into(),
+        |v| claims::verdict_text(v, &r.qualifiers),
+    )
 }
 
 fn error_source(r: &Row) -> String {
@@ -90,6 +91,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     exponents(&mut md, out);
     crossovers(&mut md, out);
     checks(&mut md, out);
+    md.0.push_str(&super::control::section(out));
     details(&mut md, out);
     methods(&mut md, out);
     figures(&mut md, out);
@@ -125,7 +127,7 @@ fn header(md: &mut Md, out: &AnalysisOutput) {
 }
 
 /// `value ± stat ± syst`.
-fn pm2(v: Option<f64>, stat: Option<f64>, syst: Option<f64>) -> String {
+pub(super) fn pm2(v: Option<f64>, stat: Option<f64>, syst: Option<f64>) -> String {
     match (v, syst) {
         (Some(_), Some(y)) if y.is_finite() && y > 0.0 => {
             format!("{} ± {} (syst)", pm(v, stat), short(y))
@@ -151,7 +153,7 @@ fn test_cell(c: &ClaimRow) -> String {
 
 fn claims(md: &mut Md, out: &AnalysisOutput) {
     md.para("## Does this run reproduce the paper?");
-    md.para("Each claim of the paper beside the paper's own test and the program's estimate. *Paper's test*: the collapse measure S (about 1 when the curves agree within their errors) with the exponents the paper's figure uses, on the curves and regions of the program's free collapse, beside the best S those curves allow and the distance between the two in standard deviations of the free collapse. *This run*: the free estimate ± its statistical error (jackknife over blocks of realizations) ± its systematic error (the largest shift under the alternative rules listed under *Methods*). *Verdict*: the distance to the paper's value in combined standard deviations (statistical, systematic and the paper's quoted error), agrees within 2; not testable when the data are too thin, with the reason.");
+    md.para("Each claim of the paper beside the paper's own test and the program's estimate. *Paper's test*: the collapse measure S (about 1 when the curves agree within their errors) with the exponents the paper's figure uses, on the curves and regions of the program's free collapse, beside the best S those curves allow and the distance between the two in standard deviations of the free collapse. *This run*: the free estimate ± its statistical error (jackknife over blocks of realizations) ± its systematic error (the largest shift under the alternative rules listed under *Methods*). *Verdict*: the distance to the paper's value in combined standard deviations (statistical, systematic and the paper's quoted error), agrees within 2; not testable when the data are too thin, with the reason. A disagreement with a sticky-gas law reads *disagrees with the asymptotic law, as the sticky gas does at the same N and t* when the same estimator on the study's sticky case, over the same windows, gives the same number within two combined standard deviations of their difference (see *The sticky control*). A statement that is not a number (sigma constant for a while) *holds* or *does not hold*, with what the data show. A verdict says *but* (or adds after a semicolon) when the best free collapse of its scaling form has S above 2 by more than twice its error (the form itself does not hold), or when the delta dependence at fixed m is not one exponent.");
     md.table(&[
         "claim",
         "figure",
@@ -167,7 +169,7 @@ fn claims(md: &mut Md, out: &AnalysisOutput) {
             md_escape(&test_cell(c)),
             format!("{}: {}", md_escape(&c.symbol), pm2(c.value, c.stat, c.syst)),
             pm(c.paper, c.paper_uncertainty),
-            md_escape(&c.verdict.text()),
+            md_escape(&claims::verdict_text(&c.verdict, &c.qualifiers)),
         ]);
     }
     md.line("");
@@ -204,11 +206,9 @@ fn exponents(md: &mut Md, out: &AnalysisOutput) {
     let rows: Vec<&Row> = SUMMARY
         .iter()
         .filter_map(|id| out.row(*id))
-        .chain(
-            out.rows
-                .iter()
-                .filter(|r| r.kind == Kind::Exponent && !SUMMARY.contains(&r.id.id)),
-        )
+        .chain(out.rows.iter().filter(|r| {
+            r.kind == Kind::Exponent && (!SUMMARY.contains(&r.id.id) || r.id.case.is_some())
+        }))
         .collect();
     for r in &rows {
         md.row(&[
@@ -265,7 +265,11 @@ fn checks(md: &mut Md, out: &AnalysisOutput) {
         md.row(&[
             md_escape(r.relation.as_deref().unwrap_or(r.id.id.name())),
             pm2(r.value, r.uncertainty, r.systematic),
-            md_escape(&r.verdict.as_ref().map_or(String::new(), Verdict::text)),
+            md_escape(
+                &r.verdict
+                    .as_ref()
+                    .map_or(String::new(), |v| claims::verdict_text(v, &r.qualifiers)),
+            ),
             md_escape(r.reason.as_deref().unwrap_or("")),
         ]);
     }

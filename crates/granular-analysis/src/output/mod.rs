@@ -12,19 +12,20 @@ use granular_core::restitution::Law;
 use granular_ensemble::rundir::Status as RunStatus;
 use granular_ensemble::saved::SavedRun;
 
-use crate::data::text::short;
 use crate::data::{CaseData, Dataset, StudyData};
 use crate::error::AnalysisError;
 use crate::estimate::claims;
+use crate::estimate::claims::Measured;
 use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
 use crate::estimate::systematic::Systematic;
-use crate::estimate::{Estimates, Key, Kind, Part, Status, Verdict};
+use crate::estimate::{Estimates, Key, Kind, Part, Qualifier, Status, Verdict};
 use crate::regime::AnalysisConfig;
 
 /// Format tag of `analysis.json`.
 pub const FORMAT: &str = "granular-analysis/1";
 
 mod claims_table;
+mod control;
 mod markdown;
 
 pub use claims_table::{ClaimRow, PaperTest, claims_rows};
@@ -96,8 +97,13 @@ pub struct Row {
     pub systematic: Option<f64>,
     /// The rule that made it.
     pub systematic_by: Option<String>,
-    /// Against the paper's value (where it gives one): agrees, disagrees, not testable.
+    /// Against the paper's value (where it gives one, or by the family's own rule):
+    /// agrees, disagrees, disagrees like the sticky gas, holds, fails, not testable
+    /// ([`crate::estimate::claims::judge`]).
     pub verdict: Option<Verdict>,
+    /// What the verdict's distance does not say: a failed best collapse, a dependence
+    /// that is not one exponent.
+    pub qualifiers: Vec<Qualifier>,
 }
 
 /// Everything `analyze` produces; serialised as `analysis.json`.
@@ -198,6 +204,41 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
         .collect()
 }
 
+/// The exponent table's row of one estimate, judged among all of them.
+fn row(m: &Measured<'_>, all: &[Measured<'_>], unc: &Uncertainties, syst: &[Systematic]) -> Row {
+    let e = m.estimate;
+    let u = unc.get(&e.key);
+    let uncertainty = m.stat;
+    let sy = syst.iter().find(|s| s.id == e.key);
+    let systematic = m.syst;
+    let (verdict, qualifiers) = claims::judge(m, all);
+    Row {
+        id: e.key.clone(),
+        symbol: e.symbol.clone(),
+        description: e.description.clone(),
+        kind: e.kind,
+        value: e.value,
+        uncertainty,
+        uncertainty_method: u.map_or(UncertaintyMethod::None, |u| u.method),
+        fit_se: e.fit_se,
+        replicas_used: u.map_or(0, |u| u.replicas_used),
+        method: e.method.clone(),
+        fit_range: e.range_text(),
+        parts: e.parts.clone(),
+        paper_value: e.paper.map(|p| p.value),
+        paper_uncertainty: e.paper.and_then(|p| p.uncertainty),
+        paper_source: e.paper.map(|p| p.source.to_string()),
+        status: e.status,
+        reason: e.reason.clone(),
+        notes: e.notes.clone(),
+        relation: e.relation.clone(),
+        systematic,
+        systematic_by: sy.and_then(|s| s.by.clone()),
+        verdict,
+        qualifiers,
+    }
+}
+
 /// Assembles the output from estimates and uncertainties.
 #[must_use]
 pub fn assemble(
@@ -207,43 +248,18 @@ pub fn assemble(
     unc: &Uncertainties,
     syst: &[Systematic],
 ) -> AnalysisOutput {
-    let rows: Vec<Row> = est
+    let measured: Vec<Measured<'_>> = est
         .items
         .iter()
-        .map(|e| {
-            let u = unc.get(&e.key);
-            let uncertainty = u.and_then(|u| u.se);
-            let sy = syst.iter().find(|s| s.id == e.key);
-            let systematic = sy.and_then(|s| s.shift);
-            let verdict = e
-                .paper
-                .is_some()
-                .then(|| claims::verdict(e, uncertainty, systematic));
-            Row {
-                id: e.key.clone(),
-                symbol: e.symbol.clone(),
-                description: e.description.clone(),
-                kind: e.kind,
-                value: e.value,
-                uncertainty,
-                uncertainty_method: u.map_or(UncertaintyMethod::None, |u| u.method),
-                fit_se: e.fit_se,
-                replicas_used: u.map_or(0, |u| u.replicas_used),
-                method: e.method.clone(),
-                fit_range: e.range_text(),
-                parts: e.parts.clone(),
-                paper_value: e.paper.map(|p| p.value),
-                paper_uncertainty: e.paper.and_then(|p| p.uncertainty),
-                paper_source: e.paper.map(|p| p.source.to_string()),
-                status: e.status,
-                reason: e.reason.clone(),
-                notes: e.notes.clone(),
-                relation: e.relation.clone(),
-                systematic,
-                systematic_by: sy.and_then(|s| s.by.clone()),
-                verdict,
-            }
+        .map(|e| Measured {
+            estimate: e,
+            stat: unc.get(&e.key).and_then(|u| u.se),
+            syst: syst.iter().find(|s| s.id == e.key).and_then(|s| s.shift),
         })
+        .collect();
+    let rows: Vec<Row> = measured
+        .iter()
+        .map(|m| row(m, &measured, unc, syst))
         .collect();
     let uncertainty_method = if unc.replicas > 0 {
         format!(
@@ -347,25 +363,7 @@ pub fn to_json(out: &AnalysisOutput, path: &Path) -> Result<String, AnalysisErro
     })
 }
 
-/// `value ± error` with the error to two significant digits and the value to the same
-/// decimal place (`2.95 ± 0.12`, `207 ± 17`); scientific notation for tiny or huge
-/// values.
-#[must_use]
-pub fn pm(v: Option<f64>, u: Option<f64>) -> String {
-    match (v, u) {
-        (Some(v), Some(u)) if u.is_finite() && u > 0.0 && v.is_finite() => {
-            let a = v.abs().max(u);
-            if !(1e-3..1e5).contains(&a) {
-                return format!("{v:.3e} ± {u:.2e}");
-            }
-            // decimals so that the error shows two significant digits
-            let d = (1.0 - u.log10().floor()).max(0.0) as usize;
-            format!("{v:.d$} ± {u:.d$}")
-        }
-        (Some(v), _) => short(v),
-        _ => "—".to_string(),
-    }
-}
+pub use crate::estimate::claims::pm;
 
 /// Writes `analysis.json` and `report.md` into `dir` atomically; returns their paths.
 pub fn write_outputs(dir: &Path, out: &AnalysisOutput) -> Result<Vec<PathBuf>, AnalysisError> {

@@ -71,6 +71,16 @@ pub struct AnalysisConfig {
     /// `C_v` has fallen by a quarter. `C_v` bends beyond its linear cusp, so the fitted
     /// exponent depends on this span (the systematic variants measure by how much).
     pub velocity_cusp_span: f64,
+    /// A window of sigma after `t1` is flat ("constant for a while") only when its
+    /// slope error is at most this: a slope within two errors of zero is then below
+    /// `2 x 0.25 = 0.5` in magnitude, a sixth of the early `t^-3` decay and a quarter
+    /// of the post-`t1` fall (`~t^-2`), so neither passes for a plateau.
+    pub plateau_max_slope_se: f64,
+    /// The paper's "constant for a while", read as at least this many octaves.
+    pub plateau_min_octaves: f64,
+    /// The sizes at which the local delta exponent `d ln N(m; delta) / d ln delta` is
+    /// measured at the fixed time, beside `beta`.
+    pub delta_exponent_sizes: Vec<f64>,
 }
 
 impl Default for AnalysisConfig {
@@ -99,6 +109,9 @@ impl Default for AnalysisConfig {
             fixed_time: 16384.0,
             max_correlation: 0.98,
             velocity_cusp_span: 0.5,
+            plateau_max_slope_se: 0.25,
+            plateau_min_octaves: 1.0,
+            delta_exponent_sizes: vec![2.0, 5.0, 10.0, 30.0, 100.0],
         }
     }
 }

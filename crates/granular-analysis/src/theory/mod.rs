@@ -14,6 +14,10 @@
 //! to the constants [`sticky_aggregate_density`], [`sticky_mean_mass`] and
 //! [`sticky_energy`].
 //!
+//! [`sticky_expected_largest`] and [`sticky_expected_largest_mass`] (module
+//! `extremes`) give the expected largest of `n` independent aggregates of this
+//! distribution: the finite-`N`, finite-`t` expectation of `M_max`.
+//!
 //! # The formula, and where it comes from
 //!
 //! FMP's eq. 105 (a contour integral of Airy functions) was not available to this
@@ -102,6 +106,9 @@
 
 mod airy;
 mod complex;
+mod extremes;
+
+pub use extremes::{sticky_expected_largest, sticky_expected_largest_mass};
 
 use complex::C;
 use std::f64::consts::PI;

@@ -54,6 +54,11 @@ fn print_rows(out: &AnalysisOutput) {
                 Verdict::Agrees { sigma } => format!("agrees ({:.1} sigma)", sigma.abs()),
                 Verdict::Disagrees { sigma } => format!("DISAGREES ({:.1} sigma)", sigma.abs()),
                 Verdict::NotTestable { .. } => "not testable".to_string(),
+                Verdict::DisagreesLikeSticky { sigma, .. } => {
+                    format!("DISAGREES like sticky ({:.1} sigma)", sigma.abs())
+                }
+                Verdict::Holds { .. } => "holds".to_string(),
+                Verdict::Fails { .. } => "DOES NOT HOLD".to_string(),
             },
         );
         outln!(
