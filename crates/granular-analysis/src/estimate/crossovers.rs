@@ -1,11 +1,21 @@
 //! Crossover times: the end of the early transient `t_c`, the crossover `t1` where
-//! `sigma(m_ref)` reaches `delta^2`, and its scaling `t1 ~ delta^(-2/x1)` (section III).
+//! `sigma(m_ref)` reaches `delta^2`, its scaling `t1 ~ delta^(-2/x1)` (section III), and
+//! the onset `t_f` of the rise of `W_f(m_ref)` against `t1` (Fig. 5).
 //!
 //! | id | estimator | data used |
 //! | --- | --- | --- |
 //! | `t_c[<case>]` | `t_c(m_ref)` ([`crate::regime::rules::coherence_time`]) | |
 //! | `t1[<case>]` | `t1(delta, m_ref)` ([`crate::regime::rules::crossover_time`]) | `t >= t_c(m_ref)` |
 //! | `t1_delta_exponent` | weighted fit of `ln t1` vs `ln delta` (expected `-2/x1`) | |
+//! | `t_f[<case>]` | the onset of the rise of `W_f(m_ref)`: its minimum ([`crate::regime::rise_onset`]) | `t >= t_c`, points with `min_events` fragmentations |
+//! | `rise_over_t1` | `ln(t_f / t1)` averaged over the deltas: onset against onset | |
+//!
+//! Every crossover time has several definitions, all in the systematic error
+//! ([`super::systematic`], SPEC §8): `t1` where `sigma` stays below `c delta^2` for
+//! `c = 1/3, 1, 3`, at the knee of `sigma` ([`crate::regime::T1Rule::Knee`]), and at the
+//! reference sizes `m_ref = 10, 19, 38`; `t_f` at the onset (the nominal) and the
+//! midpoint of the rise ([`crate::regime::RiseRule`]). The nominal choice is `c = 1`,
+//! `m_ref = 19`, the onset.
 
 use super::claims::Claim;
 use super::id::{Declaration, EstimateId, paper};
@@ -50,7 +60,7 @@ impl EstimateId {
     pub const TF: EstimateId = EstimateId::declare(&Declaration {
         name: "t_f",
         symbol: "t_f",
-        relation: "W_f(m_ref, t) rises: above the geometric mean of its minimum and maximum for good",
+        relation: "W_f(m_ref, t) starts to rise: its minimum before the rise (the midpoint of the rise a variant)",
         kind: Kind::Crossover,
         paper: None,
         form: None,
@@ -59,7 +69,7 @@ impl EstimateId {
     pub const RISE_OVER_T1: EstimateId = EstimateId::declare(&Declaration {
         name: "rise_over_t1",
         symbol: "ln(t_f / t1)",
-        relation: "the rise of W_f coincides with the crossover of sigma (Fig. 5 inset)",
+        relation: "the increase of W_f coincides with the crossover of sigma: onset (the minimum of W_f) against onset (t1) (Fig. 5 inset)",
         kind: Kind::Test,
         paper: paper(
             0.0,
@@ -88,7 +98,7 @@ pub(crate) const CLAIMS: [Claim; 2] = [
         test: None,
     },
     Claim {
-        statement: "the rise of the fragmentation rate coincides with the crossover of sigma",
+        statement: "the increase of the fragmentation rate coincides with the crossover of sigma",
         figure: "Fig. 5 inset",
         estimate: I::RISE_OVER_T1,
         test: None,
@@ -106,17 +116,21 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
 }
 
 /// `t_f[<case>]`: where `W_f(m_ref, t)` (exact size, points with at least
-/// `min_events` fragmentations, `t >= t_c`) rises ([`crate::regime::rise_time`]).
+/// `min_events` fragmentations, `t >= t_c`) starts to rise, by
+/// [`crate::regime::AnalysisConfig::rise_rule`].
 fn rise_times(a: &mut Pass<'_>) {
     let m = a.cfg.m_ref();
     let dt = a.data.dt.unwrap_or(1.0);
+    let method = match a.cfg.rise_rule {
+        crate::regime::RiseRule::Onset => format!(
+            "the minimum of W_f(m={m}, t) before its rise by a factor of 3 or more (t >= t_c): the vertex of the parabola through the lowest point and its neighbours in ln W_f vs ln t; points with >= min_events fragmentations"
+        ),
+        crate::regime::RiseRule::Midpoint => format!(
+            "W_f(m={m}, t) crosses sqrt(min W_f * max W_f) upwards for good (min before the maximum, t >= t_c), log-log interpolation; points with >= min_events fragmentations"
+        ),
+    };
     for (case, delta) in a.data.step_cases() {
-        let mut e = Estimate::new(
-            Key::of_case(I::TF, &case.name),
-            &format!(
-                "W_f(m={m}, t) crosses sqrt(min W_f * max W_f) upwards for good (min before the maximum, t >= t_c), log-log interpolation; points with >= min_events fragmentations"
-            ),
-        );
+        let mut e = Estimate::new(Key::of_case(I::TF, &case.name), &method);
         e.symbol = format!("t_f(delta={delta})");
         let tc = coherence_time(case, m, a.cfg).unwrap_or(0.0);
         let curve = crate::regime::series::series_from(case, Qty::Frag, Source::Exact(m));
@@ -234,15 +248,28 @@ fn one(measure: Measure) -> Rule {
     }])
 }
 
+/// The method of `t1` under the configuration's definition.
+fn t1_method(m_ref: f64, cfg: &crate::regime::AnalysisConfig) -> String {
+    let level = if cfg.t1_level == 1.0 {
+        "delta^2".to_string()
+    } else {
+        format!("{} delta^2", crate::data::text::short(cfg.t1_level))
+    };
+    let threshold = format!(
+        "time after which sigma(m={m_ref}, t) < {level} at every later observation, searched from t_c(m={m_ref}) on, log-log interpolation between observation times"
+    );
+    match cfg.t1_rule {
+        crate::regime::T1Rule::Threshold => threshold,
+        crate::regime::T1Rule::Knee => format!(
+            "the knee of sigma(m={m_ref}, t): the power law through [t_c, t1/2] meets the level of the flattest four points in [t1, 16 t1], t1 the {threshold}"
+        ),
+    }
+}
+
 fn crossover_times(a: &mut Pass<'_>) {
     let m_ref = a.cfg.m_ref();
     for (case, delta) in a.data.step_cases() {
-        let mut e = Estimate::new(
-            Key::of_case(I::T1, &case.name),
-            &format!(
-                "time after which sigma(m={m_ref}, t) < delta^2 at every later observation, searched from t_c(m={m_ref}) on, log-log interpolation between observation times"
-            ),
-        );
+        let mut e = Estimate::new(Key::of_case(I::T1, &case.name), &t1_method(m_ref, a.cfg));
         e.symbol = format!("t1(delta={delta})");
         let rule = match (
             crossover_time(case, m_ref, a.cfg),

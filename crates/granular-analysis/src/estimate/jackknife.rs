@@ -13,6 +13,12 @@
 //! between times, sizes and cases (they come from the same realizations), which the
 //! fit-based errors ignore. When fewer than two replicas give a value, the fit-based
 //! error is kept and the method says so.
+//!
+//! An estimate combined from parts (one per delta, say) carries the spread between them:
+//! when the parts scatter about the combined value more than their errors allow, its
+//! error is scaled by the Birge ratio `sqrt(chi2 / (n - 1))` of the parts (SPEC §8; the
+//! jackknife alone measures the noise of the weighted mean, not whether the parts
+//! agree).
 
 use granular_observe::jackknife;
 use serde::Serialize;
@@ -48,6 +54,11 @@ pub struct Uncertainty {
     pub replicas_used: usize,
     /// Jackknife estimate of the bias, `(G-1)(θ̄ - θ)`.
     pub bias: Option<f64>,
+    /// The Birge ratio `sqrt(chi2 / (n - 1))` of the estimate's parts about its value,
+    /// when it has two or more and they scatter more than their errors allow (`se`
+    /// includes it as a factor).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub birge: Option<f64>,
 }
 
 /// The uncertainties of all estimates, in the order of [`Estimates::items`].
@@ -83,6 +94,7 @@ impl Uncertainties {
                     },
                     replicas_used: 0,
                     bias: None,
+                    birge: None,
                 })
                 .collect(),
             replicas: 0,
@@ -188,12 +200,14 @@ fn combine_raw(est: Estimates, reps: &[Replica]) -> (Estimates, Uncertainties) {
             match (e.value, jackknife::standard_error(&vals)) {
                 (Some(v), Some(se)) => {
                     let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+                    let birge = birge_ratio(e);
                     Uncertainty {
                         id: e.key.clone(),
-                        se: Some(se),
+                        se: Some(se * birge.unwrap_or(1.0)),
                         method: UncertaintyMethod::Jackknife,
                         replicas_used: vals.len(),
                         bias: Some((vals.len() as f64 - 1.0) * (mean - v)),
+                        birge,
                     }
                 }
                 _ => Uncertainty {
@@ -206,11 +220,31 @@ fn combine_raw(est: Estimates, reps: &[Replica]) -> (Estimates, Uncertainties) {
                     },
                     replicas_used: vals.len(),
                     bias: None,
+                    birge: None,
                 },
             }
         })
         .collect();
     (est, Uncertainties { items, replicas: g })
+}
+
+/// The Birge ratio of an estimate's usable parts about its value, when there are two
+/// or more with errors and `chi2 / (n - 1) > 1` (module docs).
+fn birge_ratio(e: &crate::estimate::Estimate) -> Option<f64> {
+    let v = e.value?;
+    let parts: Vec<(f64, f64)> = e
+        .parts
+        .iter()
+        .filter(|p| p.status == Status::Ok && p.value.is_finite())
+        .filter(|p| p.se.is_finite() && p.se > 0.0)
+        .map(|p| (p.value, p.se))
+        .collect();
+    if parts.len() < 2 {
+        return None;
+    }
+    let chi2: f64 = parts.iter().map(|(x, s)| ((x - v) / s).powi(2)).sum();
+    let r = chi2 / (parts.len() - 1) as f64;
+    (r > 1.0).then(|| r.sqrt())
 }
 
 #[cfg(test)]
@@ -269,5 +303,39 @@ mod tests {
         assert_eq!(st(I::X1), Status::Ok);
         assert_eq!(st(I::ALPHA), Status::Unreliable);
         assert_eq!(st(I::BETA), Status::Ok);
+    }
+
+    /// Parts that scatter beyond their errors scale the jackknife error by the Birge
+    /// ratio; parts that agree leave it alone.
+    #[test]
+    fn combined_estimates_carry_the_spread_between_their_parts() {
+        use crate::estimate::Part;
+        let mut e = est(EstimateId::TAU, 1.70, 0.01, &[]);
+        e.parts = vec![
+            Part::new(Some("delta_0.001"), None, 1.60, 0.01),
+            Part::new(Some("delta_0.008"), None, 1.80, 0.01),
+        ];
+        let reps: Vec<Replica> = [1.69, 1.71, 1.70, 1.70]
+            .iter()
+            .map(|&v| BTreeMap::from([(e.key.clone(), v)]))
+            .collect();
+        let base = granular_observe::jackknife::standard_error(&[1.69, 1.71, 1.70, 1.70]).unwrap();
+        let items = vec![e.clone()];
+        let (_, u) = combine(
+            Estimates {
+                items,
+                config: AnalysisConfig::default(),
+                selection: Default::default(),
+            },
+            &reps,
+        );
+        let u = &u.items[0];
+        // chi2 = 2 * (0.1/0.01)^2 = 200 over one degree of freedom
+        let b = 200f64.sqrt();
+        assert!((u.birge.unwrap() - b).abs() < 1e-9, "{:?}", u.birge);
+        assert!((u.se.unwrap() - base * b).abs() < 1e-12);
+        e.parts[1].value = 1.705;
+        e.parts[0].value = 1.695;
+        assert_eq!(birge_ratio(&e), None);
     }
 }

@@ -304,8 +304,10 @@ pub enum Measure {
         /// Denominator curve.
         den: Pick,
     },
-    /// Where a rate rises for good above the geometric mean of its minimum and its
-    /// later maximum ([`crate::regime::rise_time`]), on the chosen points.
+    /// Where a rate starts to rise (its minimum, [`crate::regime::rise_onset`]) or rises
+    /// for good above the geometric mean of its minimum and its later maximum
+    /// ([`crate::regime::rise_time`]), by [`AnalysisConfig::rise_rule`], on the chosen
+    /// points.
     Rise {
         /// The points (`W_f` at one size).
         pick: Pick,
@@ -390,10 +392,17 @@ impl Measure {
             Measure::LogRatio { num, den } => {
                 log_ratio(&num.points(data), &den.points(data)).map(|(v, se)| Outcome::Value(v, se))
             }
-            Measure::Rise { pick } => match regime::rise_time(&pick.points(data)) {
-                regime::Crossing::At { x, sd_ln } => Ok(Outcome::Time(x, sd_ln)),
-                _ => Err("no rise".into()),
-            },
+            Measure::Rise { pick } => {
+                let points = pick.points(data);
+                let found = match cfg.rise_rule {
+                    regime::RiseRule::Onset => regime::rise_onset(&points),
+                    regime::RiseRule::Midpoint => regime::rise_time(&points),
+                };
+                match found {
+                    regime::Crossing::At { x, sd_ln } => Ok(Outcome::Time(x, sd_ln)),
+                    _ => Err("no rise".into()),
+                }
+            }
             Measure::LineThrough { points } => {
                 let pts: Vec<LogPoint> = points
                     .iter()

@@ -3,7 +3,8 @@
 //!
 //! Every estimate is made again on the full data under each [`VARIANTS`] entry, one
 //! knob at a time (fit-range rule, transient threshold, collapse span, size limits,
-//! the margins of the small-m and large-m regions), and the systematic error is the
+//! the margins of the small-m and large-m regions, the definitions of the crossover
+//! times `t1` and `t_f` and the reference size `m_ref`), and the systematic error is the
 //! largest shift from the nominal value among the variants that give a value. The
 //! shifts include some statistical noise (different points enter), so the systematic
 //! error is, if anything, an overestimate. No variant is chosen by its result.
@@ -27,7 +28,7 @@ pub struct Variant {
 }
 
 /// The alternative rules, each a factor of about 1.5-2 around the default.
-pub const VARIANTS: [Variant; 18] = [
+pub const VARIANTS: [Variant; 24] = [
     Variant {
         name: "fit windows of at least 6 points (4)",
         apply: |c| c.window.min_points = 6,
@@ -99,6 +100,30 @@ pub const VARIANTS: [Variant; 18] = [
     Variant {
         name: "velocity cusp fitted to r = L_v (L_v/2)",
         apply: |c| c.velocity_cusp_span = 1.0,
+    },
+    Variant {
+        name: "t1 where sigma stays below delta^2/3 (delta^2)",
+        apply: |c| c.t1_level = 1.0 / 3.0,
+    },
+    Variant {
+        name: "t1 where sigma stays below 3 delta^2 (delta^2)",
+        apply: |c| c.t1_level = 3.0,
+    },
+    Variant {
+        name: "t1 at the knee of sigma (the threshold crossing)",
+        apply: |c| c.t1_rule = crate::regime::T1Rule::Knee,
+    },
+    Variant {
+        name: "reference size m_ref = 10 (19)",
+        apply: |c| c.reference_sizes.iter_mut().take(1).for_each(|m| *m = 10.0),
+    },
+    Variant {
+        name: "reference size m_ref = 38 (19)",
+        apply: |c| c.reference_sizes.iter_mut().take(1).for_each(|m| *m = 38.0),
+    },
+    Variant {
+        name: "t_f at the midpoint of the rise of W_f (its onset)",
+        apply: |c| c.rise_rule = crate::regime::RiseRule::Midpoint,
     },
 ];
 

@@ -51,7 +51,13 @@ fn verdict_word(r: &Row) -> String {
 
 fn error_source(r: &Row) -> String {
     match r.uncertainty_method {
-        UncertaintyMethod::Jackknife => format!("jackknife, {} blocks", r.replicas_used),
+        UncertaintyMethod::Jackknife => match r.birge {
+            Some(b) => format!(
+                "jackknife, {} blocks, × {b:.2} (Birge: the parts scatter beyond their errors)",
+                r.replicas_used
+            ),
+            None => format!("jackknife, {} blocks", r.replicas_used),
+        },
         UncertaintyMethod::FitBased => "fit".to_string(),
         UncertaintyMethod::None => "—".to_string(),
     }

@@ -71,6 +71,10 @@ pub struct Row {
     pub fit_se: Option<f64>,
     /// Jackknife replicas that gave a value.
     pub replicas_used: usize,
+    /// The Birge ratio its error includes, when its parts scatter beyond their errors
+    /// ([`crate::estimate::Uncertainty::birge`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub birge: Option<f64>,
     /// How it was estimated.
     pub method: String,
     /// The fit ranges / regions as text.
@@ -229,6 +233,7 @@ pub fn assemble(
                 uncertainty_method: u.map_or(UncertaintyMethod::None, |u| u.method),
                 fit_se: e.fit_se,
                 replicas_used: u.map_or(0, |u| u.replicas_used),
+                birge: u.and_then(|u| u.birge),
                 method: e.method.clone(),
                 fit_range: e.range_text(),
                 parts: e.parts.clone(),

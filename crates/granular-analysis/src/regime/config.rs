@@ -71,6 +71,40 @@ pub struct AnalysisConfig {
     /// `C_v` has fallen by a quarter. `C_v` bends beyond its linear cusp, so the fitted
     /// exponent depends on this span (the systematic variants measure by how much).
     pub velocity_cusp_span: f64,
+    /// `t1` is where `sigma(m_ref, t)` falls below `t1_level * delta^2` for good (SPEC
+    /// §8: the nominal 1, with 1/3 and 3 as variants), or, with [`T1Rule::Knee`], where
+    /// the early power law meets the level after the crossover.
+    pub t1_level: f64,
+    /// Which definition of `t1`.
+    pub t1_rule: T1Rule,
+    /// Which definition of the rise time `t_f` of `W_f`.
+    pub rise_rule: RiseRule,
+}
+
+/// The definitions of the crossover `t1(delta, m)` of `sigma` (SPEC §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum T1Rule {
+    /// The first time after `t_c` from which `sigma < t1_level delta^2` for good (log-log
+    /// interpolation): the nominal definition.
+    Threshold,
+    /// The knee: where the power law fitted to `sigma` between `t_c` and half the
+    /// threshold crossing `t1` meets the level of `sigma` after it (the flattest stretch
+    /// of `[t1, 16 t1]`, [`crate::regime::rules::knee`]).
+    Knee,
+}
+
+/// The definitions of the rise time `t_f` of the fragmentation rate (SPEC §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RiseRule {
+    /// The onset: where `W_f` has its minimum before it rises (the vertex of a parabola
+    /// in `ln W_f` vs `ln t` through the lowest point and its neighbours): the nominal
+    /// definition, an onset to compare with the onset `t1`.
+    Onset,
+    /// The midpoint: where `W_f` crosses the geometric mean of that minimum and its later
+    /// maximum upwards for good.
+    Midpoint,
 }
 
 impl Default for AnalysisConfig {
@@ -99,6 +133,9 @@ impl Default for AnalysisConfig {
             fixed_time: 16384.0,
             max_correlation: 0.98,
             velocity_cusp_span: 0.5,
+            t1_level: 1.0,
+            t1_rule: T1Rule::Threshold,
+            rise_rule: RiseRule::Onset,
         }
     }
 }

@@ -45,7 +45,7 @@ pub mod config;
 pub mod rules;
 pub mod series;
 
-pub use config::AnalysisConfig;
+pub use config::{AnalysisConfig, RiseRule, T1Rule};
 
 use crate::data::{BinRow, BinnedTable, CaseData, same};
 use crate::fit::LogPoint;
@@ -149,6 +149,54 @@ pub fn rise_time(points: &[LogPoint]) -> Crossing {
         return Crossing::NoData;
     }
     crossing(&points[imin..=imax], 0.5 * (lmin + lmax), false)
+}
+
+/// Where a rate that falls or stays low and then rises starts to rise: its minimum
+/// before the largest later value (as [`rise_time`] finds them), located as the vertex
+/// of the parabola in `ln y` vs `ln x` through the lowest point and its two neighbours
+/// (kept within them), with the standard error of `ln x` from the three points' errors.
+/// `Before` when the lowest point is the first (the rise starts at or before the data),
+/// `NoData` as for [`rise_time`].
+#[must_use]
+pub fn rise_onset(points: &[LogPoint]) -> Crossing {
+    if points.len() < 3 {
+        return Crossing::NoData;
+    }
+    let Some(imin) = (0..points.len()).min_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))
+    else {
+        return Crossing::NoData;
+    };
+    let Some(imax) = (imin..points.len()).max_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))
+    else {
+        return Crossing::NoData;
+    };
+    let rise = points[imax].ly - points[imin].ly;
+    if imax == imin || !rise.is_finite() || rise < RISE_FACTOR.ln() {
+        return Crossing::NoData;
+    }
+    if imin == 0 {
+        return Crossing::Before(points[0].x());
+    }
+    let (a, b, c) = (&points[imin - 1], &points[imin], &points[imin + 1]);
+    let vertex = |ya: f64, yb: f64, yc: f64| -> f64 {
+        // the parabola through (a.lx, ya), (b.lx, yb), (c.lx, yc): its vertex
+        let (d1, d2) = (b.lx - a.lx, c.lx - b.lx);
+        let (s1, s2) = ((yb - ya) / d1, (yc - yb) / d2);
+        let curvature = (s2 - s1) / (d1 + d2);
+        if curvature <= 0.0 {
+            return b.lx;
+        }
+        (0.5 * (a.lx + b.lx) - s1 / (2.0 * curvature)).clamp(a.lx, c.lx)
+    };
+    let lx = vertex(a.ly, b.ly, c.ly);
+    // the spread of the vertex under one-sigma moves of each point, in quadrature
+    let moves = [
+        vertex(a.ly + a.sd, b.ly, c.ly) - lx,
+        vertex(a.ly, b.ly + b.sd, c.ly) - lx,
+        vertex(a.ly, b.ly, c.ly + c.sd) - lx,
+    ];
+    let sd_ln = moves.iter().map(|m| m * m).sum::<f64>().sqrt();
+    Crossing::At { x: lx.exp(), sd_ln }
 }
 
 /// The points of `a` divided by those of `b` at the same abscissa (`ln a - ln b`).
@@ -313,5 +361,38 @@ mod tests {
             .collect();
         let x = falls_below(&p, 1.0 / 16.0).at().unwrap_or(f64::NAN);
         assert!((x - 4.0).abs() < 1e-9, "{x}");
+    }
+
+    /// The onset of a rate with a known minimum: `y = (x/x0)^-1 + (x/x0)^2` has its
+    /// minimum at `x = x0 2^(-1/3)`; on 8 points per octave the parabola's vertex finds
+    /// it to well within the grid spacing, and the midpoint lies after it.
+    #[test]
+    fn the_onset_of_a_rise_is_the_minimum_of_the_rate() {
+        let x0 = 300.0;
+        let p: Vec<LogPoint> = (0..90)
+            .map(|k| {
+                let x = 2f64.powf(f64::from(k) / 8.0);
+                let y = (x / x0).powi(-1) + (x / x0).powi(2);
+                LogPoint::new(x, y, 0.01 * y)
+            })
+            .collect();
+        let want = x0 * 2f64.powf(-1.0 / 3.0);
+        let Crossing::At { x, sd_ln } = rise_onset(&p) else {
+            panic!("no onset")
+        };
+        assert!((x / want - 1.0).abs() < 0.01, "onset {x} vs {want}");
+        assert!(sd_ln.is_finite() && sd_ln < 0.1, "{sd_ln}");
+        let mid = rise_time(&p).at().unwrap_or(f64::NAN);
+        assert!(mid > 2.0 * x, "midpoint {mid} after the onset {x}");
+        // a rate that rises from its first point has its onset before the data; one
+        // that does not rise by a factor of 3 has none
+        assert!(matches!(
+            rise_onset(&pts(&[1e-4, 1e-3, 1e-2])),
+            Crossing::Before(_)
+        ));
+        assert!(matches!(
+            rise_onset(&pts(&[2e-4, 1e-4, 2e-4])),
+            Crossing::NoData
+        ));
     }
 }

@@ -6,10 +6,10 @@ use super::{Crossing, compact_up_to, crossover_size, falls_below};
 use crate::data::text::short;
 use crate::data::{CaseData, StudyData, same};
 use crate::fit::LogPoint;
-use crate::regime::AnalysisConfig;
 use crate::regime::series::{
     Qty, Source, counted, n_curve, n_times, series_from, size_series, usable, within,
 };
+use crate::regime::{AnalysisConfig, T1Rule};
 
 /// The coherence time `t_c(m)` of a case (see [`crate::regime`]): from the exact size
 /// when it has data enough, else from the bin containing `m`. `Before` counts as
@@ -48,14 +48,16 @@ pub fn coherence_time_of(
     }
 }
 
-/// `t1(delta, m)`: where `sigma(m, t)` falls below `delta^2` for good, after `t_c(m)`.
+/// `t1(delta, m)`: where `sigma(m, t)` falls below `c delta^2` for good, after `t_c(m)`
+/// (`c` = [`AnalysisConfig::t1_level`]), or the knee there ([`T1Rule::Knee`]).
 pub fn crossover_time(case: &CaseData, m: f64, cfg: &AnalysisConfig) -> Result<(f64, f64), String> {
     let (_, src) = size_series(case, Qty::Sigma, m, cfg.min_count, 2)
         .ok_or_else(|| format!("no sigma data at m={m}"))?;
     crossover_time_of(case, src, cfg)
 }
 
-/// [`crossover_time`] from a given source (exact size or bin).
+/// [`crossover_time`] from a given source (exact size or bin): the time and the
+/// standard error of its logarithm.
 pub fn crossover_time_of(
     case: &CaseData,
     src: Source,
@@ -68,21 +70,88 @@ pub fn crossover_time_of(
         .into_iter()
         .filter(|p| p.x() >= tc * (1.0 - 1e-9))
         .collect();
-    match falls_below(&pts, delta * delta) {
-        Crossing::At { x, sd_ln } => Ok((x, sd_ln)),
-        Crossing::Before(x) => Err(format!(
-            "sigma({}) is already below delta^2 at t_c = {}",
-            src.label(),
-            short(x)
-        )),
-        Crossing::Never(x) => Err(format!(
-            "sigma({}) stays above delta^2 up to the last usable time t={}",
-            src.label(),
-            short(x)
-        )),
-        Crossing::NoData => Err(format!("no sigma data at {} after t_c", src.label())),
+    let level = cfg.t1_level * delta * delta;
+    let words = |c: f64| {
+        if c == 1.0 {
+            "delta^2".to_string()
+        } else {
+            format!("{} delta^2", short(c))
+        }
+    };
+    let (t1, sd) = match falls_below(&pts, level) {
+        Crossing::At { x, sd_ln } => (x, sd_ln),
+        Crossing::Before(x) => {
+            return Err(format!(
+                "sigma({}) is already below {} at t_c = {}",
+                src.label(),
+                words(cfg.t1_level),
+                short(x)
+            ));
+        }
+        Crossing::Never(x) => {
+            return Err(format!(
+                "sigma({}) stays above {} up to the last usable time t={}",
+                src.label(),
+                words(cfg.t1_level),
+                short(x)
+            ));
+        }
+        Crossing::NoData => return Err(format!("no sigma data at {} after t_c", src.label())),
+    };
+    match cfg.t1_rule {
+        T1Rule::Threshold => Ok((t1, sd)),
+        T1Rule::Knee => knee(&pts, t1).ok_or_else(|| {
+            format!(
+                "sigma({}): no knee (the power law before t1 = {} or the level after it is not resolved)",
+                src.label(),
+                short(t1)
+            )
+        }),
     }
 }
+
+/// The knee of a `sigma` series (points from `t_c` on) whose threshold crossing is
+/// `t1`: where the weighted power law through the points in `[t_c, t1/2]` (all points
+/// before `t1` when those are fewer than three: the half keeps the bend out) meets the
+/// late level, the mean `ln sigma` of the flattest [`KNEE_WINDOW`] consecutive points in
+/// `[t1, 16 t1]` (the smallest fitted slope in magnitude: the plateau or shoulder after
+/// the crossover); the time and the standard error of its logarithm (from the line's
+/// and the level's errors).
+#[must_use]
+pub fn knee(pts: &[LogPoint], t1: f64) -> Option<(f64, f64)> {
+    let before =
+        |hi: f64| -> Vec<LogPoint> { pts.iter().copied().filter(|p| p.x() <= hi).collect() };
+    let mut early = before(0.5 * t1);
+    if early.len() < 3 {
+        early = before(t1);
+    }
+    let line = crate::fit::wls(&early)?;
+    let after: Vec<LogPoint> = pts
+        .iter()
+        .copied()
+        .filter(|p| p.x() >= t1 * (1.0 - 1e-9) && p.x() <= 16.0 * t1)
+        .collect();
+    if line.slope >= 0.0 {
+        return None;
+    }
+    let flattest = after
+        .windows(KNEE_WINDOW)
+        .filter_map(|w| Some((crate::fit::wls(w)?.slope.abs(), w)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))?
+        .1;
+    let n = flattest.len() as f64;
+    let level = flattest.iter().map(|p| p.ly).sum::<f64>() / n;
+    let level_se = (flattest.iter().map(|p| p.sd * p.sd).sum::<f64>()).sqrt() / n;
+    let lx = (level - line.intercept) / line.slope;
+    // ln y = a + b lx at the knee: var(a + b lx) from the fit, plus the level's
+    let var_line =
+        line.intercept_se.powi(2) + lx * lx * line.slope_se.powi(2) + 2.0 * lx * line.cov;
+    let sd_ln = (var_line.max(0.0) + level_se * level_se).sqrt() / line.slope.abs();
+    Some((lx.exp(), sd_ln))
+}
+
+/// Consecutive points whose mean is the late level of [`knee`].
+pub const KNEE_WINDOW: usize = 4;
 
 /// `m*(t, delta)` as a number: `Some(0)` when no size fragments, `None` when it is
 /// unresolved (beyond the data) or there are no sigma data.
@@ -269,5 +338,59 @@ mod tests {
                 "z = {z}: {table} vs {exact}"
             );
         }
+    }
+
+    /// A synthetic case: `sigma(19, t) = max(A t^-3, L)` with a known corner, clusters
+    /// compact from the start (`<u_c^2>` a hundred times larger), on 8 times per octave.
+    fn cornered(delta: f64, corner: f64, level_over_delta2: f64) -> CaseData {
+        let level = level_over_delta2 * delta * delta;
+        let a = level * corner.powi(3);
+        let row = |t: f64, y: f64| SizeRow {
+            t,
+            m: 19.0,
+            mean: y,
+            stderr: 1e-3 * y,
+            count: 1000.0,
+        };
+        let times: Vec<f64> = (0..96).map(|k| 2f64.powf(f64::from(k) / 8.0)).collect();
+        let sigma: Vec<SizeRow> = times
+            .iter()
+            .map(|&t| row(t, (a * t.powi(-3)).max(level)))
+            .collect();
+        let uc2: Vec<SizeRow> = sigma.iter().map(|r| row(r.t, 100.0 * r.mean)).collect();
+        let mut case = CaseData::empty("delta_0.004", Law::Step { r0: 0.1, delta });
+        case.sigma = Some(SizeTable { rows: sigma });
+        case.uc2 = Some(SizeTable { rows: uc2 });
+        case
+    }
+
+    /// `t1` at `c delta^2` for `c = 1/3, 1, 3`, and the knee, on a curve that falls as
+    /// `t^-3` to a plateau at `delta^2 / 15` reached at `t = 200`: the threshold
+    /// crossings are where `A t^-3 = c delta^2` (`t = 200 (1/(15 c))^(1/3)`), the knee is
+    /// the corner itself.
+    #[test]
+    fn t1_by_threshold_and_by_knee_on_a_known_corner() {
+        let (delta, corner) = (0.004, 200.0);
+        let case = cornered(delta, corner, 1.0 / 15.0);
+        for c in [1.0 / 3.0, 1.0, 3.0] {
+            let cfg = AnalysisConfig {
+                t1_level: c,
+                ..AnalysisConfig::default()
+            };
+            let (t1, _) = crossover_time(&case, 19.0, &cfg).unwrap();
+            let want = corner * (1.0 / (15.0 * c)).cbrt();
+            assert!((t1 / want - 1.0).abs() < 1e-6, "c = {c}: {t1} vs {want}");
+        }
+        let cfg = AnalysisConfig {
+            t1_rule: T1Rule::Knee,
+            ..AnalysisConfig::default()
+        };
+        let (knee, sd_ln) = crossover_time(&case, 19.0, &cfg).unwrap();
+        assert!((knee / corner - 1.0).abs() < 1e-6, "knee {knee}");
+        assert!(sd_ln.is_finite() && sd_ln < 0.01, "{sd_ln}");
+        // a level above delta^2: never below the threshold, no t1 by either rule
+        let high = cornered(delta, corner, 2.0);
+        assert!(crossover_time(&high, 19.0, &AnalysisConfig::default()).is_err());
+        assert!(crossover_time(&high, 19.0, &cfg).is_err());
     }
 }
