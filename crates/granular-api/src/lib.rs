@@ -6,9 +6,11 @@
 //! every value and names the one that is wrong; the result is a *plan*
 //! ([`run::RunPlan`], [`simulate::SimulatePlan`], [`merge::MergePlan`],
 //! [`analyze::AnalyzePlan`], [`analyze::FiguresPlan`], [`reproduce::ReproducePlan`],
-//! [`validate::ValidatePlan`]) that holds only checked, typed values, and whose `exec`
-//! does the work. Plans compose: [`reproduce::ReproducePlan`] is a run plan, an analysis
-//! plan and a figures plan. Printing is the front end's: `exec` returns what it did.
+//! [`validate::ValidatePlan`], [`bench::BenchPlan`]) that holds only checked, typed
+//! values, and whose `exec` does the work. Plans compose: [`reproduce::ReproducePlan`]
+//! is a run plan, an analysis plan and a figures plan. Printing is the front end's:
+//! `exec` returns what it did (the bench a serializable report), and long work hands
+//! its lines to a sink the front end gives.
 //!
 //! Errors are one [`Error`] with the three kinds front ends tell apart (bad input,
 //! interrupted, failed).
@@ -29,6 +31,7 @@
 //! ```
 
 pub mod analyze;
+pub mod bench;
 pub mod error;
 pub mod load;
 pub mod merge;

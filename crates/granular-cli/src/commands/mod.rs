@@ -8,7 +8,6 @@ pub mod bench;
 pub mod figures;
 pub mod merge;
 pub mod presets;
-pub mod projection;
 pub mod reproduce;
 pub mod run;
 pub mod simulate;
