@@ -6,11 +6,12 @@
 //! every value and names the one that is wrong; the result is a *plan*
 //! ([`run::RunPlan`], [`simulate::SimulatePlan`], [`merge::MergePlan`],
 //! [`analyze::AnalyzePlan`], [`analyze::FiguresPlan`], [`reproduce::ReproducePlan`],
-//! [`validate::ValidatePlan`], [`bench::BenchPlan`]) that holds only checked, typed
-//! values, and whose `exec` does the work. Plans compose: [`reproduce::ReproducePlan`]
-//! is a run plan, an analysis plan and a figures plan. Printing is the front end's:
-//! `exec` returns what it did (the bench a serializable report), and long work hands
-//! its lines to a sink the front end gives.
+//! [`validate::ValidatePlan`], [`bench::BenchPlan`], [`status::StatusPlan`]) that holds
+//! only checked, typed values, and whose `exec` does the work. Plans compose:
+//! [`reproduce::ReproducePlan`] is a run plan, an analysis plan and a figures plan.
+//! Printing is the front end's: `exec` returns what it did (the bench and the status
+//! as serializable reports, with the lines of their tables), and long work hands its
+//! lines to a sink the front end gives.
 //!
 //! Errors are one [`Error`] with the three kinds front ends tell apart (bad input,
 //! interrupted, failed).
@@ -41,6 +42,7 @@ pub mod reproduce;
 pub mod run;
 pub mod simulate;
 pub mod spacetime;
+pub mod status;
 pub mod study;
 pub mod system;
 pub mod validate;

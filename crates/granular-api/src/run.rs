@@ -68,6 +68,26 @@ pub fn parse_shard(s: &str) -> Result<Shard, String> {
     Ok(shard)
 }
 
+/// The interval between checkpoints of `seconds` (`--checkpoint-seconds`): positive
+/// and finite. A run's and a Slurm study's tasks' are checked alike.
+///
+/// ```
+/// use granular_api::run::checkpoint_interval;
+/// assert_eq!(checkpoint_interval(0.5).unwrap().as_millis(), 500);
+/// assert_eq!(
+///     checkpoint_interval(0.0).unwrap_err().to_string(),
+///     "--checkpoint-seconds 0: must be positive"
+/// );
+/// ```
+pub fn checkpoint_interval(seconds: f64) -> Result<Duration, Error> {
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(input(format!(
+            "--checkpoint-seconds {seconds}: must be positive"
+        )));
+    }
+    Ok(Duration::from_secs_f64(seconds))
+}
+
 /// What a front end was asked to run, before any check.
 #[derive(Debug, Clone)]
 pub struct RunRequest {
@@ -143,11 +163,7 @@ impl RunPlan {
     /// name the flag (or the configuration key) that is wrong.
     pub fn resolve(req: RunRequest) -> Result<Self, Error> {
         let threads = crate::threads(req.threads)?;
-        let s = req.checkpoint_seconds;
-        if !(s.is_finite() && s > 0.0) {
-            return Err(input(format!("--checkpoint-seconds {s}: must be positive")));
-        }
-        let checkpoint = Duration::from_secs_f64(s);
+        let checkpoint = checkpoint_interval(req.checkpoint_seconds)?;
         // `--resume DIR` / `--resume --out DIR`: the directory to continue
         let resume_dir = match (req.resume, &req.out) {
             (Resume::No, _) => None,

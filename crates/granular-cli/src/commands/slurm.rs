@@ -3,6 +3,7 @@
 
 use crate::failure::input;
 use crate::flags::StudyArgs;
+use granular_api::status::ARRAY_SCRIPT;
 use granular_ensemble::rundir::Shard;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -121,6 +122,8 @@ fn scripts(p: &Plan<'_>) -> Scripts {
         let _ = writeln!(s, "#SBATCH --output={}/logs/{log}", p.study_dir);
         let _ = writeln!(s, "#SBATCH --open-mode=append");
     };
+    // `granular status` reads the number of tasks from this TASKS= line
+    // (granular_api::status::TASKS_VARIABLE)
     let vars = format!(
         "STUDY={}\nGRANULAR={}\nTASKS={}\n",
         quote(p.study_dir),
@@ -272,12 +275,8 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             )));
         }
     }
-    if !(a.checkpoint_seconds.is_finite() && a.checkpoint_seconds > 0.0) {
-        return Err(input(format!(
-            "--checkpoint-seconds {}: must be positive",
-            a.checkpoint_seconds
-        )));
-    }
+    // the tasks run `granular run --checkpoint-seconds S`: checked as a run checks it
+    granular_api::run::checkpoint_interval(a.checkpoint_seconds)?;
     let binary = match &a.binary {
         Some(b) => {
             if !b.is_file() {
@@ -333,7 +332,7 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             std::fs::create_dir_all(&p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
         }
         write_file(&tmp.join("config.toml"), &study.config.to_toml(), false)?;
-        write_file(&tmp.join("array.sbatch"), &s.array, true)?;
+        write_file(&tmp.join(ARRAY_SCRIPT), &s.array, true)?;
         write_file(&tmp.join("merge.sbatch"), &s.merge, true)?;
         write_file(&tmp.join("submit.sh"), &s.submit, true)?;
         Ok(())
