@@ -407,9 +407,9 @@ mod tests {
             Duration::from_secs_f64(CHECKPOINT_SECONDS)
         );
         assert!(
-            p.run
-                .banner()
-                .starts_with("granular: study 'quick': 2 case(s)")
+            p.run.banner().starts_with(
+                "granular: study 'quick': 3 case(s) [delta_0.004, delta_0.008, sticky]"
+            )
         );
         assert!(p.run.banner().ends_with("1 thread(s); writing to here"));
     }
