@@ -36,6 +36,10 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     d.set_item("seed", s.system.seed)?;
     d.set_item("realization", s.system.realization)?;
     d.set_item("engine", s.system.engine.name())?;
+    d.set_item("soft_a", s.system.soft.a)?;
+    d.set_item("contact_time", s.system.soft.contact_time)?;
+    d.set_item("diameter", s.system.soft.diameter)?;
+    d.set_item("steps_per_contact", s.system.soft.steps_per_contact)?;
     d.set_item("t_max", s.t_max)?;
     d.set_item("checkpoint_seconds", granular_api::run::CHECKPOINT_SECONDS)?;
     Ok(d)

@@ -42,6 +42,11 @@ CASES = [
     (["analyze", "notarun"], lambda d: granular.analyze(d / "notarun")),
     (["figures", "notarun"], lambda d: granular.figures(d / "notarun")),
     (["merge", "notarun", "--out", "m"], lambda d: granular.merge([d / "notarun"], d / "m")),
+    (["simulate", "--engine", "soft", "--steps-per-contact", "8"], lambda d: granular.simulate(engine="soft", steps_per_contact=8)),
+    (["simulate", "--engine", "soft", "--soft-a", "0.5"], lambda d: granular.simulate(engine="soft", soft_a=0.5)),
+    (["simulate", "--engine", "soft", "--contact-time", "0.5"], lambda d: granular.simulate(engine="soft", contact_time=0.5)),
+    (["simulate", "--law", "tabulated", "--diameter", "0"], lambda d: granular.simulate(law="tabulated", diameter=0)),
+    (["simulate", "--engine", "soft", "--law", "step"], lambda d: granular.simulate(engine="soft", law="step")),
 ]
 
 

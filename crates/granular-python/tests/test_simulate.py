@@ -43,6 +43,47 @@ def test_simulate_other_laws_equal_the_cli(cli, tmp_path):
         assert got.collisions.tolist() == want["collisions_at"], flags
 
 
+# the soft contact's options, as flags of `granular simulate` and as keyword arguments
+SOFT = [
+    (["--engine", "soft", "--chi", "0.2", "--delta", "0.02"], dict(engine="soft", chi=0.2, delta=0.02)),
+    (
+        ["--engine", "soft", "--chi", "0.2", "--delta", "0.02", "--contact-time", "0.02",
+         "--steps-per-contact", "32", "--diameter", "0.1", "--soft-a", "1.25"],
+        dict(engine="soft", chi=0.2, delta=0.02, contact_time=0.02, steps_per_contact=32, diameter=0.1, soft_a=1.25),
+    ),
+    (
+        ["--law", "tabulated", "--chi", "0.5", "--delta", "0.02", "--soft-a", "2", "--contact-time", "0.005"],
+        dict(law="tabulated", chi=0.5, delta=0.02, soft_a=2.0, contact_time=0.005),
+    ),
+]
+
+
+@pytest.mark.parametrize("flags,kwargs", SOFT, ids=[" ".join(f) for f, _ in SOFT])
+def test_soft_options_equal_the_cli_bit_for_bit(cli, tmp_path, flags, kwargs):
+    want = cli.json(["simulate", "--n", "300", "--t-max", "4", "--seed", "3", "--json", *flags], tmp_path)
+    got = granular.simulate(n=300, t_max=4, seed=3, **kwargs)
+    assert got.engine == want["engine"]
+    assert np.array_equal(bits(got.times), bits(want["times"]))
+    assert np.array_equal(bits(got.energy), bits(want["energy"])), flags
+    assert got.collisions.tolist() == want["collisions_at"]
+    assert (int(got.elastic[-1]), int(got.inelastic[-1])) == (want["elastic"], want["inelastic"])
+    assert got.events == want["events"]
+    # a System with the same options advances along the same trajectory
+    s = granular.System(n=300, seed=3, **kwargs)
+    for t, e, c in zip(got.times, got.energy, got.collisions):
+        s.advance(t)
+        assert s.energy == e and s.collisions[0] == c
+    assert s.engine == want["engine"]
+
+
+def test_soft_options_change_the_contact():
+    base = granular.simulate(n=300, t_max=4, engine="soft", chi=0.2, delta=0.02)
+    finer = granular.simulate(n=300, t_max=4, engine="soft", chi=0.2, delta=0.02, steps_per_contact=80)
+    # twice the steps per contact: more time steps for the same time
+    assert finer.events > base.events
+    assert granular.System(n=300, engine="soft").law.startswith("soft")
+
+
 def test_snapshots_are_the_particles_at_each_time():
     sim = granular.simulate(n=500, t_max=32, snapshots=True, seed=2)
     k = len(sim.times)
@@ -94,10 +135,14 @@ def test_system_exposes_particles_and_clusters():
 
 def test_python_defaults_are_the_librarys():
     lib = _native.defaults()
+    soft = ["soft_a", "contact_time", "diameter", "steps_per_contact"]
     params = inspect.signature(granular.simulate).parameters
-    for name in ["n", "law", "r0", "delta", "r", "chi", "density", "seed", "realization", "engine", "t_max"]:
+    for name in ["n", "r0", "delta", "r", "chi", "density", "seed", "realization", "engine", "t_max", *soft]:
         assert params[name].default == lib[name], name
     sys_params = inspect.signature(granular.System).parameters
-    for name in ["n", "law", "r0", "delta", "r", "chi", "density", "seed", "realization", "engine"]:
+    for name in ["n", "r0", "delta", "r", "chi", "density", "seed", "realization", "engine", *soft]:
         assert sys_params[name].default == lib[name], name
+    # law: the library's (step), or soft with the soft engine, as on the command line
+    assert params["law"].default is None and sys_params["law"].default is None
+    assert lib["law"] == "step" and granular.System(n=10).law.startswith("step")
     assert inspect.signature(granular.run).parameters["checkpoint_seconds"].default == lib["checkpoint_seconds"]

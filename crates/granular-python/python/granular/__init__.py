@@ -12,6 +12,7 @@ bit for bit, and the same run directories::
     summary = granular.run(preset="quick", out="runs/q")    # an ensemble study
     data = granular.load("runs/q")                          # tables as DataFrames
     estimates = granular.analyze("runs/q")                  # exponents as a DataFrame
+    soft = granular.simulate(n=2000, engine="soft", chi=0.2, delta=0.02, t_max=16)
 
 Units: lengths in the initial mean spacing ``L/N``, velocities in the width of the
 initial Gaussian. Bad input raises ``ValueError`` with the command line's one-line
@@ -85,7 +86,7 @@ class Simulation:
 def simulate(
     n: int = 20000,
     *,
-    law: str = "step",
+    law: Optional[str] = None,
     r0: float = 0.1,
     delta: float = 0.004,
     r: Optional[float] = None,
@@ -96,19 +97,34 @@ def simulate(
     seed: int = 1,
     realization: int = 0,
     engine: str = "hybrid",
+    soft_a: float = 1.5,
+    contact_time: float = 0.01,
+    diameter: float = 0.05,
+    steps_per_contact: float = 40.0,
     snapshots: bool = False,
 ) -> Simulation:
     """Runs one realization, as ``granular simulate`` does, and returns its energy and
     collision counts at each observation time (and the particles, with ``snapshots``).
 
     The defaults are the paper's parameters. ``law`` is ``step`` (``r = r0`` above the
-    approach speed ``delta``, elastic below), ``constant`` (needs ``r``), ``smooth``
-    (``r = 1 - (1 - r0) min(1, (g/delta)^chi)``) or ``sticky`` (ballistic
-    aggregation). ``times`` defaults to ``1, 2, 4, ...`` below ``t_max``, and
-    ``t_max``; given, they must increase and end at or before ``t_max``. ``engine`` is
-    ``hybrid`` (the fastest), ``fast``, ``ghost``, ``heap`` or ``reference`` (same
-    physics). Realization ``realization``
-    under master seed ``seed`` is the same initial state as in a study with that seed.
+    approach speed ``delta``, elastic below; the default), ``constant`` (needs ``r``),
+    ``smooth`` (``r = 1 - (1 - r0) min(1, (g/delta)^chi)``), ``sticky`` (ballistic
+    aggregation), ``soft`` (contact forces, ``1 - r ≈ (v/delta)^chi``; the default with
+    ``engine="soft"``, the only engine that runs it) or ``tabulated`` (the soft
+    contact's measured two-body ``r(v)``, for an event-driven engine). ``times``
+    defaults to ``1, 2, 4, ...`` below ``t_max``, and ``t_max``; given, they must
+    increase and end at or before ``t_max``. ``engine`` is ``hybrid`` (the fastest),
+    ``fast``, ``ghost``, ``heap`` or ``reference`` (same physics), or ``soft``.
+    Realization ``realization`` under master seed ``seed`` is the same initial state as
+    in a study with that seed.
+
+    The soft contact (``law="soft"`` or ``"tabulated"``; docs/soft.md) is
+    ``F = k xi^a + gamma xi^b dxi/dt`` with ``a = soft_a`` (3/2: Hertz) and ``b``,
+    ``k``, ``gamma`` chosen from ``chi``, ``delta`` and ``contact_time`` (the duration
+    of an elastic head-on contact at unit approach speed); ``diameter`` is the largest
+    overlap allowed and ``steps_per_contact`` the time steps per contact (accuracy).
+    These are ``granular simulate``'s ``--soft-a``, ``--contact-time``, ``--diameter``
+    and ``--steps-per-contact``, with the same defaults and the same numbers.
 
     The GIL is released while the engine runs; Ctrl-C raises ``KeyboardInterrupt``.
     """
@@ -125,6 +141,10 @@ def simulate(
         seed=seed,
         realization=realization,
         engine=engine,
+        soft_a=soft_a,
+        contact_time=contact_time,
+        diameter=diameter,
+        steps_per_contact=steps_per_contact,
         snapshots=snapshots,
     )
     return Simulation(
@@ -173,8 +193,9 @@ class Clusters:
 class System:
     """One realization in memory: an engine you advance to a time and look at.
 
-    Takes the parameters of :func:`simulate` (without the times) and ``boxes``, the
-    number of boxes for the clusters (default ``n``, as in a study)::
+    Takes the parameters of :func:`simulate` (without the times; the soft contact's
+    too) and ``boxes``, the number of boxes for the clusters (default ``n``, as in a
+    study)::
 
         s = granular.System(n=2000, delta=0.004, seed=3)
         s.advance(512)
@@ -191,7 +212,7 @@ class System:
         self,
         n: int = 20000,
         *,
-        law: str = "step",
+        law: Optional[str] = None,
         r0: float = 0.1,
         delta: float = 0.004,
         r: Optional[float] = None,
@@ -200,6 +221,10 @@ class System:
         seed: int = 1,
         realization: int = 0,
         engine: str = "hybrid",
+        soft_a: float = 1.5,
+        contact_time: float = 0.01,
+        diameter: float = 0.05,
+        steps_per_contact: float = 40.0,
         boxes: Optional[int] = None,
     ) -> None:
         self._native = _native.System(
@@ -213,6 +238,10 @@ class System:
             seed=seed,
             realization=realization,
             engine=engine,
+            soft_a=soft_a,
+            contact_time=contact_time,
+            diameter=diameter,
+            steps_per_contact=steps_per_contact,
             boxes=boxes,
         )
 
@@ -264,8 +293,8 @@ class System:
 
     @property
     def events(self) -> int:
-        """Events the engine executed (fewer than the collisions for ``runs``, ``ghost`` and
-        ``hybrid`` once it has handed over)."""
+        """Events the engine executed (fewer than the collisions for ``ghost`` and
+        ``hybrid`` once it has handed over; the time steps for ``soft``)."""
         return self._native.events
 
     @property
@@ -517,3 +546,4 @@ def figures(run_dir: PathLike) -> List[Path]:
 def presets() -> Dict[str, str]:
     """The embedded study presets: name -> TOML text (``quick`` runs in minutes)."""
     return dict(_native.presets())
+

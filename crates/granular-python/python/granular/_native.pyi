@@ -23,6 +23,10 @@ def simulate(
     seed: Optional[int] = ...,
     realization: Optional[int] = ...,
     engine: Optional[str] = ...,
+    soft_a: Optional[float] = ...,
+    contact_time: Optional[float] = ...,
+    diameter: Optional[float] = ...,
+    steps_per_contact: Optional[float] = ...,
     snapshots: Optional[bool] = ...,
 ) -> Dict[str, Any]: ...
 
@@ -40,6 +44,10 @@ class System:
         seed: Optional[int] = ...,
         realization: Optional[int] = ...,
         engine: Optional[str] = ...,
+        soft_a: Optional[float] = ...,
+        contact_time: Optional[float] = ...,
+        diameter: Optional[float] = ...,
+        steps_per_contact: Optional[float] = ...,
         boxes: Optional[int] = ...,
     ) -> None: ...
     def advance(self, t: float) -> None: ...
