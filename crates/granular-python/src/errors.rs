@@ -24,6 +24,11 @@ pub fn to_py(e: Error) -> PyErr {
     }
 }
 
+/// A failure to write a result as JSON (a `GranularError`).
+pub fn unwritable(e: serde_json::Error) -> PyErr {
+    to_py(Error::Failed(Box::new(e)))
+}
+
 /// A non-negative integer argument, or `ValueError` naming the flag.
 pub fn count(flag: &str, value: i64) -> Result<u64, PyErr> {
     u64::try_from(value)

@@ -4,9 +4,11 @@
 //! (`granular_api`) that the command line calls too. Long calls release the GIL and
 //! honour Ctrl-C (`wait`).
 
+mod bench;
 mod errors;
 mod options;
 mod runs;
+mod status;
 mod system;
 mod wait;
 
@@ -19,7 +21,7 @@ fn version() -> (String, String) {
     (p.version, p.git_revision)
 }
 
-/// The library's defaults for `simulate`, `System` and `run` (the Python signatures
+/// The library's defaults for `simulate`, `System`, `run` and `bench` (the Python signatures
 /// spell them out; a test checks they agree).
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
@@ -42,6 +44,10 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     d.set_item("steps_per_contact", s.system.soft.steps_per_contact)?;
     d.set_item("t_max", s.t_max)?;
     d.set_item("checkpoint_seconds", granular_api::run::CHECKPOINT_SECONDS)?;
+    d.set_item(
+        "repeats",
+        granular_api::bench::BenchRequest::DEFAULT.repeats,
+    )?;
     Ok(d)
 }
 
@@ -49,9 +55,13 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
 #[pymodule]
 mod _native {
     #[pymodule_export]
+    use super::bench::bench;
+    #[pymodule_export]
     use super::errors::GranularError;
     #[pymodule_export]
     use super::runs::{analyze, figures, load, merge, presets, run};
+    #[pymodule_export]
+    use super::status::status;
     #[pymodule_export]
     use super::system::{PySystem, simulate};
     #[pymodule_export]

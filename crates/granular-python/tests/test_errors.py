@@ -42,11 +42,25 @@ CASES = [
     (["analyze", "notarun"], lambda d: granular.analyze(d / "notarun")),
     (["figures", "notarun"], lambda d: granular.figures(d / "notarun")),
     (["merge", "notarun", "--out", "m"], lambda d: granular.merge([d / "notarun"], d / "m")),
+    (["status", "notarun"], lambda d: granular.status(d / "notarun")),
+    (["status", "tiny.toml", "nowhere"], lambda d: granular.status(d / "tiny.toml", d / "nowhere")),
     (["simulate", "--engine", "soft", "--steps-per-contact", "8"], lambda d: granular.simulate(engine="soft", steps_per_contact=8)),
     (["simulate", "--engine", "soft", "--soft-a", "0.5"], lambda d: granular.simulate(engine="soft", soft_a=0.5)),
     (["simulate", "--engine", "soft", "--contact-time", "0.5"], lambda d: granular.simulate(engine="soft", contact_time=0.5)),
     (["simulate", "--law", "tabulated", "--diameter", "0"], lambda d: granular.simulate(law="tabulated", diameter=0)),
     (["simulate", "--engine", "soft", "--law", "step"], lambda d: granular.simulate(engine="soft", law="step")),
+    (["bench", "--t-max", "0.5"], lambda d: granular.bench(t_max=0.5)),
+    (["bench", "--repeats", "0"], lambda d: granular.bench(repeats=0)),
+    (["bench", "--phase-at", "0.5"], lambda d: granular.bench(phase_at=[0.5])),
+    (["bench", "--quick", "--phase-at", "8"], lambda d: granular.bench(quick=True, phase_at=[8])),
+    (["bench", "--quick", "--config", "tiny.toml"], lambda d: granular.bench(quick=True, config=d / "tiny.toml")),
+    (["bench", "--projection", "--engine", "warp"], lambda d: granular.bench(projection=True, engines=["warp"])),
+    (["bench", "--projection", "--preset", "nope"], lambda d: granular.bench(projection=True, preset="nope")),
+    (["bench", "--projection", "--config", "missing.toml"], lambda d: granular.bench(projection=True, config=d / "missing.toml")),
+    (["bench", "--projection", "--preset", "paper", "--config", "tiny.toml"], lambda d: granular.bench(projection=True, preset="paper", config=d / "tiny.toml")),
+    (["bench", "--projection", "--preset", "chi", "--engine", "fast"], lambda d: granular.bench(projection=True, preset="chi", engines="fast")),
+    (["bench", "--projection", "--preset", "paper", "--engine", "soft"], lambda d: granular.bench(projection=True, preset="paper", engines=["soft"])),
+    (["bench", "--projection", "--config", "bad.toml"], lambda d: granular.bench(projection=True, config=d / "bad.toml")),
 ]
 
 
@@ -81,6 +95,10 @@ def test_python_only_bad_input():
         granular.load(".", frames="polars")
     with pytest.raises(TypeError):
         granular.simulate(n="many")
+    with pytest.raises(ValueError, match="--repeats -1: need at least 1"):
+        granular.bench(repeats=-1)
+    with pytest.raises(ValueError, match="name at least one"):
+        granular.status()
 
 
 def test_a_collapse_is_a_granular_error():

@@ -12,7 +12,9 @@ bit for bit, and the same run directories::
     summary = granular.run(preset="quick", out="runs/q")    # an ensemble study
     data = granular.load("runs/q")                          # tables as DataFrames
     estimates = granular.analyze("runs/q")                  # exponents as a DataFrame
+    granular.status("runs/q")                               # where it stands, as data
     soft = granular.simulate(n=2000, engine="soft", chi=0.2, delta=0.02, t_max=16)
+    cost = granular.bench(projection=True, engines=["fast", "hybrid"])  # core-hours
 
 Units: lengths in the initial mean spacing ``L/N``, velocities in the width of the
 initial Gaussian. Bad input raises ``ValueError`` with the command line's one-line
@@ -43,12 +45,14 @@ __all__ = [
     "Simulation",
     "System",
     "analyze",
+    "bench",
     "figures",
     "load",
     "merge",
     "presets",
     "run",
     "simulate",
+    "status",
 ]
 
 __version__, __git_revision__ = _native.version()
@@ -547,3 +551,75 @@ def presets() -> Dict[str, str]:
     """The embedded study presets: name -> TOML text (``quick`` runs in minutes)."""
     return dict(_native.presets())
 
+
+def status(*dirs: PathLike) -> List[Dict[str, Any]]:
+    """Where run directories and ``granular slurm`` study directories stand, from their
+    files, as ``granular status DIR...`` prints it: one dict per directory.
+
+    A run directory gives ``kind="run"``, ``dir``, ``status`` (``running``,
+    ``interrupted``, ``failed``, ``complete``), ``unlocked`` (marked running but no
+    process holds it), ``shard`` (``{"index", "count"}`` or ``None``), ``cases`` (one
+    ``{"name", "done", "planned"}`` each, realizations counted in the state files) and
+    ``complete``. A Slurm study gives ``kind="slurm"``, ``dir``, ``tasks``, the counts
+    ``complete``, ``in_progress`` and ``not_started``, ``shards`` (``{"index",
+    "run"}``, ``run`` as above or ``None`` if not started) and ``merged`` (as above, or
+    ``None``). Each dict's ``lines`` are the lines the command prints for it. A
+    directory that is neither raises ``ValueError`` with the command's message.
+    """
+    if not dirs:
+        raise ValueError("status: name at least one run directory or Slurm study directory")
+    return json.loads(_native.status([os.fspath(d) for d in dirs]))
+
+
+def bench(
+    *,
+    projection: bool = False,
+    quick: bool = False,
+    t_max: Optional[float] = None,
+    preset: Optional[str] = None,
+    config: Optional[PathLike] = None,
+    engines: Optional[Union[str, Sequence[str]]] = None,
+    phase_at: Optional[Sequence[float]] = None,
+    repeats: int = 1,
+    wall: bool = False,
+    progress: bool = True,
+) -> Dict[str, Any]:
+    """What the engines cost, as ``granular bench --json`` reports it: a dict with the
+    same keys (``program``, ``clock``, ``engines``, ``soft``, ``scaling``,
+    ``observation``, ``projection``; a section that did not run is left out, the
+    engine table empty).
+
+    The full bench (an hour or more) times the heap, fast and ghost engines on the
+    paper's system to ``t_max`` (default 2048), the soft contacts, the ensemble's
+    thread scaling, the cost of observation, and a study's projected core-hours per
+    engine; ``quick=True`` runs a short version (``t = 0..256``, no projection).
+    ``projection=True`` runs the projection alone: one realization of each case of the
+    study (``preset``, default ``paper``, or the file ``config``) from ``t = 0`` to
+    ``t_max`` (default: the study's last time), by each of ``engines`` (names, the
+    first the baseline; default: fast, heap, ghost, hybrid and the study's own),
+    split into phases at ``phase_at`` (default 2048 and 8192). ``repeats`` interleaved
+    repeats give medians; the clock is the measuring thread's CPU time, or the wall
+    clock with ``wall=True``. A rate the clock did not resolve is left out and its
+    entry says ``resolved: False``.
+
+    With ``progress`` the table's lines go to ``sys.stderr`` as they are measured. The
+    GIL is released while it measures; Ctrl-C stops it after the measurement under way
+    with ``KeyboardInterrupt``. Bad input raises ``ValueError`` with the command
+    line's message, before anything is measured.
+    """
+    if isinstance(engines, str):
+        engines = [engines]
+    return json.loads(
+        _native.bench(
+            projection=projection,
+            quick=quick,
+            t_max=None if t_max is None else float(t_max),
+            preset=preset,
+            config=None if config is None else os.fspath(config),
+            engines=None if engines is None else list(engines),
+            phase_at=None if phase_at is None else [float(t) for t in phase_at],
+            repeats=repeats,
+            wall=wall,
+            progress=progress,
+        )
+    )
