@@ -152,7 +152,7 @@ def test_ctrl_c_stops_the_bench_after_the_case_under_way(tmp_path):
     deltas = [round(0.001 * (k + 1), 3) for k in range(24)]
     config = tmp_path / "many.toml"
     config.write_text(
-        tiny_study(n=20000, realizations=2, t_max=64).replace("delta = [0.01, 0.05]", f"delta = {deltas}")
+        tiny_study(n=5000, realizations=2, t_max=32).replace("delta = [0.01, 0.05]", f"delta = {deltas}")
     )
     child = subprocess.Popen(
         [sys.executable, "-c", BENCH_CHILD, str(config)], stderr=subprocess.PIPE, text=True
