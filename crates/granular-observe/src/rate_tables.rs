@@ -59,58 +59,98 @@ pub fn rate_tables(
     live: &[&Tally],
     get: &TransitionsOf<'_>,
 ) -> Vec<(TableId, Table)> {
-    let mut trans = Table::new(Layout::Transitions.columns());
-    let mut frag = Table::new(Layout::Rates.columns());
-    let mut split = frag.clone();
-    let mut frag_b = Table::new(Layout::RatesBinned.columns());
-    let mut split_b = frag_b.clone();
+    let mut t = RateTablesOf {
+        trans: Table::new(Layout::Transitions.columns()),
+        frag: Table::new(Layout::Rates.columns()),
+        split: Table::new(Layout::Rates.columns()),
+        frag_b: Table::new(Layout::RatesBinned.columns()),
+        split_b: Table::new(Layout::RatesBinned.columns()),
+    };
     let rate = 1.0 / rows.dt;
     for i in 0..ctx.times.len() {
         let Some((from, to, _)) = rows.spans.get(i).copied().flatten() else {
             continue;
         };
         let head = [ctx.times[i], from, to];
-        let one = |b: &Tally, m: u32| {
+        let ms: BTreeSet<u32> = (live.iter())
+            .flat_map(|b| get(tt(b, i)).into_iter().flat_map(|x| x.keys().copied()))
+            .collect();
+        for &m in &ms {
+            t.size_rows(live, (i, head, m), rate, get);
+        }
+        if let Some(&max) = ms.iter().next_back() {
+            t.bin_rows(ctx, live, (i, head, max), rate, get);
+        }
+    }
+    vec![
+        (TableId::Transitions, t.trans),
+        (TableId::Fragmentation, t.frag),
+        (TableId::Split, t.split),
+        (TableId::FragmentationBinned, t.frag_b),
+        (TableId::SplitBinned, t.split_b),
+    ]
+}
+
+/// The five tables of one rate set, filled row by row.
+struct RateTablesOf {
+    trans: Table,
+    frag: Table,
+    split: Table,
+    frag_b: Table,
+    split_b: Table,
+}
+
+impl RateTablesOf {
+    /// The rows of size `m` at time `i` (`head`: `t, t_from, t_to`): its transitions,
+    /// `W_f` and split fraction.
+    fn size_rows(
+        &mut self,
+        live: &[&Tally],
+        (i, head, m): (usize, [f64; 3], u32),
+        rate: f64,
+        get: &TransitionsOf<'_>,
+    ) {
+        let one = |b: &Tally| {
             get(tt(b, i))
                 .and_then(|x| x.get(&m))
                 .cloned()
                 .unwrap_or_default()
         };
-        let ms: BTreeSet<u32> = (live.iter())
-            .flat_map(|b| get(tt(b, i)).into_iter().flat_map(|x| x.keys().copied()))
-            .collect();
-        for &m in &ms {
-            let count = total(live, i, &|x| get(x).and_then(|t| t.get(&m)).map_or(0, seen)) as f64;
-            let targets: BTreeSet<u32> =
-                live.iter().flat_map(|b| one(b, m).to.into_keys()).collect();
-            for &target in &targets {
-                let (mean, se) = ratio(live, rate, |b| {
-                    let x = one(b, m);
-                    let c = x.to.get(&target).copied().unwrap_or(0);
-                    (exact_count(c), exact_count(seen(&x)))
-                });
-                trans.push(
-                    [
-                        &head[..],
-                        &[f64::from(m), f64::from(target), mean, se, count],
-                    ]
-                    .concat(),
-                );
-            }
-            let row =
-                |(mean, se): (f64, f64)| [&head[..], &[f64::from(m), mean, se, count]].concat();
-            frag.push(row(ratio(live, rate, |b| {
-                let x = one(b, m);
-                (exact_count(fragmented(m, &x)), exact_count(seen(&x)))
-            })));
-            split.push(row(ratio(live, 1.0, |b| {
-                let x = one(b, m);
-                (exact_count(x.split), exact_count(seen(&x)))
-            })));
+        let count = total(live, i, &|x| get(x).and_then(|t| t.get(&m)).map_or(0, seen)) as f64;
+        let targets: BTreeSet<u32> = live.iter().flat_map(|b| one(b).to.into_keys()).collect();
+        for &target in &targets {
+            let (mean, se) = ratio(live, rate, |b| {
+                let x = one(b);
+                let c = x.to.get(&target).copied().unwrap_or(0);
+                (exact_count(c), exact_count(seen(&x)))
+            });
+            let row = [
+                &head[..],
+                &[f64::from(m), f64::from(target), mean, se, count],
+            ]
+            .concat();
+            self.trans.push(row);
         }
-        let Some(&max) = ms.iter().next_back() else {
-            continue;
-        };
+        let row = |(mean, se): (f64, f64)| [&head[..], &[f64::from(m), mean, se, count]].concat();
+        self.frag.push(row(ratio(live, rate, |b| {
+            let x = one(b);
+            (exact_count(fragmented(m, &x)), exact_count(seen(&x)))
+        })));
+        self.split.push(row(ratio(live, 1.0, |b| {
+            let x = one(b);
+            (exact_count(x.split), exact_count(seen(&x)))
+        })));
+    }
+
+    /// The binned rows at time `i` (`head`: `t, t_from, t_to`; sizes up to `max`).
+    fn bin_rows(
+        &mut self,
+        ctx: &Context<'_>,
+        live: &[&Tally],
+        (i, head, max): (usize, [f64; 3], u32),
+        rate: f64,
+        get: &TransitionsOf<'_>,
+    ) {
         for bin in bins(ctx, live, i, max, |x, lo, hi| successors_in(get(x), lo, hi)) {
             let sum = |x: &TimeTally, f: &dyn Fn(u32, &TransitionTally) -> u64| -> u64 {
                 get(x).map_or(0, |t| {
@@ -125,19 +165,11 @@ pub fn rate_tables(
                 )
             };
             // the bin's row with the span after its time: t, t_from, t_to, m_lo, ...
-            let row = |v: (f64, f64)| {
-                let r = bin.row(v);
-                [&head[..], &r[1..]].concat()
-            };
-            frag_b.push(row(ratio(live, rate, |b| parts(b, &fragmented))));
-            split_b.push(row(ratio(live, 1.0, |b| parts(b, &|_, tr| tr.split))));
+            let row = |v: (f64, f64)| [&head[..], &bin.row(v)[1..]].concat();
+            self.frag_b
+                .push(row(ratio(live, rate, |b| parts(b, &fragmented))));
+            self.split_b
+                .push(row(ratio(live, 1.0, |b| parts(b, &|_, tr| tr.split))));
         }
     }
-    vec![
-        (TableId::Transitions, trans),
-        (TableId::Fragmentation, frag),
-        (TableId::Split, split),
-        (TableId::FragmentationBinned, frag_b),
-        (TableId::SplitBinned, split_b),
-    ]
 }

@@ -222,43 +222,17 @@ impl RatePlan {
                 return Err(RateError::BadDt(s.dt));
             }
         }
-        let base: Vec<usize> = (0..schedule.len())
-            .filter(|&i| schedule.is_base(i))
-            .collect();
         let times = schedule.times();
-        // every set's intervals as times, then the stops as the union of all times
-        let mut raw: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); specs.len()];
+        let raw = if on {
+            intervals_of(schedule, &specs)?
+        } else {
+            vec![Vec::new(); specs.len()]
+        };
+        // the stops: every observation time and every interval's ends, once each
         let mut all: Vec<f64> = times.to_vec();
-        for (k, &i) in base.iter().enumerate().filter(|_| on) {
-            let next = base.get(k + 1).map(|&j| times[j]);
-            let starts = row_starts(times[i], next, &nominal);
-            for (s, v) in specs.iter().zip(raw.iter_mut()) {
-                let take = if s.sampling == Sampling::Points {
-                    1
-                } else {
-                    starts.len()
-                };
-                let stride = stride(s, &nominal);
-                for (j, &a) in starts[..take].iter().enumerate().step_by(stride) {
-                    // the end from the row's time and a whole offset, so that the
-                    // nominal intervals' ends are the next starts, number for number
-                    let offset = if s.dt == nominal.dt {
-                        (j + 1) as f64 * s.dt
-                    } else {
-                        j as f64 * nominal.dt + s.dt
-                    };
-                    let b = times[i] + offset;
-                    v.push((i, a, b));
-                    all.extend([a, b]);
-                }
-            }
-            if all.len() > 10_000_000 {
-                return Err(RateError::TooMany(all.len()));
-            }
-        }
+        all.extend(raw.iter().flatten().flat_map(|&(_, a, b)| [a, b]));
         all.sort_by(f64::total_cmp);
         all.dedup();
-        let index = |t: f64| all.partition_point(|&x| x < t);
         let stops: Vec<Stop> = all
             .iter()
             .map(|&time| Stop {
@@ -266,30 +240,8 @@ impl RatePlan {
                 observation: times.binary_search_by(|x| x.total_cmp(&time)).ok(),
             })
             .collect();
-        let sets = specs
-            .iter()
-            .zip(raw)
-            .map(|(&spec, v)| {
-                let mut spans = vec![None; schedule.len()];
-                for &(row, a, b) in &v {
-                    let e: &mut Option<(f64, f64, u32)> = &mut spans[row];
-                    *e = Some(e.map_or((a, b, 1), |(lo, hi, c)| (lo.min(a), hi.max(b), c + 1)));
-                }
-                let mut intervals: Vec<Interval> = v
-                    .iter()
-                    .map(|&(row, a, b)| Interval {
-                        row,
-                        start: index(a),
-                        end: index(b),
-                    })
-                    .collect();
-                intervals.sort_by_key(|x| (x.end, x.start));
-                RateSet {
-                    spec,
-                    intervals,
-                    spans,
-                }
-            })
+        let sets = (specs.iter().zip(raw))
+            .map(|(&spec, v)| RateSet::of(spec, &v, &all, schedule.len()))
             .collect();
         let mut separators: Vec<Separator> = specs.iter().map(|s| s.separator).collect();
         separators.extend(variants.iter().filter_map(Variant::clusters));
@@ -332,6 +284,81 @@ impl RatePlan {
     #[must_use]
     pub fn separators(&self) -> &[Separator] {
         &self.separators
+    }
+}
+
+/// An interval as times: its row (schedule index), start and end.
+type Timed = (usize, f64, f64);
+
+/// Every set's intervals `(row, start, end)` as times, the nominal set (`specs[0]`)
+/// first: each row's starts on the nominal grid, each set's end from the row's time and
+/// a whole offset, so that the nominal intervals' ends are the next starts, number for
+/// number.
+fn intervals_of(
+    schedule: &Schedule,
+    specs: &[RateSpec],
+) -> Result<Vec<Vec<Timed>>, RateError> {
+    let nominal = specs[0];
+    let times = schedule.times();
+    let base: Vec<usize> = (0..schedule.len())
+        .filter(|&i| schedule.is_base(i))
+        .collect();
+    let mut raw: Vec<Vec<Timed>> = vec![Vec::new(); specs.len()];
+    let mut total = times.len();
+    for (k, &i) in base.iter().enumerate() {
+        let next = base.get(k + 1).map(|&j| times[j]);
+        let starts = row_starts(times[i], next, &nominal);
+        for (s, v) in specs.iter().zip(raw.iter_mut()) {
+            let take = if s.sampling == Sampling::Points {
+                1
+            } else {
+                starts.len()
+            };
+            for (j, &a) in starts[..take]
+                .iter()
+                .enumerate()
+                .step_by(stride(s, &nominal))
+            {
+                let offset = if s.dt == nominal.dt {
+                    (j + 1) as f64 * s.dt
+                } else {
+                    j as f64 * nominal.dt + s.dt
+                };
+                v.push((i, a, times[i] + offset));
+                total += 2;
+            }
+        }
+        if total > 10_000_000 {
+            return Err(RateError::TooMany(total));
+        }
+    }
+    Ok(raw)
+}
+
+impl RateSet {
+    /// The set of `spec` from its intervals `v` (as times) on the sorted stop times
+    /// `all`, for a schedule of `rows` times.
+    fn of(spec: RateSpec, v: &[(usize, f64, f64)], all: &[f64], rows: usize) -> RateSet {
+        let index = |t: f64| all.partition_point(|&x| x < t);
+        let mut spans = vec![None; rows];
+        for &(row, a, b) in v {
+            let e: &mut Option<(f64, f64, u32)> = &mut spans[row];
+            *e = Some(e.map_or((a, b, 1), |(lo, hi, c)| (lo.min(a), hi.max(b), c + 1)));
+        }
+        let mut intervals: Vec<Interval> = v
+            .iter()
+            .map(|&(row, a, b)| Interval {
+                row,
+                start: index(a),
+                end: index(b),
+            })
+            .collect();
+        intervals.sort_by_key(|x| (x.end, x.start));
+        RateSet {
+            spec,
+            intervals,
+            spans,
+        }
     }
 }
 
