@@ -294,10 +294,7 @@ type Timed = (usize, f64, f64);
 /// first: each row's starts on the nominal grid, each set's end from the row's time and
 /// a whole offset, so that the nominal intervals' ends are the next starts, number for
 /// number.
-fn intervals_of(
-    schedule: &Schedule,
-    specs: &[RateSpec],
-) -> Result<Vec<Vec<Timed>>, RateError> {
+fn intervals_of(schedule: &Schedule, specs: &[RateSpec]) -> Result<Vec<Vec<Timed>>, RateError> {
     let nominal = specs[0];
     let times = schedule.times();
     let base: Vec<usize> = (0..schedule.len())
