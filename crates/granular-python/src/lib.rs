@@ -4,8 +4,10 @@
 //! (`granular_api`) that the command line calls too. Long calls release the GIL and
 //! honour Ctrl-C (`wait`).
 
+mod bench;
 mod errors;
 mod options;
+mod status;
 mod studies;
 mod system;
 mod wait;
@@ -19,7 +21,7 @@ fn version() -> (String, String) {
     (p.version, p.git_revision)
 }
 
-/// The library's defaults for `simulate`, `System` and `run` (the Python signatures
+/// The library's defaults for `simulate`, `System`, `run` and `bench` (the Python signatures
 /// spell them out; a test checks they agree).
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
@@ -36,8 +38,16 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     d.set_item("seed", s.system.seed)?;
     d.set_item("realization", s.system.realization)?;
     d.set_item("engine", s.system.engine.name())?;
+    d.set_item("soft_a", s.system.soft.a)?;
+    d.set_item("contact_time", s.system.soft.contact_time)?;
+    d.set_item("diameter", s.system.soft.diameter)?;
+    d.set_item("steps_per_contact", s.system.soft.steps_per_contact)?;
     d.set_item("t_max", s.t_max)?;
     d.set_item("checkpoint_seconds", granular_api::run::CHECKPOINT_SECONDS)?;
+    d.set_item(
+        "repeats",
+        granular_api::bench::BenchRequest::DEFAULT.repeats,
+    )?;
     Ok(d)
 }
 
@@ -45,7 +55,11 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
 #[pymodule]
 mod _native {
     #[pymodule_export]
+    use super::bench::bench;
+    #[pymodule_export]
     use super::errors::GranularError;
+    #[pymodule_export]
+    use super::status::status;
     #[pymodule_export]
     use super::studies::{analyze, figures, load, merge, presets, run};
     #[pymodule_export]
