@@ -7,7 +7,10 @@
 //! (matching `f4`'s large-z `z^(-1/2)` to `f3`'s small-z one with `N = t^-a f3(m/t^b)`)
 //! takes the large-m collapse's measured `a` and `b`. The forms with the paper's
 //! `mu = 2/3` and `a - b/2 = 1` stay beside them as `check_sigma_max_paper_form` and
-//! `check_alpha_paper_form`.
+//! `check_alpha_paper_form`; `beta = 1/x2` and `t1 ~ delta^(-2/x1)` are also checked
+//! with the paper's `x2 = 2.66` and `x1 = 3.00` in place of the measured ones
+//! (`check_beta_paper_x2`, `check_t1_paper_x1`), so that a failed check says whether
+//! the relation or the measured exponent is at odds.
 
 use super::claims::Claim;
 use super::id::EstimateId as I;
@@ -41,6 +44,15 @@ impl EstimateId {
         name: "check_beta",
         symbol: "check_beta",
         relation: "beta - 1/x2 = 0",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "eq. (11)"),
+        form: None,
+    });
+    /// `beta - 1/x2` with the paper's `x2 = 2.66`.
+    pub const CHECK_BETA_PAPER_X2: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_beta_paper_x2",
+        symbol: "check_beta_paper_x2",
+        relation: "beta - 1/x2 = 0 with the paper's x2 = 2.66 in place of the measured one",
         kind: Kind::Check,
         paper: paper(0.0, None, "eq. (11)"),
         form: None,
@@ -99,6 +111,15 @@ impl EstimateId {
         paper: paper(0.0, None, "section III, t1 ~ delta^(-2/x1)"),
         form: None,
     });
+    /// `t1` delta exponent `+ 2/x1` with the paper's `x1 = 3.00`.
+    pub const CHECK_T1_PAPER_X1: EstimateId = EstimateId::declare(&Declaration {
+        name: "check_t1_paper_x1",
+        symbol: "check_t1_paper_x1",
+        relation: "t1 delta exponent - (-2/x1) = 0 with the paper's x1 = 3.00 in place of the measured one",
+        kind: Kind::Check,
+        paper: paper(0.0, None, "section III, t1 ~ delta^(-2/x1)"),
+        form: None,
+    });
     /// `x1` (slope) `- x1` (collapse).
     pub const CHECK_X1_SLOPE: EstimateId = EstimateId::declare(&Declaration {
         name: "check_x1_slope",
@@ -111,16 +132,18 @@ impl EstimateId {
 }
 
 /// The estimates of this family, in report order.
-pub(crate) const ESTIMATES: [EstimateId; 10] = [
+pub(crate) const ESTIMATES: [EstimateId; 12] = [
     EstimateId::CHECK_ALPHA,
     EstimateId::CHECK_ALPHA_PAPER_FORM,
     EstimateId::CHECK_BETA,
+    EstimateId::CHECK_BETA_PAPER_X2,
     EstimateId::CHECK_SIGMA_MAX,
     EstimateId::CHECK_SIGMA_MAX_PAPER_FORM,
     EstimateId::CHECK_SMALL_M_EXPONENT,
     EstimateId::CHECK_DELTA_SIZE_EXPONENT,
     EstimateId::CHECK_LARGE_M,
     EstimateId::CHECK_T1,
+    EstimateId::CHECK_T1_PAPER_X1,
     EstimateId::CHECK_X1_SLOPE,
 ];
 
@@ -184,7 +207,7 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
 }
 
 /// The relations, with `x1` the estimate the derived quantities use.
-fn relations(x1: I) -> [Relation; 10] {
+fn relations(x1: I) -> [Relation; 12] {
     [
         Relation {
             id: I::CHECK_ALPHA,
@@ -205,6 +228,11 @@ fn relations(x1: I) -> [Relation; 10] {
             id: I::CHECK_BETA,
             inputs: [Some(I::BETA), Some(I::X2), None, None],
             f: |v| v[0] - 1.0 / v[1],
+        },
+        Relation {
+            id: I::CHECK_BETA_PAPER_X2,
+            inputs: [Some(I::BETA), None, None, None],
+            f: |v| v[0] - 1.0 / paper_value(I::X2),
         },
         Relation {
             id: I::CHECK_SIGMA_MAX,
@@ -247,9 +275,19 @@ fn relations(x1: I) -> [Relation; 10] {
             f: |v| v[0] + 2.0 / v[1],
         },
         Relation {
+            id: I::CHECK_T1_PAPER_X1,
+            inputs: [Some(I::T1_DELTA_EXPONENT), None, None, None],
+            f: |v| v[0] + 2.0 / paper_value(I::X1),
+        },
+        Relation {
             id: I::CHECK_X1_SLOPE,
             inputs: [Some(I::X1_SLOPE), Some(I::X1), None, None],
             f: |v| v[0] - v[1],
         },
     ]
+}
+
+/// The paper's value of an exponent, from its declaration (NaN without one).
+fn paper_value(id: I) -> f64 {
+    id.paper().map_or(f64::NAN, |p| p.value)
 }
