@@ -84,7 +84,7 @@ pub(crate) const ESTIMATES: [EstimateId; 3] = [
 pub(crate) const CLAIMS: [Claim; 0] = [];
 
 /// The estimates measured again on the sticky control.
-pub const CONTROLLED: [EstimateId; 7] = [
+pub const CONTROLLED: [EstimateId; 8] = [
     EstimateId::M_MAX_SLOPE,
     EstimateId::M_MAX_SLOPE_CORRECTED,
     EstimateId::LARGE_M_AMPLITUDE,
@@ -92,6 +92,7 @@ pub const CONTROLLED: [EstimateId; 7] = [
     EstimateId::ENERGY_SLOPE,
     EstimateId::ENERGY_SLOPE_CORRECTED,
     EstimateId::ENERGY_AMPLITUDE,
+    EstimateId::ENERGY_AMPLITUDE_CORRECTED,
 ];
 
 /// The controls: the sticky replays of [`CONTROLLED`] and their offsets (with a

@@ -11,6 +11,7 @@
 //! | `energy_slope` | slope of `E` vs `t` | `t >= t_c` |
 //! | `energy_slope_corrected` | `p` of `E = A t^p (1 + c t^(-1/3))` | the points of `energy_slope` |
 //! | `energy_amplitude` | `E t^(2/3)`, weighted mean of its logarithm | the points of `energy_slope` |
+//! | `energy_amplitude_corrected` | `A` of `E t^(2/3) = A (1 + c t^(-1/3))` ([`crate::fit::correction::fit_level`]) | the points of `energy_slope` |
 //!
 //! The corrected fits and `E t^(2/3)` are made on exactly the points the power-law fits
 //! chose, so that the sticky control ([`crate::estimate::controls`]) replays all of
@@ -96,6 +97,15 @@ impl EstimateId {
         paper: None,
         form: None,
     });
+    /// The limit `A` of `E t^(2/3) = A (1 + c t^(-1/3))`.
+    pub const ENERGY_AMPLITUDE_CORRECTED: EstimateId = EstimateId::declare(&Declaration {
+        name: "energy_amplitude_corrected",
+        symbol: "E t^(2/3) (t^(-1/3) corrected limit)",
+        relation: "E t^(2/3) = A (1 + c t^(-1/3)) over the window of the energy's power law: A is the limit (the sticky gas's 0.2214)",
+        kind: Kind::Test,
+        paper: None,
+        form: None,
+    });
     /// Change of the energy's slope across `t1`.
     pub const ENERGY_KINK: EstimateId = EstimateId::declare(&Declaration {
         name: "energy_kink",
@@ -121,7 +131,7 @@ impl EstimateId {
 }
 
 /// The estimates of this family, in report order.
-pub(crate) const ESTIMATES: [EstimateId; 9] = [
+pub(crate) const ESTIMATES: [EstimateId; 10] = [
     EstimateId::UC2_SLOPE,
     EstimateId::SIGMA_MAX_SLOPE,
     EstimateId::M_MAX_SLOPE,
@@ -129,6 +139,7 @@ pub(crate) const ESTIMATES: [EstimateId; 9] = [
     EstimateId::ENERGY_SLOPE,
     EstimateId::ENERGY_SLOPE_CORRECTED,
     EstimateId::ENERGY_AMPLITUDE,
+    EstimateId::ENERGY_AMPLITUDE_CORRECTED,
     EstimateId::ENERGY_KINK,
     EstimateId::UC2_DELTA_RATIO,
 ];
@@ -181,7 +192,8 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
     corrected(a, I::M_MAX_SLOPE, I::M_MAX_SLOPE_CORRECTED);
     energy_slope(a);
     corrected(a, I::ENERGY_SLOPE, I::ENERGY_SLOPE_CORRECTED);
-    energy_amplitude(a);
+    energy_amplitude(a, false);
+    energy_amplitude(a, true);
     energy_kink(a);
     uc2_delta_ratio(a);
 }
@@ -512,12 +524,20 @@ fn corrected(a: &mut Pass<'_>, plain: I, id: I) {
     a.finish(d);
 }
 
-/// `E t^(2/3)` on the points of each component of `energy_slope`, combined over cases.
-fn energy_amplitude(a: &mut Pass<'_>) {
-    let mut d = Draft::new(
-        I::ENERGY_AMPLITUDE,
-        "weighted mean of ln(E t^(2/3)) over the points of each component of energy_slope (reported as its exponential); combined over cases",
-    );
+/// `E t^(2/3)` on the points of each component of `energy_slope`, combined over cases:
+/// its weighted mean, or with `corrected` the limit of `A (1 + c t^(-1/3))`.
+fn energy_amplitude(a: &mut Pass<'_>, corrected: bool) {
+    let mut d = if corrected {
+        Draft::new(
+            I::ENERGY_AMPLITUDE_CORRECTED,
+            "fit of E t^(2/3) = A (1 + c t^(-1/3)) (crate::fit::correction::fit_level) on the points of each component of energy_slope; A combined over cases",
+        )
+    } else {
+        Draft::new(
+            I::ENERGY_AMPLITUDE,
+            "weighted mean of ln(E t^(2/3)) over the points of each component of energy_slope (reported as its exponential); combined over cases",
+        )
+    };
     let parts = a
         .get(I::ENERGY_SLOPE)
         .map(|e| e.parts.clone())
@@ -531,13 +551,21 @@ fn energy_amplitude(a: &mut Pass<'_>) {
         let Measure::Slope { pick, .. } = &c.measure else {
             continue;
         };
-        let measure = Measure::Level {
-            pick: pick.clone(),
-            power: 2.0 / 3.0,
-            scale: 1.0,
+        let measure = if corrected {
+            Measure::CorrectedLevel {
+                pick: pick.clone(),
+                power: 2.0 / 3.0,
+                omega: 1.0 / 3.0,
+            }
+        } else {
+            Measure::Level {
+                pick: pick.clone(),
+                power: 2.0 / 3.0,
+                scale: 1.0,
+            }
         };
         let Ok(out) = measure.run(a.data, a.cfg, &|_| None) else {
-            d.skip(format!("{}: no energy points", p.who()));
+            d.skip(format!("{}: no energy level on its points", p.who()));
             continue;
         };
         let mut q = Part::new(p.case.as_deref(), None, out.value(), out.se());

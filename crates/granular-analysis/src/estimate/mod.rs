@@ -4,13 +4,13 @@
 //! | module | relations | ids |
 //! | --- | --- | --- |
 //! | [`sigma`] | `sigma = delta^2 f1(t delta^(2/x1))`, `sigma = f2(t / m^(x2/x1))` | `x1`, `x1_slope`, `x2_over_x1`, `x2`, `sigma_plateau`, `sigma_plateau_level[<case>]`, `sigma_plateau_slope`, `paper_x1`, `paper_x2_over_x1` |
-//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `m_max_slope_corrected`, `energy_slope`, `energy_slope_corrected`, `energy_amplitude`, `energy_kink`, `uc2_delta_ratio` |
+//! | [`growth`] | `<u_c^2>`, `sigma_max`, `M_max`, `E` against `t` | `uc2_slope`, `sigma_max_slope`, `m_max_slope`, `m_max_slope_corrected`, `energy_slope`, `energy_slope_corrected`, `energy_amplitude`, `energy_amplitude_corrected`, `energy_kink`, `uc2_delta_ratio` |
 //! | [`crossovers`] | `t_c`, `t1 ~ delta^(-2/x1)`, the rise of `W_f` | `t_c[<case>]`, `t1[<case>]`, `t1_delta_exponent`, `t_f[<case>]`, `rise_over_t1` |
 //! | [`fragmentation`] | `W_f = m^eta f_w(t / m^(x2/x1))` | `eta`, `paper_eta` |
 //! | [`sizes`] | `N(m,t)` at large and small `m` | `alpha`, `small_m_exponent`, `tau`, `beta`, `delta_size_exponent`, `n_delta_slope[m=<m>]`, `n_delta_slope_fall`, `large_m_amplitude`, `large_m_exponent`, `paper_large_m`, `paper_alpha`, `paper_beta` |
 //! | [`correlations`] | `L(t)`, the Porod cusp and tail, the breakdown time `t_P ~ delta^p` | `corr_length_slope`, `cusp_exponent`, `tail_exponent`, `occupation_*`, `porod_breakdown*`, `check_porod_t1_exponent` |
 //! | [`controls`] | the sticky control through the inelastic estimators, over the same windows; the free collapses' `S`; the expected largest sticky aggregate | `<id>[sticky]`, `sticky_offset[<id>]`, `free_collapse_s[<test>]`, `m_max_expected` |
-//! | [`checks`] | the paper's consistency relations | `check_*` |
+//! | [`checks`] | the paper's consistency relations | `check_*` (with the measured exponents; `*_paper_form`, `*_paper_x1`, `*_paper_x2` with the paper's) |
 //!
 //! Each module declares its estimates (see [`id`]): one record each, with the name,
 //! symbol, relation, kind, the paper's value and, for a test of the paper's own

@@ -383,6 +383,16 @@ pub enum Measure {
         /// `(parameter, the point)` per curve.
         points: Vec<(f64, Pick)>,
     },
+    /// `A` of the fit `y x^power = A (1 + c x^(-omega))` of the chosen points
+    /// ([`crate::fit::correction::fit_level`]): a level with its leading correction.
+    CorrectedLevel {
+        /// The points.
+        pick: Pick,
+        /// The power of `x` the values are multiplied by.
+        power: f64,
+        /// The exponent of the correction.
+        omega: f64,
+    },
     /// `sign * p` of the fit `y = A x^p (1 + c x^(-omega))` of the chosen points
     /// ([`crate::fit::correction`]).
     Corrected {
@@ -455,6 +465,11 @@ impl Measure {
                 pick: pick.on_case(to),
                 omega: *omega,
                 sign: *sign,
+            },
+            Measure::CorrectedLevel { pick, power, omega } => Measure::CorrectedLevel {
+                pick: pick.on_case(to),
+                power: *power,
+                omega: *omega,
             },
             Measure::Collapse { spec, output } => Measure::Collapse {
                 spec: spec.on_case(to),
@@ -534,6 +549,19 @@ impl Measure {
                 crate::fit::correction::fit(&pick.points(data), *omega)
                     .map(|f| Outcome::Value(sign * f.p, f.p_se))
                     .ok_or_else(|| "no corrected fit on the chosen points".to_string())
+            }
+            Measure::CorrectedLevel { pick, power, omega } => {
+                let pts: Vec<LogPoint> = pick
+                    .points(data)
+                    .iter()
+                    .map(|p| LogPoint {
+                        ly: p.ly + power * p.lx,
+                        ..*p
+                    })
+                    .collect();
+                crate::fit::correction::fit_level(&pts, *omega)
+                    .map(|f| Outcome::Value(f.a, f.a_se))
+                    .ok_or_else(|| "no corrected level on the chosen points".to_string())
             }
             Measure::LineThrough { points } => {
                 let pts: Vec<LogPoint> = points

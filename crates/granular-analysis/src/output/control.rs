@@ -39,7 +39,8 @@ pub fn section(out: &AnalysisOutput) -> String {
             out.row(EstimateId::M_MAX_EXPECTED)
                 .and_then(|r| r.value)
                 .map_or("—".into(), short)
-        } else if id == EstimateId::ENERGY_AMPLITUDE {
+        } else if id == EstimateId::ENERGY_AMPLITUDE || id == EstimateId::ENERGY_AMPLITUDE_CORRECTED
+        {
             format!("{} (t -> inf)", short(crate::theory::sticky_energy()))
         } else {
             "—".into()
