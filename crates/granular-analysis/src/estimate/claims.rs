@@ -177,7 +177,7 @@ impl Qualifier {
     pub fn text(&self) -> String {
         match self {
             Qualifier::FormFails { s_free, s_free_se } => format!(
-                "the best collapse has S = {}: the form itself does not hold within errors",
+                "the best collapse fails (S = {} at its free minimum): the form itself does not hold within errors",
                 pm(Some(*s_free), Some(*s_free_se))
             ),
             Qualifier::NoSingleForm {
@@ -211,7 +211,7 @@ impl Qualifier {
 }
 
 /// A verdict with its qualifiers, as one line of text: `agrees (0.4 σ), but the best
-/// collapse has S = 7.5 ± 0.3: ...`.
+/// collapse fails (S = 7.5 ± 0.3 at its free minimum): ...`.
 #[must_use]
 pub fn verdict_text(v: &Verdict, qualifiers: &[Qualifier]) -> String {
     let mut t = v.text();
@@ -555,7 +555,9 @@ mod tests {
         let t = text(7.5, 0.4);
         assert!(t.starts_with("agrees"), "{t}");
         assert!(
-            t.contains("but the best collapse has S = 7.50 ± 0.40: the form itself does not hold"),
+            t.contains(
+                "but the best collapse fails (S = 7.50 ± 0.40 at its free minimum): the form itself does not hold"
+            ),
             "{t}"
         );
         // S = 2.5 ± 0.4 is not above 2 by twice its error: no qualifier

@@ -355,3 +355,79 @@ fn t1_delta_exponent(a: &mut Pass<'_>) {
     d.add(p, Measure::LineThrough { points });
     a.finish(d);
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::data::{CaseData, SizeRow, SizeTable, StudyData};
+    use crate::estimate::estimate_with;
+    use crate::regime::{AnalysisConfig, RiseRule};
+    use granular_core::restitution::Law;
+
+    /// One step case at delta = 0.01: sigma(19) = 100 t^-3 (through delta^2 at
+    /// t1 = 100), then constant; W_f(19) falls as 1/t to its minimum at t = 100 and
+    /// rises as t^2 to t = 1000, then stays (the midpoint of the rise, where it passes
+    /// sqrt(min max), is t = 316). Eight times per octave, 2% errors.
+    fn study() -> StudyData {
+        let times: Vec<f64> = (0..=112).map(|k| 2f64.powf(f64::from(k) / 8.0)).collect();
+        let table = |f: &dyn Fn(f64) -> f64| SizeTable {
+            rows: times
+                .iter()
+                .map(|&t| SizeRow {
+                    t,
+                    m: 19.0,
+                    mean: f(t),
+                    stderr: 0.02 * f(t),
+                    count: 1e5,
+                })
+                .collect(),
+        };
+        let mut case = CaseData::empty(
+            "delta_0.01",
+            Law::Step {
+                r0: 0.1,
+                delta: 0.01,
+            },
+        );
+        case.sigma = Some(table(&|t| 100.0 * t.min(128.0).powi(-3)));
+        case.uc2 = Some(table(&|_| 1.0));
+        case.fragmentation = Some(table(&|t| {
+            let t = t.min(1000.0);
+            if t <= 100.0 {
+                0.01 * 100.0 / t
+            } else {
+                0.01 * (t / 100.0).powi(2)
+            }
+        }));
+        StudyData {
+            cases: vec![case],
+            dt: Some(1.0),
+        }
+    }
+
+    fn rise_over_t1(cfg: &AnalysisConfig) -> f64 {
+        let est = estimate_with(&study(), cfg);
+        let t1 = est.get(Key::of_case(I::T1, "delta_0.01")).unwrap();
+        assert!((t1.value.unwrap() / 100.0 - 1.0).abs() < 0.01, "{t1:?}");
+        est.get(I::RISE_OVER_T1).unwrap().value.unwrap()
+    }
+
+    #[test]
+    fn the_increase_of_w_f_is_compared_with_t1_onset_against_onset() {
+        // the nominal rule: the onset of the rise (the minimum of W_f) at t1
+        let nominal = AnalysisConfig::default();
+        assert_eq!(nominal.rise_rule, RiseRule::Onset);
+        let onset = rise_over_t1(&nominal);
+        assert!(onset.abs() < 0.05, "ln(t_f / t1) = {onset}");
+        // the midpoint variant reads the rise half a decade later
+        let midpoint = rise_over_t1(&AnalysisConfig {
+            rise_rule: RiseRule::Midpoint,
+            ..nominal
+        });
+        assert!(
+            (midpoint - (316.2f64 / 100.0).ln()).abs() < 0.05,
+            "ln(t_f / t1) = {midpoint}"
+        );
+    }
+}

@@ -253,7 +253,7 @@ mod tests {
     #[test]
     fn every_estimate_is_declared_once_with_a_unique_name() {
         let all: Vec<EstimateId> = EstimateId::all().collect();
-        assert_eq!(all.len(), 61);
+        assert_eq!(all.len(), 64);
         for (i, a) in all.iter().enumerate() {
             assert!(
                 all[..i].iter().all(|b| b.name() != a.name()),

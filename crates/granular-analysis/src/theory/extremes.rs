@@ -95,6 +95,57 @@ pub fn sticky_expected_largest_mass(particles: f64, t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn the_expected_largest_matches_a_direct_sample_of_largest_draws() {
+        // Draw z from f(z)/rho by rejection in u = sqrt(z) (density 2u f(u^2) / rho,
+        // bounded, tabulated at 1e-3 and interpolated linearly; no CDF involved), take
+        // the largest of n draws 4000 times, and compare the sample mean with the
+        // quadrature within four standard errors. Seeded: the sample is the same on
+        // every run.
+        let rho = crate::theory::sticky_aggregate_density();
+        let step = 1e-3;
+        let table: Vec<f64> = (0..=3600)
+            .map(|i| {
+                let u = f64::from(i) * step;
+                if i == 0 {
+                    (2.0 / std::f64::consts::PI).sqrt() / rho
+                } else {
+                    2.0 * u * crate::theory::sticky_mass_scaling(u * u) / rho
+                }
+            })
+            .collect();
+        let bound = 1.05 * table.iter().copied().fold(0.0, f64::max);
+        let density = |u: f64| {
+            let x = u / step;
+            let i = (x.floor() as usize).min(table.len() - 2);
+            let w = x - i as f64;
+            table[i] * (1.0 - w) + table[i + 1] * w
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(20_261_225);
+        let mut draw = || loop {
+            let u = rng.random::<f64>() * TOP;
+            if rng.random::<f64>() * bound < density(u) {
+                return u * u;
+            }
+        };
+        for n in [3u32, 50] {
+            let k = 4000;
+            let maxima: Vec<f64> = (0..k)
+                .map(|_| (0..n).map(|_| draw()).fold(0.0, f64::max))
+                .collect();
+            let mean = maxima.iter().sum::<f64>() / f64::from(k);
+            let var = maxima.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / f64::from(k - 1);
+            let se = (var / f64::from(k)).sqrt();
+            let expected = sticky_expected_largest(f64::from(n));
+            assert!(
+                (mean - expected).abs() < 4.0 * se,
+                "n = {n}: sample {mean} ± {se}, quadrature {expected}"
+            );
+        }
+    }
 
     #[test]
     fn one_draw_has_the_mean_mass_and_more_draws_a_larger_maximum() {
