@@ -287,3 +287,102 @@ fn last_octave(pts: &[LogPoint]) -> Option<f64> {
         .find(|p| p.lx >= b.lx - std::f64::consts::LN_2 - 1e-9)?;
     (b.lx > a.lx).then(|| (b.ly - a.ly) / (b.lx - a.lx))
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::data::{Sample, SizeRow, SizeTable, StudyData, TimeSeries};
+    use crate::estimate::estimate_with;
+    use crate::regime::AnalysisConfig;
+
+    fn times() -> Vec<f64> {
+        (0..=96).map(|k| 2f64.powf(f64::from(k) / 8.0)).collect()
+    }
+
+    fn series(f: impl Fn(f64) -> f64) -> TimeSeries {
+        TimeSeries {
+            samples: times()
+                .iter()
+                .map(|&t| Sample {
+                    x: t,
+                    mean: f(t),
+                    stderr: 0.01 * f(t),
+                    count: 1000.0,
+                })
+                .collect(),
+        }
+    }
+
+    /// A step case whose `M_max = t^0.6` (compact from the start) beside a sticky case
+    /// whose `M_max` is `sticky(t)`.
+    fn study(sticky: impl Fn(f64) -> f64) -> StudyData {
+        let mut case = CaseData::empty(
+            "delta_0.01",
+            Law::Step {
+                r0: 0.1,
+                delta: 0.01,
+            },
+        );
+        let rows = |v: f64| SizeTable {
+            rows: times()
+                .iter()
+                .map(|&t| SizeRow {
+                    t,
+                    m: 19.0,
+                    mean: v,
+                    stderr: 0.01 * v,
+                    count: 1000.0,
+                })
+                .collect(),
+        };
+        case.sigma = Some(rows(1e-3));
+        case.uc2 = Some(rows(1.0));
+        case.largest_size = Some(series(|t| t.powf(0.6)));
+        let mut control = CaseData::empty("sticky", Law::Sticky);
+        control.largest_size = Some(series(sticky));
+        StudyData {
+            cases: vec![case, control],
+            dt: None,
+        }
+    }
+
+    #[test]
+    fn the_sticky_control_is_measured_on_the_inelastic_windows() {
+        let cfg = AnalysisConfig::default();
+        let offset_key = Key::of_case(I::STICKY_OFFSET, I::M_MAX_SLOPE.name());
+        let sticky_key = Key::of_case(I::M_MAX_SLOPE, "sticky");
+        // the same curve: the same exponent over the same window, an offset of zero
+        let est = estimate_with(&study(|t| t.powf(0.6)), &cfg);
+        let inelastic = est.get(I::M_MAX_SLOPE).unwrap();
+        let sticky = est.get(sticky_key.clone()).unwrap();
+        assert!((inelastic.value.unwrap() - 0.6).abs() < 1e-9);
+        assert!((sticky.value.unwrap() - 0.6).abs() < 1e-9);
+        assert_eq!(sticky.parts[0].range, inelastic.parts[0].range);
+        assert!(est.get(offset_key.clone()).unwrap().value.unwrap().abs() < 1e-9);
+        // a sticky gas whose M_max bends from t^0.5 to t^0.7 at t = 64: its value is
+        // the slope over the inelastic window, whatever window suits its own curve
+        let bent = |t: f64| {
+            if t < 64.0 {
+                t.powf(0.5)
+            } else {
+                8.0f64.powf(-0.4) * t.powf(0.7)
+            }
+        };
+        let est = estimate_with(&study(bent), &cfg);
+        let r = est.get(I::M_MAX_SLOPE).unwrap().parts[0]
+            .range
+            .clone()
+            .unwrap();
+        let pts: Vec<LogPoint> = times()
+            .into_iter()
+            .filter(|&t| t >= r.lo * (1.0 - 1e-9) && t <= r.hi * (1.0 + 1e-9))
+            .map(|t| LogPoint::new(t, bent(t), 0.01 * bent(t)))
+            .collect();
+        let direct = fit::wls(&pts).unwrap().slope;
+        let sticky = est.get(sticky_key).unwrap().value.unwrap();
+        assert!((sticky - direct).abs() < 1e-9, "{sticky} vs {direct}");
+        let offset = est.get(offset_key).unwrap().value.unwrap();
+        assert!((offset - (0.6 - direct)).abs() < 1e-9, "{offset}");
+    }
+}
