@@ -37,7 +37,7 @@
 //!   finite-`t` corrections of the sticky gas, not a property of the inelastic gas.
 //! - Qualifiers ([`Qualifier`]) say what the distance to the paper's number does not:
 //!   the best free collapse of a scaling form fails (`S` above 2 by more than twice
-//!   its error: the form itself does not hold, whatever its exponent), or the
+//!   its statistical error: the form itself does not hold, whatever its exponent), or the
 //!   dependence the form claims is not one exponent (its family's
 //!   [`Judge::Qualifier`]).
 
@@ -140,12 +140,14 @@ impl Verdict {
 #[serde(tag = "qualifier", rename_all = "snake_case")]
 pub enum Qualifier {
     /// The best free collapse of the form's curves has `S` above 2 by more than twice
-    /// its error: the form itself does not hold within errors.
+    /// its statistical error: the form itself does not hold within errors.
     FormFails {
         /// `S` at the free minimum.
         s_free: f64,
-        /// Its error.
+        /// Its statistical error.
         s_free_se: f64,
+        /// Its systematic error (how far the alternative rules move it), when known.
+        s_free_syst: Option<f64>,
     },
     /// The dependence on `delta` at fixed `m` that one scaling form would make one
     /// exponent differs between sizes beyond its errors.
@@ -176,10 +178,21 @@ impl Qualifier {
     #[must_use]
     pub fn text(&self) -> String {
         match self {
-            Qualifier::FormFails { s_free, s_free_se } => format!(
-                "the best collapse fails (S = {} at its free minimum): the form itself does not hold within errors",
-                pm(Some(*s_free), Some(*s_free_se))
-            ),
+            Qualifier::FormFails {
+                s_free,
+                s_free_se,
+                s_free_syst,
+            } => {
+                let syst = s_free_syst
+                    .filter(|y| y.is_finite() && *y > 0.0)
+                    .map_or(String::new(), |y| {
+                        format!("; the alternative rules move it by up to {}", short(y))
+                    });
+                format!(
+                    "the best collapse fails (S = {} at its free minimum{syst}): the form itself does not hold within errors",
+                    pm(Some(*s_free), Some(*s_free_se))
+                )
+            }
             Qualifier::NoSingleForm {
                 m_from,
                 from,
@@ -364,11 +377,15 @@ fn like_sticky(v: Verdict, e: &Estimate, all: &[Measured<'_>]) -> Verdict {
 }
 
 /// `S` of the best free collapse above which a form does not hold, when it exceeds
-/// it by twice its error.
+/// it by twice its statistical error.
 pub const FORM_FAILS_S: f64 = 2.0;
 
 /// [`Qualifier::FormFails`] for the estimate of a claim whose paper's test has a free
-/// collapse with `S > FORM_FAILS_S + 2 se`.
+/// collapse with `S > FORM_FAILS_S + 2 se`, `se` the statistical error of `S`. The
+/// systematic error is not part of the test: it is the largest shift of `S` under the
+/// alternative rules, with no sign, and those rules pick other curves or regions (a
+/// collapse over other sizes is another test of the form, not an error of this one);
+/// it is shown beside the value.
 fn form_fails(e: &Estimate, all: &[Measured<'_>]) -> Option<Qualifier> {
     let test = super::FAMILIES
         .iter()
@@ -376,8 +393,13 @@ fn form_fails(e: &Estimate, all: &[Measured<'_>]) -> Option<Qualifier> {
         .find(|c| c.estimate == e.key.id)?
         .test?;
     let s = find(all, &Key::of_case(EstimateId::FREE_COLLAPSE_S, test.name()))?;
-    let (s_free, s_free_se) = (s.estimate.value?, s.error()?);
-    (s_free - FORM_FAILS_S > 2.0 * s_free_se).then_some(Qualifier::FormFails { s_free, s_free_se })
+    let s_free = s.estimate.value?;
+    let s_free_se = s.stat.filter(|v| v.is_finite())?;
+    (s_free - FORM_FAILS_S > 2.0 * s_free_se).then_some(Qualifier::FormFails {
+        s_free,
+        s_free_se,
+        s_free_syst: s.syst,
+    })
 }
 
 /// The combined standard deviation of an estimate against the paper's value.
@@ -437,7 +459,7 @@ fn thin_reason(e: &Estimate) -> String {
             Flaw::EdgeOfBox => "the best collapse lies at the edge of the search range",
             Flaw::TooFewCurves => "fewer than three curves (deltas) to test the form",
             Flaw::NoError => "no error estimate",
-            Flaw::Degenerate => "the data fix only a combination of two exponents",
+            Flaw::Degenerate => "the data fix only a combination of two parameters",
             Flaw::PoorFit | Flaw::NoCollapse => "",
         })
         .collect();

@@ -22,7 +22,8 @@
 //! `E[M_max](t)` for `n = N rho t^(-2/3)` independent aggregates of the exact sticky
 //! distribution ([`crate::theory::sticky_expected_largest_mass`]) over the times of each
 //! component of `m_max_slope`, combined with its weights: the extreme-value correction
-//! alone, from theory. `N` is read from the tables: the particles in the clusters of
+//! alone, from theory; each part also holds (`corrected_p`) what the `t^(-1/3)`-corrected
+//! fit of `m_max_slope_corrected` reads on that curve. `N` is read from the tables: the particles in the clusters of
 //! every size at one time, over the realizations (`sum_m m count(m)` of
 //! `cluster_number.csv`, divided by the realizations behind `energy.csv`).
 //!
@@ -247,6 +248,12 @@ fn expected_largest(a: &mut Pass<'_>) {
         let mut q = Part::new(p.case.as_deref(), None, f.slope, f64::NAN);
         q.range = p.range.clone();
         q.other.push(("N".into(), n));
+        // the t^(-1/3)-corrected fit of m_max_slope_corrected on the same curve (equal
+        // weights in ln M): what that fit reads on the extreme-value correction alone
+        let weighted: Vec<LogPoint> = pts.iter().map(|q| LogPoint { sd: 1e-3, ..*q }).collect();
+        if let Some(c) = crate::fit::correction::fit(&weighted, 1.0 / 3.0) {
+            q.other.push(("corrected_p".into(), c.p));
+        }
         for (name, w) in [
             ("local_first_octave", first_octave(&pts)),
             ("local_last_octave", last_octave(&pts)),
@@ -264,6 +271,18 @@ fn expected_largest(a: &mut Pass<'_>) {
         Some((v, _)) => {
             e.set(v, f64::NAN);
             e.note("n independent draws: the constraint that the masses add up to N and the correlation of neighbours are left out".into());
+            let corrected: Vec<f64> = e
+                .parts
+                .iter()
+                .filter_map(|q| q.get("corrected_p"))
+                .collect();
+            if !corrected.is_empty() {
+                let mean = corrected.iter().sum::<f64>() / corrected.len() as f64;
+                e.note(format!(
+                    "the t^(-1/3)-corrected fit (m_max_slope_corrected's) on this curve reads p = {}: the extreme-value correction is not a power t^(-1/3) (the largest of n lies near z ~ (24 ln n)^(1/3), a logarithm of n = N rho t^(-2/3))",
+                    crate::data::text::short(mean)
+                ));
+            }
         }
         None => e.insufficient("no component of m_max_slope with a window"),
     }

@@ -497,9 +497,9 @@ fn corrected(a: &mut Pass<'_>, plain: I, id: I) {
         }
         if f.at_edge {
             q.unreliable(
-                Flaw::EdgeOfBox,
+                Flaw::Degenerate,
                 format!(
-                    "the correction's amplitude c = {} lies at the end of its range",
+                    "the correction's amplitude c = {} lies at the end of its range: p and c are not fixed apart",
                     crate::data::text::short(f.c)
                 ),
             );

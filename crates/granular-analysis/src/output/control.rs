@@ -22,7 +22,7 @@ pub fn section(out: &AnalysisOutput) -> String {
     }
     let mut s = String::new();
     s.push_str("## The sticky control\n\n");
-    s.push_str("Each estimate below made again on the sticky case of the same study (the same N, realizations and times), over the fit windows and collapse regions chosen on the inelastic cases and with their weights; the difference is jackknifed as one estimate, so the correlation of the two counts. *Exact sticky gas*: the effective exponent of the expected largest of n = N rho t^(-2/3) independent aggregates of the exact distribution over the same times (crate::theory), and the limit of E t^(2/3); — where there is nothing cheap to compute.\n\n");
+    s.push_str("Each estimate below made again on the sticky case of the same study (the same N, realizations and times), over the fit windows and collapse regions chosen on the inelastic cases and with their weights; the difference is jackknifed as one estimate, so the correlation of the two counts. *Exact sticky gas*: the effective exponent of the expected largest of n = N rho t^(-2/3) independent aggregates of the exact distribution over the same times (crate::theory), and what the t^(-1/3)-corrected fit reads on that curve; the limit of E t^(2/3); — where there is nothing cheap to compute.\n\n");
     s.push_str("| estimate | inelastic | sticky (same windows) | inelastic - sticky | exact sticky gas | verdict |\n");
     s.push_str("| --- | --- | --- | --- | --- | --- |\n");
     let cell = |r: Option<&Row>| {
@@ -39,6 +39,8 @@ pub fn section(out: &AnalysisOutput) -> String {
             out.row(EstimateId::M_MAX_EXPECTED)
                 .and_then(|r| r.value)
                 .map_or("—".into(), short)
+        } else if id == EstimateId::M_MAX_SLOPE_CORRECTED {
+            corrected_expected(out).map_or("—".into(), short)
         } else if id == EstimateId::ENERGY_AMPLITUDE || id == EstimateId::ENERGY_AMPLITUDE_CORRECTED
         {
             format!("{} (t -> inf)", short(crate::theory::sticky_energy()))
@@ -60,4 +62,16 @@ pub fn section(out: &AnalysisOutput) -> String {
     }
     s.push('\n');
     s
+}
+
+/// What the `t^(-1/3)`-corrected fit reads on the expected largest sticky aggregate
+/// (the mean over the parts of `m_max_expected`).
+fn corrected_expected(out: &AnalysisOutput) -> Option<f64> {
+    let r = out.row(EstimateId::M_MAX_EXPECTED)?;
+    let v: Vec<f64> = r
+        .parts
+        .iter()
+        .filter_map(|p| p.get("corrected_p"))
+        .collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
