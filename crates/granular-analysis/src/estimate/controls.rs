@@ -28,7 +28,7 @@
 //! `cluster_number.csv`, divided by the realizations behind `energy.csv`).
 //!
 //! **The free collapses' S**, `free_collapse_s[<test>]`: beside every paper's test
-//! ([`crate::estimate::pass`]'s `paper_test`) the measure at the free minimum, on the
+//! (the full-data pass's `paper_test`) the measure at the free minimum, on the
 //! same curves, with a jackknife error (measured at the full data's minimum on every
 //! replica); its fit-based error is `max(S, 1) sqrt(2/N)` (`N` overlap points, the
 //! spread of a mean of `N` squared standard deviates).

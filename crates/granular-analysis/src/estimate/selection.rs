@@ -546,22 +546,11 @@ impl Measure {
             }
             Measure::AcrossCases { points } => across(data, points).map(|f| Outcome::Fit(f, 1.0)),
             Measure::Corrected { pick, omega, sign } => {
-                crate::fit::correction::fit(&pick.points(data), *omega)
-                    .map(|f| Outcome::Value(sign * f.p, f.p_se))
-                    .ok_or_else(|| "no corrected fit on the chosen points".to_string())
+                corrected(&pick.points(data), *omega, *sign).map(|(v, se)| Outcome::Value(v, se))
             }
             Measure::CorrectedLevel { pick, power, omega } => {
-                let pts: Vec<LogPoint> = pick
-                    .points(data)
-                    .iter()
-                    .map(|p| LogPoint {
-                        ly: p.ly + power * p.lx,
-                        ..*p
-                    })
-                    .collect();
-                crate::fit::correction::fit_level(&pts, *omega)
-                    .map(|f| Outcome::Value(f.a, f.a_se))
-                    .ok_or_else(|| "no corrected level on the chosen points".to_string())
+                corrected_level(&pick.points(data), *power, *omega)
+                    .map(|(v, se)| Outcome::Value(v, se))
             }
             Measure::LineThrough { points } => {
                 let pts: Vec<LogPoint> = points
@@ -595,6 +584,27 @@ pub fn level(points: &[LogPoint], power: f64, scale: f64) -> Result<(f64, f64), 
         .collect();
     let (m, se) = fit::combine(&vals).ok_or("no points")?;
     Ok((m.exp(), m.exp() * se))
+}
+
+/// `sign * p` of the corrected power law `y = A x^p (1 + c x^(-omega))` and its error.
+fn corrected(points: &[LogPoint], omega: f64, sign: f64) -> Result<(f64, f64), String> {
+    crate::fit::correction::fit(points, omega)
+        .map(|f| (sign * f.p, f.p_se))
+        .ok_or_else(|| "no corrected fit on the chosen points".to_string())
+}
+
+/// `A` of `y x^power = A (1 + c x^(-omega))` and its error.
+fn corrected_level(points: &[LogPoint], power: f64, omega: f64) -> Result<(f64, f64), String> {
+    let pts: Vec<LogPoint> = points
+        .iter()
+        .map(|p| LogPoint {
+            ly: p.ly + power * p.lx,
+            ..*p
+        })
+        .collect();
+    crate::fit::correction::fit_level(&pts, omega)
+        .map(|f| (f.a, f.a_se))
+        .ok_or_else(|| "no corrected level on the chosen points".to_string())
 }
 
 /// The line `ln y` vs `ln p` through one point of each curve.
