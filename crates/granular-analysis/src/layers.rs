@@ -38,37 +38,43 @@ fn named_modules(code: &str) -> Vec<String> {
     let mut out = Vec::new();
     for (i, _) in code.match_indices("crate::") {
         let rest = &code[i + "crate::".len()..];
-        if let Some(group) = rest.strip_prefix('{') {
-            let mut depth = 1;
-            let end = group
-                .char_indices()
-                .find(|&(_, c)| {
-                    depth += i32::from(c == '{') - i32::from(c == '}');
-                    depth == 0
-                })
-                .map_or(group.len(), |(k, _)| k);
-            // top-level entries of the group: split on commas outside nested braces
-            let (mut level, mut start) = (0, 0);
-            let inner = &group[..end];
-            for (k, c) in inner.char_indices().chain([(inner.len(), ',')]) {
-                match c {
-                    '{' => level += 1,
-                    '}' => level -= 1,
-                    ',' if level == 0 => {
-                        out.push(ident(&inner[start..k]));
-                        start = k + 1;
-                    }
-                    _ => {}
-                }
-            }
-        } else {
-            out.push(ident(rest));
+        match rest.strip_prefix('{') {
+            Some(group) => out.extend(group_entries(group)),
+            None => out.push(ident(rest)),
         }
     }
     if code.contains("super::super") {
         out.push("super::super".into());
     }
     out.retain(|m| !m.is_empty());
+    out
+}
+
+/// The first identifier of each top-level entry of a group `{a::X, b::{Y, Z}, c}`
+/// (`group` starts after the opening brace): split on commas outside nested braces, up
+/// to the group's closing brace.
+fn group_entries(group: &str) -> Vec<String> {
+    let mut depth = 1;
+    let end = group
+        .char_indices()
+        .find(|&(_, c)| {
+            depth += i32::from(c == '{') - i32::from(c == '}');
+            depth == 0
+        })
+        .map_or(group.len(), |(k, _)| k);
+    let inner = &group[..end];
+    let (mut level, mut start, mut out) = (0, 0, Vec::new());
+    for (k, c) in inner.char_indices().chain([(inner.len(), ',')]) {
+        match c {
+            '{' => level += 1,
+            '}' => level -= 1,
+            ',' if level == 0 => {
+                out.push(ident(&inner[start..k]));
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
     out
 }
 
@@ -144,4 +150,83 @@ fn the_reader_of_paths_sees_groups_and_ignores_comments() {
     assert_eq!(named_modules("use super::super::x;"), ["super::super"]);
     assert_eq!(layer("output"), Some(5));
     assert_eq!(layer("lib"), None);
+}
+
+/// What each top-level module uses of the others (its own layer's included), from the
+/// `crate::` paths of its files.
+fn imports() -> std::collections::BTreeMap<String, std::collections::BTreeSet<String>> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&root, &root, &mut files);
+    let mut uses: std::collections::BTreeMap<_, std::collections::BTreeSet<_>> = LAYERS
+        .iter()
+        .map(|(m, _)| ((*m).to_string(), Default::default()))
+        .collect();
+    for (_, top, text) in &files {
+        if let Some(set) = uses.get_mut(top) {
+            set.extend(named_modules(&code(text)).into_iter().filter(|m| m != top));
+        }
+    }
+    uses
+}
+
+/// The picture of the layers in ARCHITECTURE.md: the lines `layer N  module  uses a, b`
+/// (or `uses nothing`) of the block after the line holding `MARK`.
+const MARK: &str = "<!-- the analysis layers, drawn from the code: src/layers.rs checks them -->";
+
+fn drawn_layers(doc: &str) -> Vec<(u8, String, std::collections::BTreeSet<String>)> {
+    let after = doc.split_once(MARK).map_or("", |(_, rest)| rest);
+    let mut out = Vec::new();
+    for line in after.lines().skip_while(|l| !l.starts_with("```")).skip(1) {
+        if line.starts_with("```") {
+            break;
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        if let ["layer", n, module, "uses", list @ ..] = words.as_slice() {
+            let used = list
+                .join(" ")
+                .split(',')
+                .map(|m| m.trim().to_string())
+                .filter(|m| !m.is_empty() && m != "nothing")
+                .collect();
+            out.push((n.parse().unwrap_or(u8::MAX), (*module).to_string(), used));
+        }
+    }
+    out
+}
+
+#[test]
+fn architecture_md_draws_the_layers_as_the_code_has_them() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../ARCHITECTURE.md");
+    let doc = std::fs::read_to_string(&path).expect("ARCHITECTURE.md at the workspace root");
+    let drawn = drawn_layers(&doc);
+    let code = imports();
+    let mut wrong = Vec::new();
+    for (module, uses) in &code {
+        let want = layer(module).unwrap_or(u8::MAX);
+        let list: Vec<_> = uses.iter().map(String::as_str).collect();
+        let list = if list.is_empty() {
+            "nothing".into()
+        } else {
+            list.join(", ")
+        };
+        let line = format!("layer {want}  {module}  uses {list}");
+        match drawn.iter().find(|(_, m, _)| m == module) {
+            None => wrong.push(format!("not drawn: {line}")),
+            Some((n, _, drawn_uses)) if *n != want || drawn_uses != uses => {
+                wrong.push(format!("drawn otherwise: {line}"));
+            }
+            Some(_) => {}
+        }
+    }
+    for (_, m, _) in &drawn {
+        if !code.contains_key(m) {
+            wrong.push(format!("{m} is drawn but is no module"));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "ARCHITECTURE.md's picture of the layers is out of date:\n{}",
+        wrong.join("\n")
+    );
 }
