@@ -41,12 +41,7 @@ fn dependencies(name: &str) -> BTreeSet<String> {
         if line.starts_with('[') {
             section = line;
         } else if section == "[dependencies]" && line.starts_with("granular-") {
-            out.insert(
-                line.split(|c: char| c == ' ' || c == '=' || c == '.')
-                    .next()
-                    .unwrap()
-                    .to_string(),
-            );
+            out.insert(line.split([' ', '=', '.']).next().unwrap().to_string());
         }
     }
     out
