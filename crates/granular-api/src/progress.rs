@@ -3,7 +3,7 @@
 //! can be followed with `tail -f`. Lines go to a sink: stderr for the command line,
 //! Python's `sys.stderr` for the Python package.
 
-use granular_ensemble::run::Progress;
+use granular_ensemble::pool::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::Mutex;

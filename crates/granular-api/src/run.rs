@@ -20,7 +20,7 @@
 //! .unwrap();
 //! assert!(matches!(plan.target, RunTarget::New { .. }));
 //! let cancel = std::sync::atomic::AtomicBool::new(false);
-//! let summary = plan.exec(&cancel, &granular_ensemble::run::Silent).unwrap();
+//! let summary = plan.exec(&cancel, &granular_ensemble::pool::Silent).unwrap();
 //! assert_eq!(summary.cases, [("delta_0.01".to_string(), 2)]);
 //! ```
 
@@ -28,7 +28,7 @@ use crate::error::{Error, input};
 use crate::program;
 use crate::study::{StudySource, default_out};
 use granular_ensemble::driver::{self, Launch, Summary};
-use granular_ensemble::run::Progress;
+use granular_ensemble::pool::Progress;
 use granular_ensemble::rundir::{Shard, Status};
 use granular_ensemble::study::Study;
 use std::path::{Path, PathBuf};

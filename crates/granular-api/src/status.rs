@@ -269,7 +269,7 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let run = tmp.path().join("run");
         let plan = RunPlan::new(tiny(4).load().unwrap(), run.clone(), 1);
-        plan.exec(&AtomicBool::new(false), &granular_ensemble::run::Silent)
+        plan.exec(&AtomicBool::new(false), &granular_ensemble::pool::Silent)
             .unwrap();
         let s = status(&run).unwrap();
         let DirStatus::Run(r) = &s else {

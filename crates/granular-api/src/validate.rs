@@ -3,7 +3,7 @@
 
 use crate::error::{Error, failed, input};
 use crate::program;
-use granular_ensemble::run::Progress;
+use granular_ensemble::pool::Progress;
 use granular_ensemble::rundir::write_atomic;
 use granular_validate::{Report, Tier};
 use std::path::PathBuf;

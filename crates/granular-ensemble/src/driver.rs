@@ -1,7 +1,7 @@
 //! The study pipeline end to end: new runs, resumed runs, and merges of shards.
 
 use crate::config::{Config, ConfigError};
-use crate::run::{Progress, RunError, RunOptions, RunTotals, run};
+use crate::pool::{PoolError, PoolOptions, PoolTotals, Progress, accumulate};
 use crate::rundir::{Manifest, RunDir, RunDirError, Session, Shard, Status, manifest};
 use crate::study::{ProgramInfo, Study, difference};
 use granular_observe::state::{CaseState, StateError};
@@ -18,9 +18,9 @@ pub enum DriverError {
     /// Bad or unusable run directory.
     #[error(transparent)]
     RunDir(#[from] RunDirError),
-    /// The ensemble run failed.
+    /// Computing the realizations failed.
     #[error(transparent)]
-    Run(#[from] RunError),
+    Pool(#[from] PoolError),
     /// Inputs that do not belong together (e.g. shards of different studies).
     #[error("{0}")]
     Mismatch(String),
@@ -34,7 +34,7 @@ impl DriverError {
         match self {
             DriverError::Config(_) | DriverError::Mismatch(_) => true,
             DriverError::RunDir(e) => !matches!(e, RunDirError::Io { .. }),
-            DriverError::Run(e) => matches!(e, RunError::Threads { .. } | RunError::State(_)),
+            DriverError::Pool(e) => matches!(e, PoolError::Threads { .. } | PoolError::State(_)),
         }
     }
 }
@@ -47,7 +47,7 @@ pub struct Summary {
     /// Final status.
     pub status: Status,
     /// What this invocation did.
-    pub totals: RunTotals,
+    pub totals: PoolTotals,
     /// Realizations done per case, with the case name.
     pub cases: Vec<(String, u64)>,
     /// Realizations planned for this directory per case.
@@ -262,13 +262,13 @@ fn drive(
         rundir.write_manifest(&m)
     };
     write(&states, &sessions, Status::Running, None)?;
-    let opts = RunOptions {
+    let opts = PoolOptions {
         threads: launch.threads,
         range: range.clone(),
         checkpoint: launch.checkpoint,
         cancel: launch.cancel,
     };
-    let result = run(study, &mut states, &opts, progress, |states, totals| {
+    let result = accumulate(study, &mut states, &opts, progress, |states, totals| {
         let mut s = sessions.clone();
         if let Some(last) = s.last_mut() {
             last.update(totals, false);
@@ -288,7 +288,7 @@ fn drive(
             },
             None,
         ),
-        Err(e) => (RunTotals::default(), Status::Failed, Some(e.to_string())),
+        Err(e) => (PoolTotals::default(), Status::Failed, Some(e.to_string())),
     };
     if let Some(last) = sessions.last_mut() {
         last.update(&totals, true);
@@ -470,7 +470,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summ
     Ok(Summary {
         dir: out.to_path_buf(),
         status: Status::Complete,
-        totals: RunTotals::default(),
+        totals: PoolTotals::default(),
         cases: study
             .cases
             .iter()

@@ -2,7 +2,7 @@
 //! accumulator states and tables, all written atomically.
 
 use crate::config::{Case, Config};
-use crate::run::RunTotals;
+use crate::pool::PoolTotals;
 use crate::study::{ProgramInfo, Study};
 use granular_observe::state::{CaseState, StateError};
 use granular_observe::tables::{case_tables, variant_tables};
@@ -689,8 +689,8 @@ impl Session {
         }
     }
 
-    /// Updates the session from run totals.
-    pub fn update(&mut self, totals: &RunTotals, finished: bool) {
+    /// Updates the session from the pool's totals.
+    pub fn update(&mut self, totals: &PoolTotals, finished: bool) {
         self.realizations = totals.realizations;
         self.collisions = totals.collisions;
         self.wall_seconds = totals.wall_seconds;

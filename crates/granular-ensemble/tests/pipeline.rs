@@ -8,7 +8,7 @@ use granular_core::engine::{Engine, fast::FastEngine};
 use granular_core::restitution::Step;
 use granular_ensemble::config::Config;
 use granular_ensemble::driver::{self, Launch};
-use granular_ensemble::run::Silent;
+use granular_ensemble::pool::Silent;
 use granular_ensemble::rundir::Shard;
 use granular_ensemble::study::{ProgramInfo, Study};
 use granular_observe::table::Table;

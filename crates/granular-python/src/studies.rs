@@ -11,7 +11,7 @@ use granular_api::progress::Bar;
 use granular_api::run::{CHECKPOINT_SECONDS, Resume, RunPlan, RunRequest, parse_shard};
 use granular_api::study::StudySource;
 use granular_ensemble::driver::Summary;
-use granular_ensemble::run::Silent;
+use granular_ensemble::pool::Silent;
 use granular_observe::table::Table;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};

@@ -33,7 +33,7 @@ pub use checks::{Check, Report};
 pub use studies::{Tier, ValidationStudy, studies};
 
 use granular_ensemble::driver::{self, DriverError, Launch};
-use granular_ensemble::run::Progress;
+use granular_ensemble::pool::Progress;
 use granular_ensemble::rundir::Status;
 use granular_ensemble::study::{ProgramInfo, Study};
 use std::path::Path;

@@ -3,7 +3,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use granular_ensemble::run::Silent;
+use granular_ensemble::pool::Silent;
 use granular_ensemble::study::ProgramInfo;
 use granular_validate::{Tier, run};
 use std::sync::atomic::AtomicBool;

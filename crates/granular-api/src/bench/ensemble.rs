@@ -12,7 +12,7 @@ use granular_core::engine::{Engine, EngineError};
 use granular_core::restitution::Step;
 use granular_ensemble::config::Config;
 use granular_ensemble::driver::{self, Launch};
-use granular_ensemble::run::Silent;
+use granular_ensemble::pool::Silent;
 use granular_ensemble::rundir::Status;
 use granular_ensemble::study::Study;
 use granular_observe::observer::Observer;

@@ -1,12 +1,13 @@
-//! Running an ensemble in parallel.
+//! The thread pool and the exact accumulation of a study's realizations.
 //!
 //! The work is every (realization, case) pair of the requested realization range that
-//! the case states do not hold yet. Workers of a rayon pool run realizations and send
-//! their tallies to the calling thread, which adds them to the case states (exactly, so
-//! the order of arrival does not matter), reports progress, and calls the checkpoint
-//! hook every `checkpoint` interval and at the end. A cancellation (the `cancel` flag)
-//! or a failing realization stops the workers at their next slice; realizations not
-//! finished by then are simply not included, and a resumed run redoes them.
+//! the case states do not hold yet. Workers of a rayon pool compute realizations and
+//! send their tallies to the calling thread, which adds them to the case states
+//! (exactly, so the order of arrival does not matter), reports progress, and calls the
+//! checkpoint hook every `checkpoint` interval and at the end. A cancellation (the
+//! `cancel` flag) or a failing realization stops the workers at their next slice;
+//! realizations not finished by then are simply not included, and a resumed run redoes
+//! them.
 
 use crate::realization::{RealizationError, run_realization};
 use crate::study::Study;
@@ -18,11 +19,11 @@ use std::time::{Duration, Instant};
 
 /// Receives progress reports.
 pub trait Progress: Sync {
-    /// The run starts with `total` realizations to do (over all cases).
+    /// The work starts with `total` realizations to do (over all cases).
     fn start(&self, _total: u64) {}
     /// `done` of them are finished.
     fn tick(&self, _done: u64) {}
-    /// The run is over.
+    /// The work is over.
     fn finish(&self) {}
 }
 
@@ -31,12 +32,12 @@ pub trait Progress: Sync {
 pub struct Silent;
 impl Progress for Silent {}
 
-/// How to run.
+/// What the pool computes, and how.
 #[derive(Debug)]
-pub struct RunOptions<'a> {
+pub struct PoolOptions<'a> {
     /// Worker threads (>= 1).
     pub threads: usize,
-    /// Realization indices to run (a shard's share, or all).
+    /// Realization indices to compute (a shard's share, or all).
     pub range: Range<u64>,
     /// Interval between checkpoints.
     pub checkpoint: Duration,
@@ -44,25 +45,25 @@ pub struct RunOptions<'a> {
     pub cancel: &'a AtomicBool,
 }
 
-/// What a run did.
+/// What one call of [`accumulate`] did.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct RunTotals {
-    /// Realizations completed in this run.
+pub struct PoolTotals {
+    /// Realizations completed.
     pub realizations: u64,
     /// Their collisions.
     pub collisions: u64,
     /// Sum of their wall times (CPU-ish seconds).
     pub realization_seconds: f64,
-    /// Wall time of the run.
+    /// Wall time of the call.
     pub wall_seconds: f64,
     /// Stopped before finishing.
     pub interrupted: bool,
 }
 
-/// A run that failed.
+/// Why accumulating realizations failed.
 #[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// A realization could not be run.
+pub enum PoolError {
+    /// A realization could not be computed.
     #[error("case {case}, realization {realization}: {error}")]
     Realization {
         /// Case name.
@@ -88,21 +89,21 @@ pub enum RunError {
     Checkpoint(String),
 }
 
-/// Runs what is missing of `opts.range` for every case into `states` (one per case, in
-/// the study's case order). `checkpoint(states, totals)` is called every
+/// Computes what is missing of `opts.range` for every case into `states` (one per
+/// case, in the study's case order). `checkpoint(states, totals)` is called every
 /// `opts.checkpoint` while new realizations come in, and once at the end, also when
 /// stopping early. The first failure (a realization, the bookkeeping, a checkpoint)
 /// stops the workers and is returned after the final checkpoint.
-pub fn run<P, C>(
+pub fn accumulate<P, C>(
     study: &Study,
     states: &mut [CaseState],
-    opts: &RunOptions<'_>,
+    opts: &PoolOptions<'_>,
     progress: &P,
     mut checkpoint: C,
-) -> Result<RunTotals, RunError>
+) -> Result<PoolTotals, PoolError>
 where
     P: Progress + ?Sized,
-    C: FnMut(&[CaseState], &RunTotals) -> Result<(), String>,
+    C: FnMut(&[CaseState], &PoolTotals) -> Result<(), String>,
 {
     let start = Instant::now();
     let jobs: Vec<(u64, usize)> = opts
@@ -115,14 +116,14 @@ where
         .num_threads(opts.threads.max(1))
         .thread_name(|i| format!("granular-worker-{i}"))
         .build()
-        .map_err(|e| RunError::Threads {
+        .map_err(|e| PoolError::Threads {
             threads: opts.threads,
             message: e.to_string(),
         })?;
     progress.start(jobs.len() as u64);
     let stop = AtomicBool::new(false);
-    let mut totals = RunTotals::default();
-    let mut failure: Option<RunError> = None;
+    let mut totals = PoolTotals::default();
+    let mut failure: Option<PoolError> = None;
     let mut last_checkpoint = Instant::now();
     let mut saved = 0u64; // realizations in the last checkpoint
     std::thread::scope(|scope| {
@@ -144,7 +145,7 @@ where
         });
         // every failure stops the workers and is kept; the loop drains what they
         // still send until they are all done
-        let fail = |e: RunError, failure: &mut Option<RunError>| {
+        let fail = |e: PoolError, failure: &mut Option<PoolError>| {
             stop.store(true, Ordering::Relaxed);
             failure.get_or_insert(e);
         };
@@ -165,7 +166,7 @@ where
                 },
                 Ok((_, _, Err(RealizationError::Cancelled))) => {}
                 Ok((r, c, Err(e))) => fail(
-                    RunError::Realization {
+                    PoolError::Realization {
                         case: study.cases[c].name.clone(),
                         realization: r,
                         error: e,
@@ -183,7 +184,7 @@ where
                 totals.wall_seconds = start.elapsed().as_secs_f64();
                 match checkpoint(states, &totals) {
                     Ok(()) => saved = totals.realizations,
-                    Err(e) => fail(RunError::Checkpoint(e), &mut failure),
+                    Err(e) => fail(PoolError::Checkpoint(e), &mut failure),
                 }
                 last_checkpoint = Instant::now();
             }
@@ -193,7 +194,7 @@ where
     totals.interrupted = opts.cancel.load(Ordering::Relaxed) || failure.is_some();
     progress.finish();
     if let Err(e) = checkpoint(states, &totals) {
-        failure.get_or_insert(RunError::Checkpoint(e));
+        failure.get_or_insert(PoolError::Checkpoint(e));
     }
     match failure {
         Some(e) => Err(e),
