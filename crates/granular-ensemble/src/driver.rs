@@ -300,12 +300,7 @@ fn drive(
         dir: rundir.path().to_path_buf(),
         status,
         totals,
-        cases: study
-            .cases
-            .iter()
-            .zip(&states)
-            .map(|(c, s)| (c.name.clone(), s.done.len()))
-            .collect(),
+        cases: done_per_case(study, &states),
         planned: range.end - range.start,
     })
 }
@@ -325,11 +320,39 @@ fn made_by_another(dir: &Path, why: &str, verb: &str) -> DriverError {
 /// hold disjoint realizations, and together hold every realization of the study.
 /// Nothing is written unless all of that holds.
 pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summary, DriverError> {
-    let Some(first) = dirs.first() else {
+    let opened = open_shards(dirs, out)?;
+    let study = shards_study(dirs, &opened, program)?;
+    let (states, mut sessions) = merge_states(&study, dirs, &opened)?;
+    check_complete(&study, dirs, &opened, &states)?;
+    let mut session = Session::start("merge", 1);
+    session.finished = Some(crate::rundir::now_rfc3339());
+    sessions.push(session);
+    let m = manifest(
+        &study,
+        &states,
+        Status::Complete,
+        0..study.realizations(),
+        None,
+        sessions,
+    );
+    RunDir::create(out, &study, &m, &states, true)?;
+    Ok(Summary {
+        dir: out.to_path_buf(),
+        status: Status::Complete,
+        totals: PoolTotals::default(),
+        cases: done_per_case(&study, &states),
+        planned: study.realizations(),
+    })
+}
+
+/// Opens the run directories `dirs` to merge into `out`: at least one, each once, and
+/// `out` new.
+fn open_shards(dirs: &[PathBuf], out: &Path) -> Result<Vec<(RunDir, Manifest)>, DriverError> {
+    if dirs.is_empty() {
         return Err(DriverError::Mismatch(
             "merge needs at least one run directory".into(),
         ));
-    };
+    }
     if out.exists() {
         return Err(DriverError::Mismatch(format!(
             "{} exists: merge writes a new run directory (choose another --out)",
@@ -349,8 +372,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summ
         seen.push(key);
         opened.push(RunDir::open(dir)?);
     }
+    Ok(opened)
+}
+
+/// The one study the `opened` directories (at least one) hold, made by `program`.
+fn shards_study(
+    dirs: &[PathBuf],
+    opened: &[(RunDir, Manifest)],
+    program: &ProgramInfo,
+) -> Result<Study, DriverError> {
+    let first = &dirs[0];
     let m0 = &opened[0].1;
-    for (dir, (_, m)) in dirs.iter().zip(&opened).skip(1) {
+    for (dir, (_, m)) in dirs.iter().zip(opened).skip(1) {
         let why = difference((&m0.config, &m0.program), (&m.config, &m.program)).or_else(|| {
             (m.fingerprint != m0.fingerprint).then(|| "fingerprints differ: edited?".into())
         });
@@ -372,11 +405,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summ
             first.display()
         )));
     }
-    let mut states = empty_states(&study);
+    Ok(study)
+}
+
+/// Every directory's case states added up, with their sessions in order. A realization
+/// that two directories hold is refused, naming both.
+fn merge_states(
+    study: &Study,
+    dirs: &[PathBuf],
+    opened: &[(RunDir, Manifest)],
+) -> Result<(Vec<CaseState>, Vec<Session>), DriverError> {
+    let mut states = empty_states(study);
     // per case, what each directory brought, to name both sides of a duplicate
     let mut brought: Vec<Vec<(usize, CaseState)>> = vec![Vec::new(); study.cases.len()];
     let mut sessions = Vec::new();
-    for (k, (dir, (rundir, m))) in dirs.iter().zip(&opened).enumerate() {
+    for (k, (dir, (rundir, m))) in dirs.iter().zip(opened).enumerate() {
         for (c, case) in study.cases.iter().enumerate() {
             let Some(s) = rundir.read_state(case)? else {
                 return Err(DriverError::Mismatch(format!(
@@ -410,13 +453,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summ
         }
         sessions.extend(m.sessions.iter().cloned());
     }
-    for (case, state) in study.cases.iter().zip(&states) {
+    Ok((states, sessions))
+}
+
+/// Refuses merged `states` that miss a realization of the study, naming the directory
+/// that should hold it by its declared share, or the shard that is missing.
+fn check_complete(
+    study: &Study,
+    dirs: &[PathBuf],
+    opened: &[(RunDir, Manifest)],
+    states: &[CaseState],
+) -> Result<(), DriverError> {
+    for (case, state) in study.cases.iter().zip(states) {
         let missing = state.done.missing(0, study.realizations());
         let Some(&r) = missing.first() else {
             continue;
         };
         // a directory that should have it, by its declared share
-        let owner = dirs.iter().zip(&opened).find(|(_, (_, m))| {
+        let owner = dirs.iter().zip(opened).find(|(_, (_, m))| {
             let [lo, hi] = m.realizations.range;
             (lo..hi).contains(&r)
         });
@@ -428,57 +482,46 @@ pub fn merge(dirs: &[PathBuf], out: &Path, program: &ProgramInfo) -> Result<Summ
                 case.name,
                 dir.display()
             ),
-            None => {
-                let hint = m0
-                    .realizations
-                    .shard
-                    .map(|s| {
-                        let i = (0..s.count)
-                            .find(|&i| {
-                                Shard {
-                                    index: i,
-                                    count: s.count,
-                                }
-                                .range(study.realizations())
-                                .contains(&r)
-                            })
-                            .unwrap_or(0);
-                        format!(" (shard {i}/{} is missing)", s.count)
-                    })
-                    .unwrap_or_default();
-                format!(
-                    "realization {r} of case {} is in none of the directories: {} of {} present{hint}",
-                    case.name,
-                    state.done.len(),
-                    study.realizations()
-                )
-            }
+            None => format!(
+                "realization {r} of case {} is in none of the directories: {} of {} present{}",
+                case.name,
+                state.done.len(),
+                study.realizations(),
+                missing_shard_hint(study, opened[0].1.realizations.shard, r)
+            ),
         }));
     }
-    let mut session = Session::start("merge", 1);
-    session.finished = Some(crate::rundir::now_rfc3339());
-    sessions.push(session);
-    let m = manifest(
-        &study,
-        &states,
-        Status::Complete,
-        0..study.realizations(),
-        None,
-        sessions,
-    );
-    RunDir::create(out, &study, &m, &states, true)?;
-    Ok(Summary {
-        dir: out.to_path_buf(),
-        status: Status::Complete,
-        totals: PoolTotals::default(),
-        cases: study
-            .cases
-            .iter()
-            .zip(&states)
-            .map(|(c, s)| (c.name.clone(), s.done.len()))
-            .collect(),
-        planned: study.realizations(),
-    })
+    Ok(())
+}
+
+/// ` (shard I/N is missing)`: the shard of the split `shard` (the first directory's)
+/// that holds realization `r`; empty when the directories are not shards.
+fn missing_shard_hint(study: &Study, shard: Option<Shard>, r: u64) -> String {
+    shard
+        .map(|s| {
+            let i = (0..s.count)
+                .find(|&i| {
+                    Shard {
+                        index: i,
+                        count: s.count,
+                    }
+                    .range(study.realizations())
+                    .contains(&r)
+                })
+                .unwrap_or(0);
+            format!(" (shard {i}/{} is missing)", s.count)
+        })
+        .unwrap_or_default()
+}
+
+/// Realizations done per case, with the case name.
+fn done_per_case(study: &Study, states: &[CaseState]) -> Vec<(String, u64)> {
+    study
+        .cases
+        .iter()
+        .zip(states)
+        .map(|(c, s)| (c.name.clone(), s.done.len()))
+        .collect()
 }
 
 /// Loads a configuration file.
