@@ -376,6 +376,51 @@ fn remove_stale_temporaries(dir: &Path) {
     }
 }
 
+/// The parent of the run directory `path` to create (created if needed) and the hidden
+/// sibling `.NAME.creating-PID` it is assembled in (cleared of an earlier attempt).
+fn staging(path: &Path) -> Result<(PathBuf, PathBuf), RunDirError> {
+    let Some(name) = path.file_name() else {
+        return Err(RunDirError::Invalid {
+            path: path.to_path_buf(),
+            message: "not a directory name".into(),
+        });
+    };
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    fs::create_dir_all(parent).map_err(io(parent))?;
+    let tmp = parent.join(format!(
+        ".{}.creating-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    if tmp.exists() {
+        fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+    }
+    Ok((parent.to_path_buf(), tmp))
+}
+
+/// Renames the assembled directory `tmp` to `path` (removing `tmp` if that fails) and
+/// syncs `parent`. The rename refuses a non-empty target: a racing creator loses here.
+fn move_into_place(tmp: &Path, path: &Path, parent: &Path) -> Result<(), RunDirError> {
+    if let Err(e) = fs::rename(tmp, path) {
+        let _ = fs::remove_dir_all(tmp);
+        return Err(if path.exists() {
+            RunDirError::ExistsOther(path.to_path_buf())
+        } else {
+            RunDirError::Io {
+                path: path.to_path_buf(),
+                error: e,
+            }
+        });
+    }
+    if let Ok(d) = fs::File::open(parent) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
 impl RunDir {
     /// The directory's path.
     #[must_use]
@@ -408,35 +453,9 @@ impl RunDir {
                 RunDirError::ExistsOther(path.to_path_buf())
             });
         }
-        let Some(name) = path.file_name() else {
-            return Err(RunDirError::Invalid {
-                path: path.to_path_buf(),
-                message: "not a directory name".into(),
-            });
-        };
-        let parent = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        fs::create_dir_all(parent).map_err(io(parent))?;
-        let tmp = parent.join(format!(
-            ".{}.creating-{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        if tmp.exists() {
-            fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
-        }
+        let (parent, tmp) = staging(path)?;
         let built = (|| {
-            fs::create_dir(&tmp).map_err(io(&tmp))?;
-            for sub in ["state", "tables"] {
-                let p = tmp.join(sub);
-                fs::create_dir(&p).map_err(io(&p))?;
-            }
-            let dir = RunDir {
-                path: tmp.clone(),
-                _lock: lock(&tmp)?,
-            };
+            let dir = Self::create_locked(&tmp)?;
             write_atomic(
                 &dir.path.join("config.toml"),
                 study.config.to_toml().as_bytes(),
@@ -455,24 +474,23 @@ impl RunDir {
                 return Err(e);
             }
         };
-        // rename refuses a non-empty target: a racing creator loses here
-        if let Err(e) = fs::rename(&tmp, path) {
-            let _ = fs::remove_dir_all(&tmp);
-            return Err(if path.exists() {
-                RunDirError::ExistsOther(path.to_path_buf())
-            } else {
-                RunDirError::Io {
-                    path: path.to_path_buf(),
-                    error: e,
-                }
-            });
-        }
-        if let Ok(d) = fs::File::open(parent) {
-            let _ = d.sync_all();
-        }
+        move_into_place(&tmp, path, &parent)?;
         Ok(RunDir {
             path: path.to_path_buf(),
             _lock: dir._lock,
+        })
+    }
+
+    /// Creates the empty layout (`state/`, `tables/`) at `path` and takes its lock.
+    fn create_locked(path: &Path) -> Result<Self, RunDirError> {
+        fs::create_dir(path).map_err(io(path))?;
+        for sub in ["state", "tables"] {
+            let p = path.join(sub);
+            fs::create_dir(&p).map_err(io(&p))?;
+        }
+        Ok(RunDir {
+            path: path.to_path_buf(),
+            _lock: lock(path)?,
         })
     }
 
