@@ -83,78 +83,18 @@ pub enum ScheduleError {
 impl Times {
     /// The base times, sorted, without repeats.
     pub fn expand(&self) -> Result<Vec<f64>, ScheduleError> {
-        let positive = |key, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(ScheduleError::BadTime { key, value: v })
-            }
-        };
         let mut out = match self {
             Times::PowersOfTwo {
                 t_min,
                 t_max,
                 per_octave,
-            } => {
-                let t_max = positive("observe.times.t_max", *t_max)?;
-                let t0 = positive("observe.times.t_min", t_min.unwrap_or(1.0))?;
-                let p = per_octave.unwrap_or(1);
-                if !(1..=64).contains(&p) {
-                    return Err(ScheduleError::BadPerOctave(p));
-                }
-                let mut v = Vec::new();
-                for k in 0..100_000u32 {
-                    // exact at every octave: t0 2^j * 2^(i/p)
-                    let (j, i) = (k / p, k % p);
-                    let t = t0 * 2f64.powi(j as i32) * 2f64.powf(f64::from(i) / f64::from(p));
-                    if t > t_max * (1.0 + 1e-12) {
-                        break;
-                    }
-                    v.push(t.min(t_max));
-                }
-                if v.is_empty() {
-                    return Err(ScheduleError::BadTime {
-                        key: "observe.times.t_max (needs >= 1)",
-                        value: t_max,
-                    });
-                }
-                v
-            }
-            Times::List { times } => {
-                for &t in times {
-                    if !(t.is_finite() && t >= 0.0) {
-                        return Err(ScheduleError::BadTime {
-                            key: "observe.times.times",
-                            value: t,
-                        });
-                    }
-                }
-                times.clone()
-            }
+            } => powers_of_two(*t_min, *t_max, *per_octave)?,
+            Times::List { times } => list(times)?,
             Times::Log {
                 start,
                 stop,
                 per_decade,
-            } => {
-                let (a, b) = (
-                    positive("observe.times.start", *start)?,
-                    positive("observe.times.stop", *stop)?,
-                );
-                if *per_decade == 0 || a > b {
-                    return Err(ScheduleError::BadLog);
-                }
-                let steps = ((b / a).log10() * f64::from(*per_decade)).round() as usize;
-                if steps > 100_000 {
-                    return Err(ScheduleError::TooMany(steps));
-                }
-                let mut v: Vec<f64> = (0..=steps)
-                    .map(|k| a * 10f64.powf(k as f64 / f64::from(*per_decade)))
-                    .collect();
-                if let Some(last) = v.last_mut() {
-                    *last = b;
-                }
-                v
-            }
+            } => log_spaced(*start, *stop, *per_decade)?,
         };
         if out.is_empty() {
             return Err(ScheduleError::Empty);
@@ -166,6 +106,81 @@ impl Times {
         out.dedup();
         Ok(out)
     }
+}
+
+/// `v` if it is positive and finite; otherwise the error naming `key`.
+fn positive(key: &'static str, v: f64) -> Result<f64, ScheduleError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ScheduleError::BadTime { key, value: v })
+    }
+}
+
+/// [`Times::PowersOfTwo`]: `t_min 2^(k/p)` up to `t_max`, exact at every octave.
+fn powers_of_two(
+    t_min: Option<f64>,
+    t_max: f64,
+    per_octave: Option<u32>,
+) -> Result<Vec<f64>, ScheduleError> {
+    let t_max = positive("observe.times.t_max", t_max)?;
+    let t0 = positive("observe.times.t_min", t_min.unwrap_or(1.0))?;
+    let p = per_octave.unwrap_or(1);
+    if !(1..=64).contains(&p) {
+        return Err(ScheduleError::BadPerOctave(p));
+    }
+    let mut v = Vec::new();
+    for k in 0..100_000u32 {
+        // exact at every octave: t0 2^j * 2^(i/p)
+        let (j, i) = (k / p, k % p);
+        let t = t0 * 2f64.powi(j as i32) * 2f64.powf(f64::from(i) / f64::from(p));
+        if t > t_max * (1.0 + 1e-12) {
+            break;
+        }
+        v.push(t.min(t_max));
+    }
+    if v.is_empty() {
+        return Err(ScheduleError::BadTime {
+            key: "observe.times.t_max (needs >= 1)",
+            value: t_max,
+        });
+    }
+    Ok(v)
+}
+
+/// [`Times::List`]: the times as given, each finite and `>= 0`.
+fn list(times: &[f64]) -> Result<Vec<f64>, ScheduleError> {
+    for &t in times {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(ScheduleError::BadTime {
+                key: "observe.times.times",
+                value: t,
+            });
+        }
+    }
+    Ok(times.to_vec())
+}
+
+/// [`Times::Log`]: `per_decade` points per decade from `start`, the last one `stop`.
+fn log_spaced(start: f64, stop: f64, per_decade: u32) -> Result<Vec<f64>, ScheduleError> {
+    let (a, b) = (
+        positive("observe.times.start", start)?,
+        positive("observe.times.stop", stop)?,
+    );
+    if per_decade == 0 || a > b {
+        return Err(ScheduleError::BadLog);
+    }
+    let steps = ((b / a).log10() * f64::from(per_decade)).round() as usize;
+    if steps > 100_000 {
+        return Err(ScheduleError::TooMany(steps));
+    }
+    let mut v: Vec<f64> = (0..=steps)
+        .map(|k| a * 10f64.powf(k as f64 / f64::from(per_decade)))
+        .collect();
+    if let Some(last) = v.last_mut() {
+        *last = b;
+    }
+    Ok(v)
 }
 
 /// Observation times with their transition partners.
