@@ -22,8 +22,8 @@ pub struct StudyArgs {
 
 impl StudyArgs {
     /// The study named, if any (a file and a preset together are refused).
-    pub fn source(self) -> Result<Option<StudySource>, Error> {
-        StudySource::choose(self.config, self.preset)
+    pub fn source(&self) -> Result<Option<StudySource>, Error> {
+        StudySource::choose(self.config.clone(), self.preset.clone())
     }
 }
 

@@ -5,6 +5,7 @@ use crate::failure::input;
 use crate::flags::StudyArgs;
 use granular_api::status::ARRAY_SCRIPT;
 use granular_ensemble::rundir::Shard;
+use granular_ensemble::study::Study;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -109,28 +110,44 @@ struct Plan<'a> {
 }
 
 fn scripts(p: &Plan<'_>) -> Scripts {
-    let common = |s: &mut String, what: &str, cpus: u64, time: Option<u64>, log: &str| {
-        let _ = writeln!(s, "#SBATCH --job-name=granular-{}{what}", p.name);
-        let _ = writeln!(s, "#SBATCH --ntasks=1");
-        let _ = writeln!(s, "#SBATCH --cpus-per-task={cpus}");
-        if let Some(t) = time {
-            let _ = writeln!(s, "#SBATCH --time={}", format_time(t));
-        }
-        if let Some(part) = p.partition {
-            let _ = writeln!(s, "#SBATCH --partition={part}");
-        }
-        let _ = writeln!(s, "#SBATCH --output={}/logs/{log}", p.study_dir);
-        let _ = writeln!(s, "#SBATCH --open-mode=append");
-    };
+    let vars = variables(p);
+    Scripts {
+        array: array_script(p, &vars),
+        merge: merge_script(p, &vars),
+        submit: submit_script(p),
+    }
+}
+
+/// The `#SBATCH` lines both batch scripts share: job `granular-NAME{what}`, `cpus`,
+/// `time`, the partition, and the log file `logs/{log}`.
+fn sbatch_lines(p: &Plan<'_>, s: &mut String, what: &str, cpus: u64, time: Option<u64>, log: &str) {
+    let _ = writeln!(s, "#SBATCH --job-name=granular-{}{what}", p.name);
+    let _ = writeln!(s, "#SBATCH --ntasks=1");
+    let _ = writeln!(s, "#SBATCH --cpus-per-task={cpus}");
+    if let Some(t) = time {
+        let _ = writeln!(s, "#SBATCH --time={}", format_time(t));
+    }
+    if let Some(part) = p.partition {
+        let _ = writeln!(s, "#SBATCH --partition={part}");
+    }
+    let _ = writeln!(s, "#SBATCH --output={}/logs/{log}", p.study_dir);
+    let _ = writeln!(s, "#SBATCH --open-mode=append");
+}
+
+/// The shell variables both batch scripts set: `STUDY`, `GRANULAR`, `TASKS`.
+fn variables(p: &Plan<'_>) -> String {
     // `granular status` reads the number of tasks from this TASKS= line
     // (granular_api::status::TASKS_VARIABLE)
-    let vars = format!(
+    format!(
         "STUDY={}\nGRANULAR={}\nTASKS={}\n",
         quote(p.study_dir),
         quote(p.binary),
         p.tasks
-    );
+    )
+}
 
+/// `array.sbatch`: task `i` runs (or continues) shard `i` into `shards/i`.
+fn array_script(p: &Plan<'_>, vars: &str) -> String {
     let mut array = String::from("#!/bin/bash\n");
     let _ = writeln!(
         array,
@@ -147,10 +164,10 @@ fn scripts(p: &Plan<'_>) -> Scripts {
         p.version
     );
     let _ = writeln!(array, "#SBATCH --array=0-{}", p.tasks - 1);
-    common(&mut array, "", p.cpus, p.time, "shard-%a.out");
+    sbatch_lines(p, &mut array, "", p.cpus, p.time, "shard-%a.out");
     array.push_str("#SBATCH --requeue\n");
     array.push_str("set -euo pipefail\n");
-    array.push_str(&vars);
+    array.push_str(vars);
     array.push_str(
         "i=${SLURM_ARRAY_TASK_ID:?not a Slurm array task: submit this with sbatch (see submit.sh)}\n\
          echo \"granular: task $i of $TASKS, job ${SLURM_JOB_ID:-?}, restart ${SLURM_RESTART_COUNT:-0}, on $(hostname), $(date -u +%FT%TZ)\" >&2\n",
@@ -160,7 +177,11 @@ fn scripts(p: &Plan<'_>) -> Scripts {
         "exec \"$GRANULAR\" run \"$STUDY/config.toml\" --shard \"$i/$TASKS\" --out \"$STUDY/shards/$i\" --resume \\\n    --threads \"${{SLURM_CPUS_PER_TASK:-{}}}\" --checkpoint-seconds {}",
         p.cpus, p.checkpoint
     );
+    array
+}
 
+/// `merge.sbatch`: the shards merged into `merged/`.
+fn merge_script(p: &Plan<'_>, vars: &str) -> String {
     let mut merge = String::from("#!/bin/bash\n");
     let _ = writeln!(
         merge,
@@ -175,7 +196,8 @@ fn scripts(p: &Plan<'_>) -> Scripts {
         "# Written by `granular slurm` (granular {}); see docs/cluster.md.",
         p.version
     );
-    common(
+    sbatch_lines(
+        p,
         &mut merge,
         "-merge",
         1,
@@ -183,13 +205,17 @@ fn scripts(p: &Plan<'_>) -> Scripts {
         "merge.out",
     );
     merge.push_str("set -euo pipefail\n");
-    merge.push_str(&vars);
+    merge.push_str(vars);
     merge.push_str(
         "shards=()\n\
          for ((i = 0; i < TASKS; i++)); do shards+=(\"$STUDY/shards/$i\"); done\n\
          exec \"$GRANULAR\" merge \"${shards[@]}\" --out \"$STUDY/merged\"\n",
     );
+    merge
+}
 
+/// `submit.sh`: the array, then the merge once every task has succeeded.
+fn submit_script(p: &Plan<'_>) -> String {
     let mut submit = String::from("#!/bin/bash\n");
     let _ = writeln!(
         submit,
@@ -212,11 +238,7 @@ fn scripts(p: &Plan<'_>) -> Scripts {
          printf 'array_job=%s\\nmerge_job=%s\\n' \"$array\" \"$merge\" | tee -a \"$STUDY/jobs.txt\"\n\
          echo \"monitor: squeue -j $array,$merge; $GRANULAR status $STUDY\" >&2\n",
     );
-    Scripts {
-        array,
-        merge,
-        submit,
-    }
+    submit
 }
 
 /// Characters an `#SBATCH --output=` path can carry.
@@ -242,6 +264,30 @@ fn write_file(path: &Path, text: &str, executable: bool) -> anyhow::Result<()> {
 
 pub fn exec(a: Args) -> anyhow::Result<()> {
     let study = a.study.source()?.unwrap_or_default().load()?;
+    let time = check_flags(&a, &study)?;
+    let binary = job_binary(&a)?;
+    let dir = study_dir(&a, &study)?;
+    let dir_text = dir.to_string_lossy().into_owned();
+    let plan = Plan {
+        name: study.name(),
+        study_dir: &dir_text,
+        binary: &binary.to_string_lossy(),
+        tasks: a.tasks,
+        partition: a.partition.as_deref(),
+        time,
+        cpus: a.cpus_per_task,
+        checkpoint: a.checkpoint_seconds,
+        version: &study.program.version,
+    };
+    write_study_dir(&dir, &study.config.to_toml(), &scripts(&plan))?;
+    print_written(&study, &dir, a.tasks);
+    Ok(())
+}
+
+/// Checks the flags against the study (the number of tasks, the CPUs, the time limit,
+/// the partition, the checkpoint interval, in that order) and returns the time limit
+/// in seconds.
+fn check_flags(a: &Args, study: &Study) -> anyhow::Result<Option<u64>> {
     if a.tasks == 0 {
         return Err(input("--tasks 0: need at least 1"));
     }
@@ -277,23 +323,32 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     }
     // the tasks run `granular run --checkpoint-seconds S`: checked as a run checks it
     granular_api::run::checkpoint_interval(a.checkpoint_seconds)?;
-    let binary = match &a.binary {
+    Ok(time)
+}
+
+/// The absolute path of the binary the jobs run: `--binary`, or this program.
+fn job_binary(a: &Args) -> anyhow::Result<PathBuf> {
+    match &a.binary {
         Some(b) => {
             if !b.is_file() {
                 return Err(input(format!("--binary {}: no such file", b.display())));
             }
-            absolute(b)?
+            absolute(b)
         }
         None => std::env::current_exe()
-            .map_err(|e| anyhow::anyhow!("cannot find this program's path: {e}; give --binary"))?,
-    };
+            .map_err(|e| anyhow::anyhow!("cannot find this program's path: {e}; give --binary")),
+    }
+}
+
+/// The absolute path of the study directory (`--out` or the default), which must not
+/// exist and must fit an `#SBATCH` line.
+fn study_dir(a: &Args, study: &Study) -> anyhow::Result<PathBuf> {
     let out = match &a.out {
         Some(o) => o.clone(),
         None => granular_api::study::default_out(&format!("{}-slurm", study.name())),
     };
     let dir = absolute(&out)?;
-    let dir_text = dir.to_string_lossy().into_owned();
-    if !sbatch_safe(&dir_text) {
+    if !sbatch_safe(&dir.to_string_lossy()) {
         return Err(input(format!(
             "--out {}: a Slurm #SBATCH line cannot carry this path (no spaces, quotes, % $ ` \\)",
             out.display()
@@ -305,20 +360,13 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             out.display()
         )));
     }
-    let plan = Plan {
-        name: study.name(),
-        study_dir: &dir_text,
-        binary: &binary.to_string_lossy(),
-        tasks: a.tasks,
-        partition: a.partition.as_deref(),
-        time,
-        cpus: a.cpus_per_task,
-        checkpoint: a.checkpoint_seconds,
-        version: &study.program.version,
-    };
-    let s = scripts(&plan);
+    Ok(dir)
+}
 
-    // everything under a hidden name first, then one rename: whole or absent
+/// Writes the study directory `dir` (the configuration `config`, the scripts, `logs/`
+/// and `shards/`): everything under a hidden name first, then one rename, so `dir` is
+/// whole or absent.
+fn write_study_dir(dir: &Path, config: &str, s: &Scripts) -> anyhow::Result<()> {
     let parent = dir.parent().unwrap_or(Path::new("/"));
     std::fs::create_dir_all(parent).map_err(|e| anyhow::anyhow!("{}: {e}", parent.display()))?;
     let file_name = dir
@@ -331,21 +379,25 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             let p = tmp.join(sub);
             std::fs::create_dir_all(&p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
         }
-        write_file(&tmp.join("config.toml"), &study.config.to_toml(), false)?;
+        write_file(&tmp.join("config.toml"), config, false)?;
         write_file(&tmp.join(ARRAY_SCRIPT), &s.array, true)?;
         write_file(&tmp.join("merge.sbatch"), &s.merge, true)?;
         write_file(&tmp.join("submit.sh"), &s.submit, true)?;
         Ok(())
     };
     if let Err(e) = build().and_then(|()| {
-        std::fs::rename(&tmp, &dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))
+        std::fs::rename(&tmp, dir).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))
     }) {
         let _ = std::fs::remove_dir_all(&tmp);
         return Err(e);
     }
+    Ok(())
+}
 
+/// What was written in `dir` and how to submit it.
+fn print_written(study: &Study, dir: &Path, tasks: u64) {
     let d = dir.display();
-    let per_task = study.realizations() / a.tasks;
+    let per_task = study.realizations() / tasks;
     outln!(
         "wrote Slurm scripts for study '{}' ({} case(s) x {} realizations) in {d}:",
         study.name(),
@@ -354,8 +406,8 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     );
     outln!(
         "  array.sbatch  job array 0-{}: task i runs shard i/{} (about {per_task} realizations per case) into shards/i",
-        a.tasks - 1,
-        a.tasks
+        tasks - 1,
+        tasks
     );
     outln!("  merge.sbatch  merges the shards into merged/ once every task has succeeded");
     outln!("  submit.sh     submits both; config.toml is the study, logs/ gets the job output");
@@ -363,7 +415,6 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
     outln!("or:      sbatch --parsable {d}/array.sbatch     # prints the array job id, JOB");
     outln!("         sbatch --dependency=afterok:JOB --kill-on-invalid-dep=yes {d}/merge.sbatch");
     outln!("monitor: squeue --me; granular status {d}");
-    Ok(())
 }
 
 #[cfg(test)]
