@@ -1,7 +1,7 @@
 //! `granular simulate`: one realization, its collision counts, speed and energy.
 
 use crate::flags::named;
-use granular_api::simulate::{SimulatePlan, SimulateRequest};
+use granular_api::simulate::{SimulatePlan, SimulateRequest, Trace};
 use granular_api::system::SystemRequest;
 use granular_core::engine::EngineKind;
 use granular_core::engine::soft::SoftSettings;
@@ -136,40 +136,52 @@ struct Report {
 pub fn exec(a: Args) -> anyhow::Result<()> {
     let plan = a.plan()?;
     let trace = plan.exec(None)?;
-    let law = plan.system.law;
-    let report = Report {
-        n: a.n,
-        law,
-        engine: trace.engine,
-        seed: a.seed,
-        realization: a.realization,
-        t_max: a.t_max,
-        collisions: trace.counters.collisions,
-        elastic: trace.counters.elastic,
-        inelastic: trace.counters.inelastic,
-        events: trace.events,
-        particle_steps_per_second: (a.engine == EngineKind::Soft && trace.wall_seconds > 0.0)
-            .then(|| a.n as f64 * trace.events as f64 / trace.wall_seconds),
-        wall_seconds: trace.wall_seconds,
-        collisions_per_second: trace.collisions_per_second(),
-        energy_t23: trace
-            .times
-            .iter()
-            .zip(&trace.energy)
-            .map(|(t, e)| e * t.powf(2.0 / 3.0))
-            .collect(),
-        times: trace.times,
-        energy: trace.energy,
-        collisions_at: trace.collisions_at,
-    };
+    let report = Report::new(&a, plan.system.law, trace);
     if a.json {
         outln!("{}", serde_json::to_string(&report)?);
         return Ok(());
     }
+    print_table(&a, &report);
+    Ok(())
+}
+
+impl Report {
+    /// The report of `trace`, the realization the flags `a` asked for under `law`.
+    fn new(a: &Args, law: Law, trace: Trace) -> Self {
+        Report {
+            n: a.n,
+            law,
+            engine: trace.engine,
+            seed: a.seed,
+            realization: a.realization,
+            t_max: a.t_max,
+            collisions: trace.counters.collisions,
+            elastic: trace.counters.elastic,
+            inelastic: trace.counters.inelastic,
+            events: trace.events,
+            particle_steps_per_second: (a.engine == EngineKind::Soft && trace.wall_seconds > 0.0)
+                .then(|| a.n as f64 * trace.events as f64 / trace.wall_seconds),
+            wall_seconds: trace.wall_seconds,
+            collisions_per_second: trace.collisions_per_second(),
+            energy_t23: trace
+                .times
+                .iter()
+                .zip(&trace.energy)
+                .map(|(t, e)| e * t.powf(2.0 / 3.0))
+                .collect(),
+            times: trace.times,
+            energy: trace.energy,
+            collisions_at: trace.collisions_at,
+        }
+    }
+}
+
+/// The report as a table: a header line, one row per time, the counts and speeds.
+fn print_table(a: &Args, report: &Report) {
     outln!(
         "# {} engine, {}, N = {}, seed {} realization {}",
         report.engine,
-        law.label(),
+        report.law.label(),
         a.n,
         a.seed,
         a.realization
@@ -212,5 +224,4 @@ pub fn exec(a: Args) -> anyhow::Result<()> {
             report.collisions as f64 / report.events.max(1) as f64
         );
     }
-    Ok(())
 }
