@@ -45,9 +45,10 @@ pub enum Layout {
     OccupancyBinned,
     /// `t, d_lo, d_hi, d_mean, mean, stderr, count`: per logarithmic bin of distance.
     Spacing,
-    /// `t, l, mean, stderr, count`: per run length in boxes.
+    /// `t, l, mean, stderr, count`: per stretch length in boxes.
     Length,
-    /// `t, l_lo, l_hi, l_mean, mean, stderr, count`: per logarithmic bin of run length.
+    /// `t, l_lo, l_hi, l_mean, mean, stderr, count`: per logarithmic bin of stretch
+    /// length.
     LengthBinned,
 }
 
@@ -143,11 +144,11 @@ pub enum TableId {
     BoxDensityBinned,
     /// Distribution of the distances between ring neighbours.
     Spacing,
-    /// Occupied runs of boxes (cluster lengths) of length `l`, per box.
+    /// Occupied stretches of boxes (cluster lengths) of length `l`, per box.
     OccupiedLength,
     /// The same per logarithmic bin of `l`, per unit `l`.
     OccupiedLengthBinned,
-    /// Empty runs of boxes (void lengths) of length `l`, per box.
+    /// Empty stretches of boxes (void lengths) of length `l`, per box.
     EmptyLength,
     /// The same per logarithmic bin of `l`, per unit `l`.
     EmptyLengthBinned,

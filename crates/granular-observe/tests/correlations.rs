@@ -88,7 +88,7 @@ fn single_cluster_is_white_noise() {
             .iter()
             .all(|&v| v.abs() < 1e-12)
     );
-    // one occupied run of one box, one empty run of B - 1
+    // one occupied stretch of one box, one empty stretch of B - 1
     let occ = &t
         .iter()
         .find(|(i, _)| *i == TableId::OccupiedLength)
@@ -189,14 +189,14 @@ fn sum_rules_tie_s_to_c_and_to_the_variance() {
         let nf = snap.len() as f64;
         let c0 = column(&t, TableId::CorrelationDensity)[0];
         assert!(close(c0, b as f64 / (nf * nf) * n2 - 1.0));
-        // every box is in exactly one run: Σ l (N_occ(l) + N_empty(l)) = 1 per box
-        let runs = |id: TableId| {
+        // every box is in exactly one stretch: Σ l (N_occ(l) + N_empty(l)) = 1 per box
+        let stretches = |id: TableId| {
             let tb = &t.iter().find(|(i, _)| *i == id).unwrap().1;
             let (l, m) = (tb.column("l").unwrap(), tb.column("mean").unwrap());
             l.iter().zip(&m).map(|(l, m)| l * m).sum::<f64>()
         };
         assert!(close(
-            runs(TableId::OccupiedLength) + runs(TableId::EmptyLength),
+            stretches(TableId::OccupiedLength) + stretches(TableId::EmptyLength),
             1.0
         ));
     }

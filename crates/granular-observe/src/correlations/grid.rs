@@ -12,8 +12,9 @@
 //!   field is defined everywhere and jumps where the velocity changes between
 //!   neighbouring occupied regions, as the velocity of the inviscid Burgers equation
 //!   jumps at its shocks;
-//! - the occupied and empty runs: maximal runs of occupied (empty) boxes, with
-//!   wrap-around; with no empty box, one occupied run of length `B`.
+//! - the occupied and empty stretches: maximal stretches of consecutive occupied
+//!   (empty) boxes, with wrap-around; with no empty box, one occupied stretch of
+//!   length `B`.
 //!
 //! ```
 //! use granular_core::ring::Ring;
@@ -24,8 +25,8 @@
 //! assert_eq!(g.counts, [0, 2, 1, 0, 0, 1, 0, 0]);
 //! // box 1 holds velocities 1 and 3; empty boxes copy the nearest occupied box
 //! assert_eq!(g.velocity, [2.0, 2.0, -1.0, -1.0, 4.0, 4.0, 4.0, 4.0]);
-//! assert_eq!(g.occupied_runs(), vec![2, 1]);
-//! assert_eq!(g.empty_runs(), vec![2, 3]);
+//! assert_eq!(g.occupied_stretches(), vec![2, 1]);
+//! assert_eq!(g.empty_stretches(), vec![2, 3]);
 //! ```
 
 use granular_core::ring::Snapshot;
@@ -73,26 +74,26 @@ impl Grid {
         self.counts.iter().filter(|&&n| n > 0).count() as u64
     }
 
-    /// Lengths (in boxes) of the maximal runs of occupied boxes, in ring order from
-    /// the first run that starts at or after box 0 (a run across the end of the ring
-    /// counts once).
+    /// Lengths (in boxes) of the maximal stretches of occupied boxes, in ring order
+    /// from the first stretch that starts at or after box 0 (a stretch across the end
+    /// of the ring counts once).
     #[must_use]
-    pub fn occupied_runs(&self) -> Vec<u32> {
-        runs(&self.counts, true)
+    pub fn occupied_stretches(&self) -> Vec<u32> {
+        stretches(&self.counts, true)
     }
 
-    /// Lengths (in boxes) of the maximal runs of empty boxes.
+    /// Lengths (in boxes) of the maximal stretches of empty boxes.
     #[must_use]
-    pub fn empty_runs(&self) -> Vec<u32> {
-        runs(&self.counts, false)
+    pub fn empty_stretches(&self) -> Vec<u32> {
+        stretches(&self.counts, false)
     }
 }
 
-/// Maximal runs of boxes with `(n > 0) == occupied`, with wrap-around.
-fn runs(counts: &[u32], occupied: bool) -> Vec<u32> {
+/// Maximal stretches of boxes with `(n > 0) == occupied`, with wrap-around.
+fn stretches(counts: &[u32], occupied: bool) -> Vec<u32> {
     let b = counts.len();
     let is = |j: usize| (counts[j % b] > 0) == occupied;
-    // start scanning just after a box of the other kind, so no run is cut by the end
+    // start scanning just after a box of the other kind, so no stretch is cut by the end
     let Some(other) = (0..b).find(|&j| !is(j)) else {
         return vec![b as u32];
     };
@@ -142,15 +143,16 @@ mod tests {
     }
 
     #[test]
-    fn runs_wrap_around_the_ring() {
-        // boxes 0, 1 and 9 occupied: one run of 3 across the end, one empty run of 7
+    fn stretches_wrap_around_the_ring() {
+        // boxes 0, 1 and 9 occupied: one stretch of 3 across the end, one empty stretch
+        // of 7
         let g = grid(10.0, &[0.5, 1.5, 9.5], &[0.0; 3], 10);
-        assert_eq!(g.occupied_runs(), vec![3]);
-        assert_eq!(g.empty_runs(), vec![7]);
+        assert_eq!(g.occupied_stretches(), vec![3]);
+        assert_eq!(g.empty_stretches(), vec![7]);
         assert_eq!(g.occupied(), 3);
         let full = grid(3.0, &[0.5, 1.5, 2.5], &[0.0; 3], 3);
-        assert_eq!(full.occupied_runs(), vec![3]);
-        assert!(full.empty_runs().is_empty());
+        assert_eq!(full.occupied_stretches(), vec![3]);
+        assert!(full.empty_stretches().is_empty());
     }
 
     #[test]

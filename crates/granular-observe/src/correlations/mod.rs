@@ -14,7 +14,7 @@
 //!
 //! and the distributions: boxes holding `n` particles (so `P(rho)`), the distances
 //! between ring neighbours (logarithmic bins), and the lengths of the occupied and
-//! empty runs of boxes.
+//! empty stretches of boxes.
 //!
 //! Every sum is exact ([`CorrelationTally`] merges like the rest of a
 //! [`crate::tally::Tally`]): the density and occupation correlations are integers
@@ -107,10 +107,10 @@ pub struct CorrelationTally {
     pub velocity_s: Vec<ExactSum>,
     /// Particles in a box -> Σ number of such boxes.
     pub box_counts: BTreeMap<u32, u64>,
-    /// Occupied-run length (boxes) -> Σ number of such runs.
-    pub occupied_runs: BTreeMap<u32, u64>,
-    /// Empty-run length (boxes) -> Σ number of such runs.
-    pub empty_runs: BTreeMap<u32, u64>,
+    /// Occupied-stretch length (boxes) -> Σ number of such stretches.
+    pub occupied_stretches: BTreeMap<u32, u64>,
+    /// Empty-stretch length (boxes) -> Σ number of such stretches.
+    pub empty_stretches: BTreeMap<u32, u64>,
     /// Distance bin -> distances between ring neighbours in it; bin `i` holds
     /// `2^(i/p) <= d rho < 2^((i+1)/p)`, bin `i32::MIN` the coincident pairs `d <= 0`.
     pub spacings: BTreeMap<i32, SpacingBin>,
@@ -149,8 +149,8 @@ impl CorrelationTally {
         add_vec(&mut self.occupation_s, &o.occupation_s, |x, y| x.merge(&y));
         add_vec(&mut self.velocity_s, &o.velocity_s, |x, y| x.merge(&y));
         add_map(&mut self.box_counts, &o.box_counts);
-        add_map(&mut self.occupied_runs, &o.occupied_runs);
-        add_map(&mut self.empty_runs, &o.empty_runs);
+        add_map(&mut self.occupied_stretches, &o.occupied_stretches);
+        add_map(&mut self.empty_stretches, &o.empty_stretches);
         for (k, s) in &o.spacings {
             let e = self.spacings.entry(*k).or_default();
             e.count += s.count;
@@ -232,11 +232,11 @@ impl Correlator {
         for &n in &g.counts {
             *t.box_counts.entry(n).or_default() += 1;
         }
-        for l in g.occupied_runs() {
-            *t.occupied_runs.entry(l).or_default() += 1;
+        for l in g.occupied_stretches() {
+            *t.occupied_stretches.entry(l).or_default() += 1;
         }
-        for l in g.empty_runs() {
-            *t.empty_runs.entry(l).or_default() += 1;
+        for l in g.empty_stretches() {
+            *t.empty_stretches.entry(l).or_default() += 1;
         }
         let s = snap.length / snap.len() as f64;
         for i in 0..snap.len() {

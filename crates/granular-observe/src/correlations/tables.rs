@@ -67,9 +67,9 @@ pub fn correlation_tables(
                 .iter()
                 .map(|c| {
                     if pick == 0 {
-                        &c.occupied_runs
+                        &c.occupied_stretches
                     } else {
-                        &c.empty_runs
+                        &c.empty_stretches
                     }
                 })
                 .collect();
