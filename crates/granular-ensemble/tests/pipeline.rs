@@ -124,31 +124,32 @@ fn naive_clusters(
         let b = ((y / (length / boxes as f64)) as usize).min(boxes - 1);
         members[b].push(i);
     }
-    let mut runs: Vec<Vec<usize>> = Vec::new(); // runs of box indices
+    let mut stretches: Vec<Vec<usize>> = Vec::new(); // stretches of box indices
     let mut current: Vec<usize> = Vec::new();
     for (b, box_members) in members.iter().enumerate() {
         if box_members.is_empty() {
             if !current.is_empty() {
-                runs.push(std::mem::take(&mut current));
+                stretches.push(std::mem::take(&mut current));
             }
         } else {
             current.push(b);
         }
     }
     if !current.is_empty() {
-        if runs.is_empty() {
-            runs.push(current); // no empty box at all
-        } else if runs[0][0] == 0 {
+        if stretches.is_empty() {
+            stretches.push(current); // no empty box at all
+        } else if stretches[0][0] == 0 {
             let mut first = current;
-            first.extend(runs[0].iter().copied());
-            runs[0] = first; // wraps: the run ending at the last box joins the first
+            first.extend(stretches[0].iter().copied());
+            stretches[0] = first; // wraps: the stretch ending at the last box joins the first
         } else {
-            runs.push(current);
+            stretches.push(current);
         }
     }
-    runs.iter()
-        .map(|run| {
-            let labels: Vec<usize> = run
+    stretches
+        .iter()
+        .map(|stretch| {
+            let labels: Vec<usize> = stretch
                 .iter()
                 .flat_map(|&b| members[b].iter().copied())
                 .collect();

@@ -1,7 +1,7 @@
 //! Coarse graining: boxes and clusters (SPEC §2).
 //!
 //! The ring is cut into `B` equal boxes; particle `i` is in box `floor(x_i / (L/B))`
-//! with `x_i` wrapped into `[0, L)`. A *cluster* is a maximal run of consecutive
+//! with `x_i` wrapped into `[0, L)`. A *cluster* is a maximal stretch of consecutive
 //! non-empty boxes, bounded by empty boxes, with wrap-around; if no box is empty the
 //! whole ring is one cluster. Because particles keep their ring order, a cluster is a
 //! contiguous range of labels (modulo `N`): consecutive particles `i`, `i+1` belong to
@@ -566,7 +566,7 @@ mod tests {
         );
     }
 
-    /// The clusters by the SPEC's words, box by box: occupied boxes, runs of them
+    /// The clusters by the SPEC's words, box by box: occupied boxes, stretches of them
     /// separated by at least `empty` empty boxes (with wrap-around); each cluster as
     /// (first box, particles), sorted by first box.
     fn by_boxes(x: &[f64], length: f64, b: usize, empty: usize) -> Vec<(u32, u32)> {

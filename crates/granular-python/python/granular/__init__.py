@@ -171,7 +171,7 @@ def simulate(
 
 @dataclass(frozen=True)
 class Clusters:
-    """The clusters of a system at one time (SPEC §2): maximal runs of occupied boxes.
+    """The clusters of a system at one time (SPEC §2): maximal stretches of occupied boxes.
 
     One entry per cluster, in ring order from box 0: ``size`` (particles ``m``),
     ``u_c`` (centre-of-mass velocity), ``sigma`` (velocity variance

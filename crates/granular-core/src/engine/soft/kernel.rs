@@ -122,7 +122,7 @@ pub(crate) struct State {
     /// Contracted gaps; `h < 0` is an overlap.
     pub h: Vec<f64>,
     /// Velocities (at the current time between calls; half-step velocities inside a
-    /// run of fused steps).
+    /// sequence of fused steps).
     pub u: Vec<f64>,
     /// Accelerations at the current time.
     pub acc: Vec<f64>,
