@@ -17,7 +17,7 @@
 use serde::{Deserialize, Serialize};
 
 mod tabulated;
-pub use tabulated::{TABLE_CAPACITY, TableError, Tabulated};
+pub use tabulated::{TABLE_CAPACITY, Tabulated, TabulatedError};
 
 /// A coefficient of restitution `r(g)` for approach speed `g > 0`, with `0 <= r <= 1`.
 pub trait Restitution: Copy + Send + Sync + std::fmt::Debug + 'static {

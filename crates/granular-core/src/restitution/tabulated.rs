@@ -26,7 +26,7 @@ pub const TABLE_CAPACITY: usize = 64;
 
 /// Why points do not make a table.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum TableError {
+pub enum TabulatedError {
     /// Too few or too many points, or lists of different lengths.
     #[error(
         "a table needs 2 to {TABLE_CAPACITY} points (g and r of equal length), got {g} g and {r} r"
@@ -92,8 +92,8 @@ impl From<Tabulated> for TablePoints {
 }
 
 impl TryFrom<TablePoints> for Tabulated {
-    type Error = TableError;
-    fn try_from(p: TablePoints) -> Result<Self, TableError> {
+    type Error = TabulatedError;
+    fn try_from(p: TablePoints) -> Result<Self, TabulatedError> {
         let t = Tabulated::new(&p.g, &p.r)?;
         match p.tail {
             Some(e) => t.with_tail(e),
@@ -105,10 +105,10 @@ impl TryFrom<TablePoints> for Tabulated {
 impl Tabulated {
     /// A table from speeds `g` (strictly increasing, positive) and coefficients `r`
     /// (`0 <= r < 1`).
-    pub fn new(g: &[f64], r: &[f64]) -> Result<Self, TableError> {
+    pub fn new(g: &[f64], r: &[f64]) -> Result<Self, TabulatedError> {
         let n = g.len();
         if n != r.len() || !(2..=TABLE_CAPACITY).contains(&n) {
-            return Err(TableError::Size { g: n, r: r.len() });
+            return Err(TabulatedError::Size { g: n, r: r.len() });
         }
         let mut t = Tabulated {
             len: n,
@@ -120,13 +120,13 @@ impl Tabulated {
         for i in 0..n {
             let ok = g[i].is_finite() && g[i] > 0.0 && (i == 0 || g[i] > g[i - 1]);
             if !ok {
-                return Err(TableError::Speed {
+                return Err(TabulatedError::Speed {
                     index: i,
                     value: g[i],
                 });
             }
             if !(r[i] >= 0.0 && r[i] < 1.0) {
-                return Err(TableError::Coefficient {
+                return Err(TabulatedError::Coefficient {
                     index: i,
                     value: r[i],
                 });
@@ -138,9 +138,9 @@ impl Tabulated {
     }
 
     /// The same table with `1 - r ∝ g^exponent` below its first point.
-    pub fn with_tail(mut self, exponent: f64) -> Result<Self, TableError> {
+    pub fn with_tail(mut self, exponent: f64) -> Result<Self, TabulatedError> {
         if !(exponent.is_finite() && exponent > 0.0) {
-            return Err(TableError::Tail(exponent));
+            return Err(TabulatedError::Tail(exponent));
         }
         self.tail = exponent;
         Ok(self)
@@ -248,18 +248,18 @@ mod tests {
     fn bad_points_are_named() {
         assert!(matches!(
             Tabulated::new(&[1.0], &[0.5]),
-            Err(TableError::Size { .. })
+            Err(TabulatedError::Size { .. })
         ));
         assert_eq!(
             Tabulated::new(&[1.0, 0.5], &[0.5, 0.5]),
-            Err(TableError::Speed {
+            Err(TabulatedError::Speed {
                 index: 1,
                 value: 0.5
             })
         );
         assert_eq!(
             Tabulated::new(&[0.5, 1.0], &[0.5, 1.0]),
-            Err(TableError::Coefficient {
+            Err(TabulatedError::Coefficient {
                 index: 1,
                 value: 1.0
             })

@@ -19,7 +19,7 @@
 use super::contact::{Contact, i_integral};
 use super::{SoftEngine, SoftLaw};
 use crate::engine::{Engine, EngineError};
-use crate::restitution::{TableError, Tabulated};
+use crate::restitution::{Tabulated, TabulatedError};
 use crate::ring::Ring;
 
 /// Why a two-body measurement failed.
@@ -38,7 +38,7 @@ pub enum TwoBodyError {
     },
     /// The measured points do not make a table.
     #[error(transparent)]
-    Table(#[from] TableError),
+    Tabulated(#[from] TabulatedError),
     /// The law has no velocity scale to place the table's speeds.
     #[error("the contact has no velocity scale delta (no damping, or chi <= 0)")]
     NoScale,
