@@ -1,7 +1,7 @@
 //! A bucket of up to 16 ghost lines in a structure of arrays, and its scan.
 //!
-//! The lanes `0..n` hold the members in no particular order (a run keeps its buckets in
-//! velocity order, each bucket a slice of the run's velocities, so a lane order inside
+//! The lanes `0..n` hold the members in no particular order (a train keeps its buckets in
+//! velocity order, each bucket a slice of the train's velocities, so a lane order inside
 //! one would buy nothing but shifts); the lanes past `n` hold NaN positions and
 //! velocities, so that every comparison with them is false and no lane needs a mask of
 //! its own. One pass over the sixteen lanes, the dead lanes turned into `-inf` (top) and
@@ -22,7 +22,7 @@ pub const LANES: usize = 16;
 
 use std::hint::select_unpredictable as pick;
 
-/// A free ghost line: position `x` at time `t`, velocity `u`, and its key in the run.
+/// A free ghost line: position `x` at time `t`, velocity `u`, and its key in the train.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Line {
     pub x: f64,

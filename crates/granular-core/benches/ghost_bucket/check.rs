@@ -1,7 +1,7 @@
 //! Brute-force answers the prototype and the baseline are checked against before they
 //! are timed, so that the timings are of correct code.
 //!
-//! The oracle knows nothing of buckets or trees: a run is a list of lines, its top at `s`
+//! The oracle knows nothing of buckets or trees: a train is a list of lines, its top at `s`
 //! the line ahead at `s` (ties to the faster one, then the larger key), its bottom the
 //! mirror, and a leader's hold the first time a faster member overtakes it, with the
 //! hand-over of a lead below rounding (`Envelope::scan_side`'s rule).
@@ -82,16 +82,16 @@ pub fn check_bucket(b: &Bucket, now: f64, division: Division) {
     }
 }
 
-/// Run `r` of the prototype against the oracle at `now`: members, every bucket, the
-/// roots (leaders, holds later than `now`, velocity range), and, where the run's nodes
+/// Train `r` of the prototype against the oracle at `now`: members, every bucket, the
+/// roots (leaders, holds later than `now`, velocity range), and, where the train's nodes
 /// were all computed at `now`, every node equal to the plain match of its children.
 pub fn check_lean(l: &Lean, r: usize, members: &[Line], now: f64, fresh: bool) {
     assert_eq!(
         sorted_keys(&l.members(r)),
         sorted_keys(members),
-        "run {r} members"
+        "train {r} members"
     );
-    let ix = l.runs[r];
+    let ix = l.trains[r];
     for k in 0..ix.nb {
         check_bucket(&l.buckets[ix.b0 + k], now, l.division);
     }
@@ -104,17 +104,20 @@ pub fn check_lean(l: &Lean, r: usize, members: &[Line], now: f64, fresh: bool) {
     };
     assert!(
         top.valid > now && bot.valid > now,
-        "run {r}: a hold in the past"
+        "train {r}: a hold in the past"
     );
     let (want_top, want_bot) = (extreme(members, now, true), extreme(members, now, false));
-    assert!(same_place(&as_line(&top), &want_top, now), "run {r} top");
-    assert!(same_place(&as_line(&bot), &want_bot, now), "run {r} bottom");
+    assert!(same_place(&as_line(&top), &want_top, now), "train {r} top");
+    assert!(
+        same_place(&as_line(&bot), &want_bot, now),
+        "train {r} bottom"
+    );
     let hi = members
         .iter()
         .map(|g| g.u)
         .fold(f64::NEG_INFINITY, f64::max);
     let lo = members.iter().map(|g| g.u).fold(f64::INFINITY, f64::min);
-    assert_eq!((top.ext, bot.ext), (hi, lo), "run {r} velocity range");
+    assert_eq!((top.ext, bot.ext), (hi, lo), "train {r} velocity range");
     if fresh {
         for v in 1..ix.p {
             let (t, b) = (&l.top[ix.r0..], &l.bot[ix.r0..]);
@@ -124,22 +127,22 @@ pub fn check_lean(l: &Lean, r: usize, members: &[Line], now: f64, fresh: bool) {
     }
 }
 
-/// Run `r` of the baseline against the oracle at `now`.
+/// Train `r` of the baseline against the oracle at `now`.
 pub fn check_today(t: &Today, r: usize, members: &[Line], now: f64) {
     assert_eq!(
         sorted_keys(&t.members(r)),
         sorted_keys(members),
-        "run {r} members"
+        "train {r} members"
     );
     let (top, tv, bot, bv) = t.root(r);
-    assert!(tv > now && bv > now, "run {r}: a hold in the past");
+    assert!(tv > now && bv > now, "train {r}: a hold in the past");
     assert!(
         same_place(&top, &extreme(members, now, true), now),
-        "run {r} top"
+        "train {r} top"
     );
     assert!(
         same_place(&bot, &extreme(members, now, false), now),
-        "run {r} bottom"
+        "train {r} bottom"
     );
 }
 
@@ -159,7 +162,7 @@ pub fn follow(l: &mut Lean, r: usize, members: &[Line], now: f64, steps: usize) 
             if tau > target {
                 break;
             }
-            assert!(tau >= s, "run {r}: hold {tau} before {s}");
+            assert!(tau >= s, "train {r}: hold {tau} before {s}");
             s = tau;
             l.fix(r, top.valid <= bot.valid, tau);
             failures += 1;
@@ -174,11 +177,11 @@ pub fn follow(l: &mut Lean, r: usize, members: &[Line], now: f64, steps: usize) 
         };
         assert!(
             same_place(&line(&top), &extreme(members, s, true), s),
-            "run {r} top at {s}"
+            "train {r} top at {s}"
         );
         assert!(
             same_place(&line(&bot), &extreme(members, s, false), s),
-            "run {r} bottom at {s}"
+            "train {r} bottom at {s}"
         );
     }
     failures

@@ -1,18 +1,18 @@
-//! The prototype's runs: buckets in velocity order under two tournaments of records.
+//! The prototype's trains: buckets in velocity order under two tournaments of records.
 //!
-//! A run of `m` ghosts is `nb` buckets ([`Bucket`], up to 16 lines each) in velocity
+//! A train of `m` ghosts is `nb` buckets ([`Bucket`], up to 16 lines each) in velocity
 //! order (every velocity of a bucket at most every velocity of the next), and two
 //! tournaments over them, one for the top and one for
 //! the bottom, each `2p` records ([`Rec`]; `p` a power of two `>= nb`, leaves `p..2p`,
-//! a leaf the bucket's scan). Every run's buckets sit in one vector and every run's
-//! records in one vector per side, so reaching a run's data is one index, not a chain.
+//! a leaf the bucket's scan). Every train's buckets sit in one vector and every train's
+//! records in one vector per side, so reaching a train's data is one index, not a chain.
 //!
 //! - **A ghost leaving** (by the slot its root record names) is taken out of its bucket,
 //!   the bucket rescanned, and both tournaments replayed from that leaf to the root
 //!   (a side whose leaf record came out of the scan unchanged is not replayed).
 //! - **A ghost joining** goes into the bucket whose velocities it falls among (a binary
 //!   search on the bottom leaves' extreme velocities), then the same rescan and replay.
-//!   A full bucket is split in two and the run's tournaments rebuilt (rare).
+//!   A full bucket is split in two and the train's tournaments rebuilt (rare).
 //! - **A replay** recomputes every node on the path (no early exit); a sibling whose
 //!   hold has run out is brought up to date first ([`Lean::fix`]), as `Envelope::refill`
 //!   does with its children.
@@ -22,9 +22,9 @@
 use crate::bucket::{Bucket, Division, LANES, Line, scan};
 use crate::node::{Rec, play};
 
-/// Where a run's buckets and records are.
+/// Where a train's buckets and records are.
 #[derive(Debug, Clone, Copy)]
-pub struct RunIx {
+pub struct TrainIx {
     /// First bucket and number of buckets (room for `p`).
     pub b0: usize,
     pub nb: usize,
@@ -33,18 +33,18 @@ pub struct RunIx {
     pub p: usize,
 }
 
-/// Buckets filled to this many lines when a run is built.
+/// Buckets filled to this many lines when a train is built.
 pub const FILL: usize = 12;
 
-/// Every run's buckets and tournaments (see the module docs).
+/// Every train's buckets and tournaments (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Lean {
     pub buckets: Vec<Bucket>,
     pub top: Vec<Rec>,
     pub bot: Vec<Rec>,
-    pub runs: Vec<RunIx>,
+    pub trains: Vec<TrainIx>,
     pub division: Division,
-    /// Buckets split (a line joined a full one) and runs rebuilt.
+    /// Buckets split (a line joined a full one) and trains rebuilt.
     pub splits: u64,
 }
 
@@ -54,19 +54,19 @@ impl Lean {
             buckets: Vec::new(),
             top: Vec::new(),
             bot: Vec::new(),
-            runs: Vec::new(),
+            trains: Vec::new(),
             division,
             splits: 0,
         }
     }
 
-    /// Adds a run of `lines` (any order, distinct keys) at `now`; returns its index.
-    pub fn add_run(&mut self, lines: &[Line], now: f64) -> usize {
+    /// Adds a train of `lines` (any order, distinct keys) at `now`; returns its index.
+    pub fn add_train(&mut self, lines: &[Line], now: f64) -> usize {
         let mut sorted = lines.to_vec();
         sorted.sort_by(|a, b| a.u.total_cmp(&b.u).then(a.key.cmp(&b.key)));
         let nb = sorted.len().div_ceil(FILL).max(1);
         let p = nb.next_power_of_two();
-        let ix = RunIx {
+        let ix = TrainIx {
             b0: self.buckets.len(),
             nb,
             r0: self.top.len(),
@@ -82,15 +82,15 @@ impl Lean {
                 b.insert(*g);
             }
         }
-        self.runs.push(ix);
-        let r = self.runs.len() - 1;
+        self.trains.push(ix);
+        let r = self.trains.len() - 1;
         self.rebuild(r, now);
         r
     }
 
-    /// Rescans every bucket of run `r` and recomputes both tournaments at `now`.
+    /// Rescans every bucket of train `r` and recomputes both tournaments at `now`.
     pub fn rebuild(&mut self, r: usize, now: f64) {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         for k in 0..ix.p {
             if k < ix.nb {
                 self.leaves(r, k, now);
@@ -113,7 +113,7 @@ impl Lean {
     /// (top, bottom) changed.
     #[inline(always)]
     fn leaves(&mut self, r: usize, k: usize, now: f64) -> (bool, bool) {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         let b = &self.buckets[ix.b0 + k];
         let s = scan(b, now, self.division);
         let leaf = |lane: usize, valid: f64, ext: f64| {
@@ -138,7 +138,7 @@ impl Lean {
         changed
     }
 
-    /// Rescans bucket `k` of run `r` at `now` and replays the side(s) whose leaf changed
+    /// Rescans bucket `k` of train `r` at `now` and replays the side(s) whose leaf changed
     /// (an unchanged leaf leaves every node above it right).
     #[inline(always)]
     fn refresh(&mut self, r: usize, k: usize, now: f64) {
@@ -151,35 +151,35 @@ impl Lean {
         }
     }
 
-    /// The root records of run `r`: its top and its bottom.
+    /// The root records of train `r`: its top and its bottom.
     #[inline(always)]
     pub fn root(&self, r: usize) -> (Rec, Rec) {
-        let r0 = self.runs[r].r0;
+        let r0 = self.trains[r].r0;
         (self.top[r0 + 1], self.bot[r0 + 1])
     }
 
-    /// Levels of run `r`'s tournaments (0 for one bucket).
+    /// Levels of train `r`'s tournaments (0 for one bucket).
     pub fn levels(&self, r: usize) -> u32 {
-        self.runs[r].p.trailing_zeros()
+        self.trains[r].p.trailing_zeros()
     }
 
-    /// Replays both tournaments of run `r` from leaf `k` to the root at `now`.
+    /// Replays both tournaments of train `r` from leaf `k` to the root at `now`.
     #[inline(always)]
     pub fn replay(&mut self, r: usize, k: usize, now: f64) {
         self.replay_side::<true>(r, k, now);
         self.replay_side::<false>(r, k, now);
     }
 
-    /// Run `r`'s records of one side.
+    /// Train `r`'s records of one side.
     #[inline(always)]
-    fn side<const UP: bool>(&mut self, ix: RunIx) -> &mut [Rec] {
+    fn side<const UP: bool>(&mut self, ix: TrainIx) -> &mut [Rec] {
         let tree = if UP { &mut self.top } else { &mut self.bot };
         &mut tree[ix.r0..ix.r0 + 2 * ix.p]
     }
 
     #[inline(always)]
     fn replay_side<const UP: bool>(&mut self, r: usize, k: usize, now: f64) {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         let mut v = ix.p + k;
         let leaf = self.side::<UP>(ix)[v];
         let mut pc = if UP { leaf.at(now) } else { -leaf.at(now) };
@@ -192,13 +192,13 @@ impl Lean {
         }
     }
 
-    /// Brings node `v` of run `r`'s top (`UP`) or bottom tournament up to date at
+    /// Brings node `v` of train `r`'s top (`UP`) or bottom tournament up to date at
     /// `tau`: every node below whose hold has run out is recomputed, leaves by a rescan.
     /// Returns the nodes recomputed.
     #[cold]
     #[inline(never)]
     pub fn fix_side<const UP: bool>(&mut self, r: usize, v: usize, tau: f64) -> u32 {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         let tree = if UP { &self.top } else { &self.bot };
         if tree[ix.r0 + v].valid > tau {
             return 0;
@@ -240,11 +240,11 @@ impl Lean {
         }
     }
 
-    /// Takes the line in `slot` out of run `r` at `now`, and brings the run's bucket and
+    /// Takes the line in `slot` out of train `r` at `now`, and brings the train's bucket and
     /// tournaments up to date.
     #[inline(always)]
     pub fn remove(&mut self, r: usize, slot: u32, now: f64) -> Line {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         let (k, lane) = (slot as usize / LANES, slot as usize % LANES);
         let b = &mut self.buckets[ix.b0 + k];
         let g = b.remove(lane);
@@ -256,15 +256,15 @@ impl Lean {
         g
     }
 
-    /// Puts line `g` into run `r` at `now`; returns its slot.
+    /// Puts line `g` into train `r` at `now`; returns its slot.
     #[inline(always)]
     pub fn insert(&mut self, r: usize, g: Line, now: f64) -> u32 {
         let mut k = self.bucket_for(r, g.u);
-        if self.buckets[self.runs[r].b0 + k].n == LANES {
+        if self.buckets[self.trains[r].b0 + k].n == LANES {
             self.split(r, k, now);
             k = self.bucket_for(r, g.u);
         }
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         let lane = self.buckets[ix.b0 + k].insert(g);
         self.refresh(r, k, now);
         (k * LANES + lane) as u32
@@ -274,21 +274,21 @@ impl Lean {
     /// at most `u` (the first if none), by a binary search on the bottom leaves.
     #[inline(always)]
     fn bucket_for(&self, r: usize, u: f64) -> usize {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         let leaves = &self.bot[ix.r0 + ix.p..ix.r0 + ix.p + ix.nb];
         leaves.partition_point(|l| l.ext <= u).saturating_sub(1)
     }
 
-    /// Splits the full bucket `k` of run `r` in two and rebuilds the run at `now` (in a
+    /// Splits the full bucket `k` of train `r` in two and rebuilds the train at `now` (in a
     /// new place with twice the leaves when every leaf is taken).
     #[cold]
     #[inline(never)]
     fn split(&mut self, r: usize, k: usize, now: f64) {
         self.splits += 1;
-        let mut ix = self.runs[r];
+        let mut ix = self.trains[r];
         if ix.nb == ix.p {
             let old: Vec<Bucket> = self.buckets[ix.b0..ix.b0 + ix.nb].to_vec();
-            ix = RunIx {
+            ix = TrainIx {
                 b0: self.buckets.len(),
                 nb: ix.nb,
                 r0: self.top.len(),
@@ -312,27 +312,27 @@ impl Lean {
         self.buckets[ix.b0 + k] = lo;
         self.buckets[ix.b0 + k + 1] = hi;
         ix.nb += 1;
-        self.runs[r] = ix;
+        self.trains[r] = ix;
         self.rebuild(r, now);
     }
 
-    /// Drops the emptied bucket `k` of run `r` and rebuilds the run at `now`.
+    /// Drops the emptied bucket `k` of train `r` and rebuilds the train at `now`.
     #[cold]
     #[inline(never)]
     fn drop_bucket(&mut self, r: usize, k: usize, now: f64) {
-        let mut ix = self.runs[r];
-        assert!(ix.nb > 1, "a run's last ghost left");
+        let mut ix = self.trains[r];
+        assert!(ix.nb > 1, "a train's last ghost left");
         self.buckets
             .copy_within(ix.b0 + k + 1..ix.b0 + ix.nb, ix.b0 + k);
         ix.nb -= 1;
         self.buckets[ix.b0 + ix.nb] = Bucket::EMPTY;
-        self.runs[r] = ix;
+        self.trains[r] = ix;
         self.rebuild(r, now);
     }
 
-    /// The lines of run `r`, bucket by bucket (for the checks).
+    /// The lines of train `r`, bucket by bucket (for the checks).
     pub fn members(&self, r: usize) -> Vec<Line> {
-        let ix = self.runs[r];
+        let ix = self.trains[r];
         (0..ix.nb)
             .flat_map(|k| {
                 let b = &self.buckets[ix.b0 + k];

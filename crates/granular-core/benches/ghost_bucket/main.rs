@@ -1,21 +1,21 @@
 //! The lean ghost node and bucket, prototyped alone and timed against today's envelope.
 //!
-//! Today's ghost engine keeps one kinetic tournament per run whose leaves are single
+//! Today's ghost engine keeps one kinetic tournament per train whose leaves are single
 //! ghosts, a node spread over three arrays and a slot lookup. The design tested here
 //! puts 16 ghosts per leaf (a [`bucket::Bucket`], structure of arrays in velocity order,
 //! its top, bottom and their exact change times from one scan) under two tournaments of
 //! 48-byte records that carry their winner's line ([`node::Rec`]), so a path is three to
 //! four levels shorter and a level reads one record. Before an engine is built on it, the
-//! two operations that the engine's events are made of are measured here on the runs of
+//! two operations that the engine's events are made of are measured here on the trains of
 //! a late-time paper realization ([`sample`]), beside the same operations on today's
 //! envelope and arena compiled from the engine's own files ([`today`]):
 //!
-//! - **a leaf-to-root path**: the run's top leaf changed, both tournaments (top and
+//! - **a leaf-to-root path**: the train's top leaf changed, both tournaments (top and
 //!   bottom) brought up to date; reported per path and per tree level;
-//! - **a move across a boundary**: run `a`'s top ghost leaves `a` and joins the next run
+//! - **a move across a boundary**: train `a`'s top ghost leaves `a` and joins the next train
 //!   `b` level with `b`'s bottom (the elastic collision the engine executes by a move),
 //!   then moves back (a ghost leaving `b` and joining `a` at its top); each move is
-//!   remove, rescan, replay in one run and insert, rescan, replay in the other;
+//!   remove, rescan, replay in one train and insert, rescan, replay in the other;
 //! - **a bucket scan** alone, in the two ways of dividing ([`bucket::Division`]).
 //!
 //! Every answer is checked against a brute-force oracle ([`check`]) before anything is
@@ -96,7 +96,7 @@ fn args() -> Args {
     a
 }
 
-/// One state's runs in both structures, and the operations' targets.
+/// One state's trains in both structures, and the operations' targets.
 struct Setup {
     now: f64,
     members: Vec<Vec<Line>>,
@@ -104,24 +104,24 @@ struct Setup {
     today: Today,
     lean: Lean,
     lean2: Lean,
-    /// Runs with a tree in both structures (more than 16 ghosts).
+    /// Trains with a tree in both structures (more than 16 ghosts).
     treed: Vec<usize>,
-    /// Neighbouring runs `(a, b)` whose left one can give a ghost.
+    /// Neighbouring trains `(a, b)` whose left one can give a ghost.
     pairs: Vec<(usize, usize)>,
 }
 
 fn setup(state: &sample::State, delta: f64) -> Setup {
     let now = state.time;
-    let members = sample::runs(state, delta);
+    let members = sample::trains(state, delta);
     let (mut today, mut lean, mut lean2) = (
         Today::new(),
         Lean::new(Division::Shared),
         Lean::new(Division::TwoSided),
     );
     for m in &members {
-        today.add_run(m, now);
-        lean.add_run(m, now);
-        lean2.add_run(m, now);
+        today.add_train(m, now);
+        lean.add_train(m, now);
+        lean2.add_train(m, now);
     }
     let kmin = members
         .iter()
@@ -201,7 +201,7 @@ fn verify_move(s: &mut Setup, a: usize, b: usize) {
     }
 }
 
-/// Prototype: run `a`'s top leaves and joins `b` level with `b`'s bottom; returns its
+/// Prototype: train `a`'s top leaves and joins `b` level with `b`'s bottom; returns its
 /// slot in `b` and its line before the move.
 #[inline(always)]
 fn lean_move_down(l: &mut Lean, a: usize, b: usize, kmin_b: i64, now: f64) -> (u32, Line) {
@@ -231,8 +231,8 @@ fn lean_move_up(l: &mut Lean, a: usize, b: usize, slot: u32, g: Line, now: f64) 
 }
 
 #[inline(never)]
-fn pass_lean_paths(l: &mut Lean, runs: &[usize], now: f64) {
-    for &r in runs {
+fn pass_lean_paths(l: &mut Lean, trains: &[usize], now: f64) {
+    for &r in trains {
         let k = l.root(r).0.slot() as usize / bucket::LANES;
         l.replay(r, k, now);
     }
@@ -240,8 +240,8 @@ fn pass_lean_paths(l: &mut Lean, runs: &[usize], now: f64) {
 }
 
 #[inline(never)]
-fn pass_today_paths(t: &mut Today, runs: &[usize], now: f64) {
-    for &r in runs {
+fn pass_today_paths(t: &mut Today, trains: &[usize], now: f64) {
+    for &r in trains {
         black_box(t.path(r, now));
     }
 }
@@ -276,7 +276,7 @@ fn pass_today_moves(t: &mut Today, pairs: &[(usize, usize)], now: f64) {
 
 #[inline(always)]
 fn scans(l: &Lean, now: f64, division: Division) {
-    for ix in &l.runs {
+    for ix in &l.trains {
         for b in &l.buckets[ix.b0..ix.b0 + ix.nb] {
             black_box(scan(b, now, division));
         }
@@ -296,7 +296,7 @@ fn pass_scans_two_sided(l: &Lean, now: f64) {
 /// One timed operation: the operations one pass does, and the pass.
 struct Op<'a> {
     count: usize,
-    run: Box<dyn FnMut() + 'a>,
+    pass: Box<dyn FnMut() + 'a>,
 }
 
 /// Times `ops` interleaved (the order alternating between repeats), `inner` passes per
@@ -312,7 +312,7 @@ fn time(ops: &mut [Op<'_>], a: &Args) -> Vec<Vec<f64>> {
             let op = &mut ops[i];
             let start = cpu();
             for _ in 0..inner {
-                (op.run)();
+                (op.pass)();
             }
             row[i] = (cpu() - start) / (inner * op.count.max(1)) as f64 * 1e9;
         }
@@ -340,7 +340,7 @@ fn describe(s: &Setup) {
         s.treed.iter().map(|&r| f64::from(f(r))).sum::<f64>() / s.treed.len().max(1) as f64
     };
     println!(
-        "t = {}: {} runs (size-weighted mean {:.0}, largest {}), {} of more than 16 ghosts, {} boundaries",
+        "t = {}: {} trains (size-weighted mean {:.0}, largest {}), {} of more than 16 ghosts, {} boundaries",
         s.now,
         sizes.len(),
         weighted,
@@ -349,7 +349,7 @@ fn describe(s: &Setup) {
         s.pairs.len()
     );
     println!(
-        "  levels per path (runs of more than 16): today {:.2}, prototype {:.2}; bytes today {} prototype {}",
+        "  levels per path (trains of more than 16): today {:.2}, prototype {:.2}; bytes today {} prototype {}",
         levels(&|r| s.today.levels(r)),
         levels(&|r| s.lean.levels(r)),
         s.today.bytes(),
@@ -379,7 +379,7 @@ fn main() {
         describe(&s);
         let failures = verify(&mut s);
         println!(
-            "  checked against the oracle: every run, every boundary move, {failures} certificate failures followed"
+            "  checked against the oracle: every train, every boundary move, {failures} certificate failures followed"
         );
         report(&mut s, &a);
     }
@@ -400,11 +400,11 @@ fn measure(s: &mut Setup, a: &Args, buckets: usize) -> Timings {
         let mut ops = [
             Op {
                 count: treed.len(),
-                run: Box::new(|| pass_today_paths(today, treed, now)),
+                pass: Box::new(|| pass_today_paths(today, treed, now)),
             },
             Op {
                 count: treed.len(),
-                run: Box::new(|| pass_lean_paths(lean, treed, now)),
+                pass: Box::new(|| pass_lean_paths(lean, treed, now)),
             },
         ];
         time(&mut ops, a)
@@ -413,15 +413,15 @@ fn measure(s: &mut Setup, a: &Args, buckets: usize) -> Timings {
         let mut ops = [
             Op {
                 count: 2 * pairs.len(),
-                run: Box::new(|| pass_today_moves(today, pairs, now)),
+                pass: Box::new(|| pass_today_moves(today, pairs, now)),
             },
             Op {
                 count: 2 * pairs.len(),
-                run: Box::new(|| pass_lean_moves(lean, pairs, kmin, now)),
+                pass: Box::new(|| pass_lean_moves(lean, pairs, kmin, now)),
             },
             Op {
                 count: 2 * pairs.len(),
-                run: Box::new(|| pass_lean_moves_two_sided(lean2, pairs, kmin, now)),
+                pass: Box::new(|| pass_lean_moves_two_sided(lean2, pairs, kmin, now)),
             },
         ];
         time(&mut ops, a)
@@ -430,11 +430,11 @@ fn measure(s: &mut Setup, a: &Args, buckets: usize) -> Timings {
     let mut ops = [
         Op {
             count: buckets,
-            run: Box::new(|| pass_scans_two_sided(l, now)),
+            pass: Box::new(|| pass_scans_two_sided(l, now)),
         },
         Op {
             count: buckets,
-            run: Box::new(|| pass_scans(l, now)),
+            pass: Box::new(|| pass_scans(l, now)),
         },
     ];
     let scans = time(&mut ops, a);
@@ -448,7 +448,7 @@ fn measure(s: &mut Setup, a: &Args, buckets: usize) -> Timings {
 fn report(s: &mut Setup, a: &Args) {
     let today_levels: u32 = s.treed.iter().map(|&r| s.today.levels(r)).sum();
     let lean_levels: u32 = s.treed.iter().map(|&r| s.lean.levels(r)).sum();
-    let buckets: usize = s.lean.runs.iter().map(|ix| ix.nb).sum();
+    let buckets: usize = s.lean.trains.iter().map(|ix| ix.nb).sum();
     let t = measure(s, a, buckets);
     println!(
         "  {:<36} {:>9} {:>9} {:>11} {:>13}",

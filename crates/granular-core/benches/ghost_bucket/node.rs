@@ -6,7 +6,7 @@
 //! slot packed in one word, `id`), until when it
 //! holds (`valid`), and the subtree's extreme velocity on that side (`ext`: the largest
 //! for the top, the smallest for the bottom), which bounds how fast the subtree can
-//! catch up and is the run's velocity range at the root, so no separate range climb is
+//! catch up and is the train's velocity range at the root, so no separate range climb is
 //! needed. The match is `engine::ghost::envelope`'s `duel` with the same arithmetic
 //! and the same result; what differs is how it is written: the common case (the two
 //! positions differ, the winner's hold is later than `now`) is straight-line code (the
@@ -73,7 +73,7 @@ fn out<const UP: bool>(v: f64) -> f64 {
 }
 
 /// The match at `now` between record `i` of `tree` and its sibling `i ^ 1` (`tree` is
-/// one run's `2p` records), for the top (`UP`)
+/// one train's `2p` records), for the top (`UP`)
 /// or the bottom, given record `i`'s outward position `pa` (carried up the path); writes
 /// the parent's record into `tree[parent]` and returns its winner's outward position.
 /// Same rules and arithmetic as `duel`: the winner is the one ahead, and it holds until
@@ -88,7 +88,7 @@ fn out<const UP: bool>(v: f64) -> f64 {
 /// stores and stall).
 #[inline(always)]
 pub fn play<const UP: bool>(tree: &mut [Rec], i: usize, pa: f64, now: f64, parent: usize) -> f64 {
-    // one run's records are a power of two: masked indices need no bounds checks
+    // one train's records are a power of two: masked indices need no bounds checks
     let m = tree.len() - 1;
     let j = (i ^ 1) & m;
     let pb = out::<UP>(tree[j].at(now));

@@ -1,4 +1,4 @@
-//! Late-time runs of the paper's realization, as the ghost engine would hold them.
+//! Late-time trains of the paper's realization, as the ghost engine would hold them.
 //!
 //! The paper's system (N = 20000, r0 = 0.1, seed 1, realization 0, the `ghost_late`
 //! example's) is run with the fast engine to `t <= 2048` and, past that, with the ghost
@@ -7,7 +7,7 @@
 //! fast engine's lazy clocks as they are, the ghost engine's snapshot stamped at its
 //! time. It is written once under the target directory and read back afterwards (so
 //! that the bench runs under callgrind without simulating). The ring is then cut into
-//! runs greedily from particle 0, as `GhostEngine::from_state` does: maximal stretches
+//! trains greedily from particle 0, as `GhostEngine::from_state` does: maximal stretches
 //! whose velocities span at most `delta`, keyed in label order.
 
 use crate::bucket::Line;
@@ -102,9 +102,9 @@ pub fn states(times: &[f64], delta: f64) -> Vec<State> {
     out
 }
 
-/// The state cut into runs (span of velocities at most `delta`), keyed in label order.
-pub fn runs(state: &State, delta: f64) -> Vec<Vec<Line>> {
-    let mut runs = Vec::new();
+/// The state cut into trains (span of velocities at most `delta`), keyed in label order.
+pub fn trains(state: &State, delta: f64) -> Vec<Vec<Line>> {
+    let mut trains = Vec::new();
     let mut start = 0;
     let n = state.lines.len();
     while start < n {
@@ -118,7 +118,7 @@ pub fn runs(state: &State, delta: f64) -> Vec<Vec<Line>> {
             (lo, hi) = (lo.min(u), hi.max(u));
             end += 1;
         }
-        let run = state.lines[start..end]
+        let train = state.lines[start..end]
             .iter()
             .enumerate()
             .map(|(k, &(x, u, t))| Line {
@@ -128,8 +128,8 @@ pub fn runs(state: &State, delta: f64) -> Vec<Vec<Line>> {
                 key: (1 << 20) + k as i64,
             })
             .collect();
-        runs.push(run);
+        trains.push(train);
         start = end;
     }
-    runs
+    trains
 }

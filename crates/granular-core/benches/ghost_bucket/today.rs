@@ -2,10 +2,10 @@
 //! files, driven through the same operations as the prototype.
 //!
 //! The operations are the engine's (`engine::ghost::events`): a leaf-to-root path is
-//! `Envelope::set` on the run's top slot (the departure and the arrival of one ghost in
+//! `Envelope::set` on the train's top slot (the departure and the arrival of one ghost in
 //! one climb, velocity ranges included); a move across a boundary is `leave` (vacate the
 //! slot), `insert_beside` (the free slot nearest the passed ghost, or a larger block when
-//! full) and the vacated slot's `refill`, then the two runs' faces read for the
+//! full) and the vacated slot's `refill`, then the two trains' faces read for the
 //! predictions. The key bitsets and crossing counts are left out on both sides: the
 //! prototype does not change them.
 
@@ -25,18 +25,18 @@ use crate::bucket::Line;
 use arena::{Arena, Block};
 use envelope::Ghost;
 
-/// A run of the baseline: its block and the bounds of its keys.
+/// A train of the baseline: its block and the bounds of its keys.
 #[derive(Debug, Clone, Copy)]
-struct Run {
+struct Train {
     block: Block,
     kmin: i64,
 }
 
-/// Every run in one arena, as the ghost engine keeps them.
+/// Every train in one arena, as the ghost engine keeps them.
 #[derive(Debug, Clone)]
 pub struct Today {
     arena: Arena,
-    runs: Vec<Run>,
+    trains: Vec<Train>,
 }
 
 fn ghost(g: Line) -> Ghost {
@@ -61,13 +61,13 @@ impl Today {
     pub fn new() -> Today {
         Today {
             arena: Arena::new(),
-            runs: Vec::new(),
+            trains: Vec::new(),
         }
     }
 
-    /// Adds a run of `lines` at `now` as `GhostEngine::store` does: a block of
+    /// Adds a train of `lines` at `now` as `GhostEngine::store` does: a block of
     /// `Arena::class_for(m)`, the lines in velocity order spread over the slots.
-    pub fn add_run(&mut self, lines: &[Line], now: f64) -> usize {
+    pub fn add_train(&mut self, lines: &[Line], now: f64) -> usize {
         let block = self.arena.alloc(Arena::class_for(lines.len()));
         let p = block.p();
         let mut sorted: Vec<Ghost> = lines.iter().map(|&g| ghost(g)).collect();
@@ -79,13 +79,13 @@ impl Today {
         }
         env.build(now);
         let kmin = lines.iter().map(|g| g.key).min().unwrap_or(0);
-        self.runs.push(Run { block, kmin });
-        self.runs.len() - 1
+        self.trains.push(Train { block, kmin });
+        self.trains.len() - 1
     }
 
-    /// Levels of run `r`'s tree (0 for a scanned block, which has none).
+    /// Levels of train `r`'s tree (0 for a scanned block, which has none).
     pub fn levels(&self, r: usize) -> u32 {
-        let p = self.runs[r].block.p();
+        let p = self.trains[r].block.p();
         if p <= envelope::SCAN_SLOTS {
             0
         } else {
@@ -93,10 +93,10 @@ impl Today {
         }
     }
 
-    /// The run's top and bottom lines and their validities.
+    /// The train's top and bottom lines and their validities.
     #[inline(always)]
     pub fn root(&self, r: usize) -> (Line, f64, Line, f64) {
-        let b = self.runs[r].block;
+        let b = self.trains[r].block;
         let n = self.arena.root(b);
         (
             line(self.arena.ghost(b, n.top)),
@@ -106,21 +106,21 @@ impl Today {
         )
     }
 
-    /// The top ghost of run `r` rewritten into its slot: one leaf-to-root path.
+    /// The top ghost of train `r` rewritten into its slot: one leaf-to-root path.
     #[inline(always)]
     pub fn path(&mut self, r: usize, now: f64) -> u32 {
-        let b = self.runs[r].block;
+        let b = self.trains[r].block;
         let s = self.arena.root(b).top;
         let g = self.arena.ghost(b, s);
         self.arena.envelope(b).set(s as usize, Some(g), now)
     }
 
-    /// Run `a`'s top moves into `b = next(a)`, level with `b`'s bottom, as
+    /// Train `a`'s top moves into `b = next(a)`, level with `b`'s bottom, as
     /// `GhostEngine::move_across` does with `down`; returns its slot in `b` and its line
     /// before the move.
     #[inline(always)]
     pub fn move_down(&mut self, a: usize, b: usize, now: f64) -> (u32, Line) {
-        let (ba, bb) = (self.runs[a].block, self.runs[b].block);
+        let (ba, bb) = (self.trains[a].block, self.trains[b].block);
         let sa = self.arena.root(ba).top;
         let moved = self.arena.ghost(ba, sa);
         let fits = self.arena.range(bb).span_with(moved.u);
@@ -130,7 +130,7 @@ impl Today {
         let g = Ghost {
             x: passed.at(now),
             t: now,
-            key: self.runs[b].kmin - 1,
+            key: self.trains[b].kmin - 1,
             ..moved
         };
         let slot = self.insert_beside(b, g, sb as usize, true, now);
@@ -139,11 +139,11 @@ impl Today {
         (slot, line(moved))
     }
 
-    /// The ghost in `slot` of run `b` moves back into `a = prev(b)` as `g`, beside
+    /// The ghost in `slot` of train `b` moves back into `a = prev(b)` as `g`, beside
     /// `a`'s top (the move upwards of `move_across`).
     #[inline(always)]
     pub fn move_up(&mut self, a: usize, b: usize, slot: u32, g: Line, now: f64) {
-        let (ba, bb) = (self.runs[a].block, self.runs[b].block);
+        let (ba, bb) = (self.trains[a].block, self.trains[b].block);
         let fits = self.arena.range(ba).span_with(g.u);
         self.arena.envelope(bb).vacate(slot as usize);
         let sa = self.arena.root(ba).top;
@@ -155,7 +155,7 @@ impl Today {
     /// `GhostEngine::insert_beside` (and its fallback `insert`) without the key bitset.
     #[inline(always)]
     fn insert_beside(&mut self, x: usize, g: Ghost, s: usize, up: bool, now: f64) -> u32 {
-        let block = self.runs[x].block;
+        let block = self.trains[x].block;
         let mut env = self.arena.envelope(block);
         if let Some(slot) = env.slot_beside(s, up) {
             env.set(slot, Some(g), now);
@@ -166,16 +166,16 @@ impl Today {
             return slot as u32;
         }
         let block = self.arena.grow(block, now);
-        self.runs[x].block = block;
+        self.trains[x].block = block;
         let mut env = self.arena.envelope(block);
         let slot = env.slot_near(g.u).unwrap_or(1);
         env.set(slot, Some(g), now);
         slot as u32
     }
 
-    /// The lines of run `r` (for the checks).
+    /// The lines of train `r` (for the checks).
     pub fn members(&self, r: usize) -> Vec<Line> {
-        self.arena.members(self.runs[r].block).map(line).collect()
+        self.arena.members(self.trains[r].block).map(line).collect()
     }
 
     /// Bytes held by the arena.
