@@ -98,7 +98,8 @@ pub fn analyze_loaded(
     set: &Dataset,
     cfg: &AnalysisConfig,
 ) -> Result<AnalysisOutput, AnalysisError> {
-    let make = |k: usize| set.replica(k);
+    // the coarse-graining variants enter the systematic errors on the full data only
+    let make = |k: usize| set.nominal_replica(k);
     let replicas = if set.replica_count() >= 2 {
         Replicas::Generated {
             count: set.replica_count(),

@@ -124,6 +124,27 @@ impl SavedRun {
         read_table(&self.table_path(case, id))
     }
 
+    /// The file of table `id` of `case` under the coarse-graining variant `variant`
+    /// (its name: `tables/<case>/variants/<variant>/`).
+    #[must_use]
+    pub fn variant_table_path(&self, case: &Case, variant: &str, id: TableId) -> PathBuf {
+        self.tables_dir(case)
+            .join("variants")
+            .join(variant)
+            .join(id.file_name())
+    }
+
+    /// Table `id` of `case` under the variant `variant` as written, or `None` when the
+    /// run has not written it.
+    pub fn variant_table(
+        &self,
+        case: &Case,
+        variant: &str,
+        id: TableId,
+    ) -> Result<Option<Table>, RunDirError> {
+        read_table(&self.variant_table_path(case, variant, id))
+    }
+
     /// Every table file of `case` as written (`*.csv`, by file stem, in name order);
     /// none before the run's first checkpoint.
     pub fn table_files(&self, case: &Case) -> Result<Vec<(String, Table)>, RunDirError> {

@@ -11,6 +11,11 @@
 //! another program in the run-directory format, say) the tables are read from
 //! `tables/<case>/*.csv` and there are no replicas.
 //!
+//! Every case comes with the tables of each coarse-graining variant the study lists
+//! (`[observe.variants]`, [`crate::data::variants`]): from the states, full and per
+//! replica, or from `tables/<case>/variants/<name>/*.csv`. A study without variants
+//! reads as before.
+//!
 //! ```no_run
 //! use granular_analysis::data::Dataset;
 //! let set = Dataset::open("runs/quick".as_ref())?;
@@ -28,10 +33,12 @@ use granular_observe::jackknife;
 use granular_observe::state::CaseState;
 use granular_observe::table::Table;
 use granular_observe::table_id::TableId;
-use granular_observe::tables::{case_tables, replica_tables};
+use granular_observe::tables::{
+    case_tables, replica_tables, replica_variant_tables, variant_tables,
+};
 
-use super::StudyData;
-use super::read::{case_from_files, case_from_tables};
+use super::read::{case_from_files, case_from_tables, case_variant_from_files};
+use super::{StudyData, VariantTables};
 use crate::error::AnalysisError;
 
 /// A run directory read back: its full tables and, when it has accumulator states,
@@ -61,11 +68,15 @@ impl Dataset {
         let run = SavedRun::open(dir)?;
         let blocks = run.states()?.map(|states| Blocks::new(run.study(), states));
         let data = match &blocks {
-            Some(b) => b.tables(run.study(), None)?,
+            Some(b) => b.tables(run.study(), None, Variants::Read)?,
             None => {
                 let mut cases = Vec::with_capacity(run.cases().len());
                 for case in run.cases() {
-                    cases.push(case_from_files(&run, case)?);
+                    let mut c = case_from_files(&run, case)?;
+                    for &v in run.study().plan.variants() {
+                        c.variants.extend(case_variant_from_files(&run, case, v)?);
+                    }
+                    cases.push(c);
                 }
                 study_data(run.study(), cases)
             }
@@ -97,9 +108,19 @@ impl Dataset {
         self.blocks.as_ref().map_or(0, |b| b.live.len())
     }
 
-    /// Replica `k` (`0 <= k < replica_count()`): every case's tables with the `k`-th
-    /// live block left out.
+    /// Replica `k` (`0 <= k < replica_count()`): every case's tables, its variants'
+    /// too, with the `k`-th live block left out.
     pub fn replica(&self, k: usize) -> Result<StudyData, AnalysisError> {
+        self.replica_of(k, Variants::Read)
+    }
+
+    /// Replica `k` without the variants' tables (what the jackknife of the nominal
+    /// estimates needs: the variants enter the systematic errors on the full data).
+    pub fn nominal_replica(&self, k: usize) -> Result<StudyData, AnalysisError> {
+        self.replica_of(k, Variants::Skip)
+    }
+
+    fn replica_of(&self, k: usize, variants: Variants) -> Result<StudyData, AnalysisError> {
         let b = self.blocks.as_ref().ok_or_else(|| AnalysisError::Replica {
             index: k,
             message: "the run directory has no accumulator states".into(),
@@ -108,7 +129,7 @@ impl Dataset {
             index: k,
             message: format!("only {} replicas", b.live.len()),
         })?;
-        b.tables(self.study(), Some(g))
+        b.tables(self.study(), Some(g), variants)
     }
 
     /// `f` on the full data with its delete-one-block jackknife standard error
@@ -129,6 +150,13 @@ impl Dataset {
     }
 }
 
+/// Whether the tables of the coarse-graining variants are made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Variants {
+    Read,
+    Skip,
+}
+
 /// The cases with the study's transition interval, at its base times only.
 fn study_data(study: &Study, cases: Vec<super::CaseData>) -> StudyData {
     let schedule = &study.schedule;
@@ -139,6 +167,7 @@ fn study_data(study: &Study, cases: Vec<super::CaseData>) -> StudyData {
     let mut data = StudyData {
         cases,
         dt: Some(schedule.dt()),
+        schedule_dt: None,
     };
     data.keep_base_times(Some(&base));
     data
@@ -156,8 +185,14 @@ impl Blocks {
         Blocks { states, live }
     }
 
-    /// Every case's tables, with block `left_out` removed.
-    fn tables(&self, study: &Study, left_out: Option<usize>) -> Result<StudyData, AnalysisError> {
+    /// Every case's tables (and its variants', unless skipped), with block `left_out`
+    /// removed.
+    fn tables(
+        &self,
+        study: &Study,
+        left_out: Option<usize>,
+        variants: Variants,
+    ) -> Result<StudyData, AnalysisError> {
         let ctx = study.table_context();
         let mut cases = Vec::with_capacity(study.cases.len());
         for (case, state) in study.cases.iter().zip(&self.states) {
@@ -166,7 +201,23 @@ impl Blocks {
                 Some(g) => replica_tables(&ctx, &state.blocks, g),
             };
             let tables: BTreeMap<TableId, Table> = list.into_iter().collect();
-            cases.push(case_from_tables(case, &tables)?);
+            let mut c = case_from_tables(case, &tables)?;
+            if variants == Variants::Read && !study.plan.variants().is_empty() {
+                let lists = match left_out {
+                    None => variant_tables(&ctx, &state.blocks),
+                    Some(g) => replica_variant_tables(&ctx, &state.blocks, g),
+                };
+                for (name, list) in lists {
+                    let Some(&variant) = study.plan.variants().iter().find(|v| v.name() == name)
+                    else {
+                        continue;
+                    };
+                    let tables: BTreeMap<TableId, Table> = list.into_iter().collect();
+                    let tables = case_from_tables(case, &tables)?;
+                    c.variants.push(VariantTables { variant, tables });
+                }
+            }
+            cases.push(c);
         }
         Ok(study_data(study, cases))
     }
@@ -179,6 +230,107 @@ mod tests {
     use granular_ensemble::config::Config;
     use granular_ensemble::rundir::{RunDir, Status, manifest};
     use granular_ensemble::study::ProgramInfo;
+
+    /// A small step study with every kind of coarse-graining variant, run into `dir`.
+    fn run_with_variants(dir: &Path) -> Study {
+        use granular_ensemble::driver::{Launch, run_new};
+        use granular_ensemble::run::Silent;
+        let text = "version = 1\n[system]\nn = 200\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
+                    delta = [0.05]\n[ensemble]\nrealizations = 4\nseed = 3\nblocks = 2\n\
+                    [observe]\ndt = 1.0\nboxes = 200\n\
+                    times = { kind = \"powers_of_two\", t_max = 16 }\n[observe.variants]\n\
+                    separator = [2]\ndt = [2.0]\nsuccessor = [\"centre_of_mass\"]\n\
+                    point_rates = true\n";
+        let study = Study::new(&Config::from_toml(text, "t.toml").unwrap(), program()).unwrap();
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let launch = Launch {
+            threads: 1,
+            shard: None,
+            checkpoint: std::time::Duration::from_secs(3600),
+            cancel: &cancel,
+        };
+        run_new(&study, dir, &launch, &Silent).unwrap();
+        study
+    }
+
+    fn program() -> ProgramInfo {
+        ProgramInfo {
+            name: "granular".into(),
+            version: "0".into(),
+            git_revision: "unknown".into(),
+            build: "test".into(),
+            toolchain: String::new(),
+        }
+    }
+
+    /// The variants are read for every case, from the states (full data and replicas)
+    /// and, the same, from `tables/<case>/variants/` without states; a study under one
+    /// variant takes that variant's tables and only them.
+    #[test]
+    fn variants_are_read_from_states_and_files_alike() {
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("run");
+        let study = run_with_variants(&dir);
+        let listed = study.plan.variants().to_vec();
+        assert_eq!(listed.len(), 4);
+        let set = Dataset::open(&dir).unwrap();
+        assert!(set.has_states());
+        assert_eq!(set.data.variants(), listed);
+        let case = &set.data.cases[0];
+        // tables hold NaN standard errors: compared as text
+        let text = |x: &dyn std::fmt::Debug| format!("{x:?}");
+        for v in &listed {
+            let own = case.variant_tables(*v).unwrap();
+            let under = &set.data.variant(*v).cases[0];
+            let name = v.name();
+            assert!(own.fragmentation.is_some(), "{name}");
+            assert_eq!(text(&under.fragmentation), text(&own.fragmentation), "{name}");
+            assert_eq!(text(&under.split_binned), text(&own.split_binned), "{name}");
+            assert!(text(&own.fragmentation) != text(&case.fragmentation), "{name}");
+            // only the separator variant has cluster tables of its own
+            assert_eq!(own.sigma.is_some(), v.clusters().is_some(), "{name}");
+            let sigma = if v.clusters().is_some() { own } else { case };
+            assert_eq!(text(&under.sigma), text(&sigma.sigma), "{name}");
+            assert_eq!(text(&under.energy), text(&case.energy), "{name}");
+        }
+        assert!(set.replica(0).unwrap().cases[0].variants.len() == listed.len());
+        assert!(set.nominal_replica(0).unwrap().cases[0].variants.is_empty());
+        // without states the same tables come from the files
+        std::fs::remove_dir_all(dir.join("state")).unwrap();
+        let files = Dataset::open(&dir).unwrap();
+        assert!(!files.has_states());
+        assert_eq!(text(&files.data.cases[0].variants), text(&case.variants));
+    }
+
+    /// A rate's abscissa is the middle of the span its row averages; its base time
+    /// stays `t`.
+    #[test]
+    fn a_rate_sits_at_the_middle_of_its_span() {
+        use crate::regime::series::{Qty, Source, series_from};
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("run");
+        run_with_variants(&dir);
+        let set = Dataset::open(&dir).unwrap();
+        let case = &set.data.cases[0];
+        let table = case.fragmentation.as_ref().unwrap();
+        let m = table.rows.iter().find(|r| r.t >= 4.0).unwrap().m;
+        let curve = series_from(case, Qty::Frag, Source::Exact(m));
+        let rows: Vec<_> = table.rows.iter().filter(|r| r.m == m).collect();
+        assert_eq!(curve.len(), rows.len());
+        let mut wider = 0;
+        for (s, r) in curve.iter().zip(&rows) {
+            let (from, to) = r.span.unwrap();
+            assert_eq!(from, r.t);
+            assert_eq!(s.x, 0.5 * (from + to));
+            wider += usize::from(to - from > 1.0);
+        }
+        // rows at t >= 2 average several unit intervals up to the next base time
+        assert!(wider > 0);
+        // the point rates' rows hold one interval: (t, t + dt)
+        let points = case.variant_tables(granular_observe::rates::Variant::PointRates);
+        let first = points.unwrap().fragmentation.as_ref().unwrap().rows[0];
+        assert_eq!(first.span, Some((first.t, first.t + 1.0)));
+    }
 
     /// Regression: read from the accumulator states, a tabulated case measured from a
     /// soft contact had no `delta` (its points do not say which contact they came

@@ -91,6 +91,7 @@ pub fn subset(data: &StudyData, names: &[String]) -> StudyData {
             .cloned()
             .collect(),
         dt: data.dt,
+        schedule_dt: data.schedule_dt,
     }
 }
 
@@ -122,6 +123,7 @@ mod tests {
         let data = StudyData {
             cases,
             dt: Some(1.0),
+            schedule_dt: None,
         };
         let f = families(&data);
         assert_eq!(f.len(), 2);

@@ -13,6 +13,7 @@
 //! | [`read`] | a case's typed tables from numeric tables (files or memory) |
 //! | [`dataset`] | [`Dataset`]: a run directory with its jackknife replicas |
 //! | [`families`] | families of cases that differ only in `delta` |
+//! | [`variants`] | the coarse-graining variants' tables; a study under one variant |
 //! | [`text`] | numbers as text (reports, family names) |
 //!
 //! A missing table file is not an error (the field is `None`, and the analyses that
@@ -32,6 +33,7 @@ pub mod families;
 pub mod read;
 pub mod tables;
 pub mod text;
+pub mod variants;
 
 use granular_core::restitution::Law;
 use granular_ensemble::config::ContactScale;
@@ -43,6 +45,7 @@ pub use tables::{
     BinRow, BinnedTable, Curve, Sample, SizeRow, SizeTable, TimeSeries, TransitionRow,
     TransitionTable, same,
 };
+pub use variants::VariantTables;
 
 use tables::distinct;
 
@@ -101,6 +104,9 @@ pub struct CaseData {
     /// Correlation functions, structure factors and their distributions
     /// ([`crate::data::correlations`]), for a study that measures them.
     pub correlations: Option<crate::data::correlations::CorrelationData>,
+    /// The tables of each coarse-graining variant the case was observed with
+    /// ([`variants`]), in the study's order.
+    pub variants: Vec<VariantTables>,
 }
 
 impl CaseData {
@@ -133,6 +139,7 @@ impl CaseData {
             aggregate_number: None,
             aggregate_number_binned: None,
             correlations: None,
+            variants: Vec::new(),
         }
     }
 
@@ -185,8 +192,12 @@ impl CaseData {
         distinct(all.into_iter())
     }
 
-    /// Keeps only the rows at times `keep` accepts, in every table.
+    /// Keeps only the rows at times `keep` accepts, in every table (a rate table's by
+    /// their base times), the variants' too.
     pub fn retain_times(&mut self, keep: &dyn Fn(f64) -> bool) {
+        for v in &mut self.variants {
+            v.tables.retain_times(keep);
+        }
         for s in [
             &mut self.energy,
             &mut self.collisions_total,
@@ -289,18 +300,29 @@ impl CaseData {
 pub struct StudyData {
     /// Cases in manifest order.
     pub cases: Vec<CaseData>,
-    /// The transition interval `dt`, if the manifest states it.
+    /// The transition interval `dt` of the rate tables, if the manifest states it.
     pub dt: Option<f64>,
+    /// The offset of the schedule's `t + dt` partners of the base times (the nominal
+    /// transition interval), when it differs from `dt` or is known apart from it (a
+    /// study under an interval variant, [`StudyData::variant`]); `None`: `dt`.
+    pub schedule_dt: Option<f64>,
 }
 
 impl StudyData {
+    /// The offset of the schedule's `t + dt` partners: [`StudyData::schedule_dt`], else
+    /// `dt`.
+    #[must_use]
+    pub fn partner_dt(&self) -> Option<f64> {
+        self.schedule_dt.or(self.dt)
+    }
+
     /// Drops every row at a time that is only a `t + dt` partner of a base time: the
     /// same realizations one time unit later are not a second independent point of a
     /// time series (the transition rates, at base times, already use them). With the
     /// schedule's base times given (sorted), every other time goes; without, a time `t` goes
     /// when `t - dt` is also a time and `dt < 0.1 t` (the partner of a base time).
     pub fn keep_base_times(&mut self, base: Option<&[f64]>) {
-        let dt = self.dt.unwrap_or(1.0);
+        let dt = self.partner_dt().unwrap_or(1.0);
         for c in &mut self.cases {
             let times = c.times();
             let keep = |t: f64| match base {
@@ -393,6 +415,7 @@ mod tests {
         let mut known = StudyData {
             cases: vec![c.clone()],
             dt: Some(1.0),
+            schedule_dt: None,
         };
         known.keep_base_times(Some(&base));
         let kept: Vec<f64> = known.cases[0].times();
@@ -402,6 +425,7 @@ mod tests {
         let mut guessed = StudyData {
             cases: vec![c],
             dt: Some(1.0),
+            schedule_dt: None,
         };
         guessed.keep_base_times(None);
         assert_eq!(guessed.cases[0].times().len(), base.len());

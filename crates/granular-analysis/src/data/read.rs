@@ -1,6 +1,7 @@
 //! A case's typed tables ([`CaseData`]) from numeric tables: the files a run wrote
-//! ([`case_from_files`]), or tables computed in memory from its accumulator states
-//! ([`case_from_tables`], full or a jackknife replica).
+//! ([`case_from_files`], a variant's: [`case_variant_from_files`]), or tables computed
+//! in memory from its accumulator states ([`case_from_tables`], full or a jackknife
+//! replica).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -10,7 +11,9 @@ use granular_ensemble::saved::SavedRun;
 use granular_observe::table::Table;
 use granular_observe::table_id::TableId;
 
-use super::{BinnedTable, CaseData, SizeTable, TimeSeries, TransitionTable};
+use granular_observe::rates::Variant;
+
+use super::{BinnedTable, CaseData, SizeTable, TimeSeries, TransitionTable, VariantTables};
 use crate::error::AnalysisError;
 
 /// Every known table of `case` as the run directory holds it (`tables/<case>/*.csv`).
@@ -19,6 +22,25 @@ pub fn case_from_files(run: &SavedRun, case: &Case) -> Result<CaseData, Analysis
         let table = run.table(case, id)?;
         Ok(table.map(|t| (t, run.table_path(case, id))))
     })
+}
+
+/// The tables of `case` under the coarse-graining variant `variant` as the run
+/// directory holds them (`tables/<case>/variants/<name>/*.csv`); `None` when it holds
+/// none of them.
+pub fn case_variant_from_files(
+    run: &SavedRun,
+    case: &Case,
+    variant: Variant,
+) -> Result<Option<VariantTables>, AnalysisError> {
+    let name = variant.name();
+    let tables = build_case(case, &|id| {
+        if !TableId::VARIANT.contains(&id) {
+            return Ok(None);
+        }
+        let table = run.variant_table(case, &name, id)?;
+        Ok(table.map(|t| (t, run.variant_table_path(case, &name, id))))
+    })?;
+    Ok((!tables.tables().is_empty()).then_some(VariantTables { variant, tables }))
 }
 
 /// A case from tables already in memory (e.g. a jackknife replica computed from the
@@ -80,5 +102,6 @@ fn build_case(case: &Case, get: &Source<'_>) -> Result<CaseData, AnalysisError> 
         })?,
         aggregate_number_binned: bt(T::AggregateNumberBinned)?,
         correlations: super::correlations::load(get)?,
+        variants: Vec::new(),
     })
 }

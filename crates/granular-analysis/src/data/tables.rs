@@ -4,7 +4,9 @@
 //! of `t`; a [`SizeTable`] holds a quantity of `(t, m)` such as `N(m,t)` or
 //! `<sigma>(m,t)`, a [`BinnedTable`] the same per logarithmic size bin, a
 //! [`TransitionTable`] the sparse rates `W(m -> m'; t)`. A table that lacks a column
-//! is an error naming the file.
+//! is an error naming the file. A rate table's row keeps its base time `t` and the span
+//! `t_from, t_to` its intervals cover; as a series in time it sits at the middle of
+//! that span ([`TimeAxis`]).
 //!
 //! ```
 //! use granular_analysis::data::tables::SizeTable;
@@ -65,7 +67,7 @@ pub struct TimeSeries {
 /// One row of a `t, m, mean, stderr, count` table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SizeRow {
-    /// Observation time.
+    /// Observation time (a rate table's base time).
     pub t: f64,
     /// Cluster size.
     pub m: f64,
@@ -75,6 +77,17 @@ pub struct SizeRow {
     pub stderr: f64,
     /// Samples behind it.
     pub count: f64,
+    /// A rate table's `(t_from, t_to)`: the span its row's intervals cover (`None`
+    /// for the other tables and for rate tables written before the spans were).
+    pub span: Option<(f64, f64)>,
+}
+
+impl SizeRow {
+    /// Where the row sits on a time axis ([`on_axis`]).
+    #[must_use]
+    pub fn time(&self, axis: TimeAxis) -> f64 {
+        on_axis(self.t, self.span, axis)
+    }
 }
 
 /// A quantity of time and exact cluster size: `N(m,t)`, `<sigma>(m,t)`, `<u_c^2>(m,t)`,
@@ -88,7 +101,7 @@ pub struct SizeTable {
 /// One row of a `*_binned.csv` table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BinRow {
-    /// Observation time.
+    /// Observation time (a rate table's base time).
     pub t: f64,
     /// Smallest size in the bin.
     pub m_lo: f64,
@@ -102,6 +115,16 @@ pub struct BinRow {
     pub stderr: f64,
     /// Samples behind it.
     pub count: f64,
+    /// A rate table's `(t_from, t_to)` ([`SizeRow::span`]).
+    pub span: Option<(f64, f64)>,
+}
+
+impl BinRow {
+    /// Where the row sits on a time axis ([`on_axis`]).
+    #[must_use]
+    pub fn time(&self, axis: TimeAxis) -> f64 {
+        on_axis(self.t, self.span, axis)
+    }
 }
 
 /// A quantity per logarithmic size bin.
@@ -114,11 +137,13 @@ pub struct BinnedTable {
 /// One row of `transitions.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitionRow {
-    /// Base time of the pair `(t, t + dt)`.
+    /// Base time of the row (its first interval starts there).
     pub t: f64,
+    /// `(t_from, t_to)`: the span the row's intervals cover ([`SizeRow::span`]).
+    pub span: Option<(f64, f64)>,
     /// Size at `t`.
     pub m: f64,
-    /// Size of the successor at `t + dt`.
+    /// Size of the successor an interval later.
     pub m_to: f64,
     /// Rate `W(m -> m_to; t)` per unit time.
     pub mean: f64,
@@ -133,6 +158,49 @@ pub struct TransitionRow {
 pub struct TransitionTable {
     /// Rows sorted by `t`, `m`, `m_to`.
     pub rows: Vec<TransitionRow>,
+}
+
+/// Where a row of a rate table sits on a time axis.
+///
+/// A rate row of base time `t` averages every interval `[t', t' + dt]` from `t` up to
+/// the next base time, which together cover `[t_from, t_to]`
+/// (`docs/run-directory.md`); as a function of time it belongs at the middle of that
+/// span. Its base time `t` pairs it with the other tables' rows at the same
+/// observation time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeAxis {
+    /// `(t_from + t_to) / 2`; `t` for a row without a span (other tables, or rate
+    /// tables written before the spans were).
+    Span,
+    /// The base time `t`.
+    Base,
+}
+
+/// A row's abscissa on `axis`: the middle of its span, or its time `t`.
+///
+/// ```
+/// use granular_analysis::data::tables::{TimeAxis, on_axis};
+/// assert_eq!(on_axis(16.0, Some((16.0, 18.0)), TimeAxis::Span), 17.0);
+/// assert_eq!(on_axis(16.0, Some((16.0, 18.0)), TimeAxis::Base), 16.0);
+/// assert_eq!(on_axis(16.0, None, TimeAxis::Span), 16.0);
+/// ```
+#[must_use]
+pub fn on_axis(t: f64, span: Option<(f64, f64)>, axis: TimeAxis) -> f64 {
+    match (axis, span) {
+        (TimeAxis::Span, Some((from, to))) if from.is_finite() && to.is_finite() => {
+            0.5 * (from + to)
+        }
+        _ => t,
+    }
+}
+
+/// The `t_from, t_to` columns of a rate table, when it has both.
+fn span_columns(table: &Table) -> Option<(usize, usize)> {
+    Some((table.column_index("t_from")?, table.column_index("t_to")?))
+}
+
+fn span_of(r: &[f64], cols: Option<(usize, usize)>) -> Option<(f64, f64)> {
+    cols.map(|(a, b)| (r[a], r[b]))
 }
 
 fn col(table: &Table, path: &Path, name: &str) -> Result<usize, AnalysisError> {
@@ -182,6 +250,7 @@ impl SizeTable {
         let mean = col(table, path, "mean")?;
         let se = col(table, path, "stderr")?;
         let n = col(table, path, "count")?;
+        let spans = span_columns(table);
         let mut rows: Vec<SizeRow> = table
             .rows
             .iter()
@@ -191,6 +260,7 @@ impl SizeTable {
                 mean: r[mean],
                 stderr: r[se],
                 count: r[n],
+                span: span_of(r, spans),
             })
             .collect();
         rows.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.m.total_cmp(&b.m)));
@@ -202,14 +272,21 @@ impl SizeTable {
         Self::from_table_with(table, path, "m")
     }
 
-    /// The time series at exact size `m` (`x = t`).
+    /// The time series at exact size `m` (`x = t`; for a rate table the middle of the
+    /// row's span, [`TimeAxis::Span`]).
     #[must_use]
     pub fn at_size(&self, m: f64) -> Curve {
+        self.at_size_on(m, TimeAxis::Span)
+    }
+
+    /// The time series at exact size `m` with `x` on `axis`.
+    #[must_use]
+    pub fn at_size_on(&self, m: f64, axis: TimeAxis) -> Curve {
         self.rows
             .iter()
             .filter(|r| same(r.m, m))
             .map(|r| Sample {
-                x: r.t,
+                x: r.time(axis),
                 mean: r.mean,
                 stderr: r.stderr,
                 count: r.count,
@@ -258,6 +335,7 @@ impl BinnedTable {
         let mean = col(table, path, "mean")?;
         let se = col(table, path, "stderr")?;
         let n = col(table, path, "count")?;
+        let spans = span_columns(table);
         let mut rows: Vec<BinRow> = table
             .rows
             .iter()
@@ -269,6 +347,7 @@ impl BinnedTable {
                 mean: r[mean],
                 stderr: r[se],
                 count: r[n],
+                span: span_of(r, spans),
             })
             .collect();
         rows.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.m_lo.total_cmp(&b.m_lo)));
@@ -291,14 +370,21 @@ impl BinnedTable {
             .collect()
     }
 
-    /// The time series of the bin that contains size `m` (`x = t`).
+    /// The time series of the bin that contains size `m` (`x = t`; for a rate table
+    /// the middle of the row's span, [`TimeAxis::Span`]).
     #[must_use]
     pub fn containing(&self, m: f64) -> Curve {
+        self.containing_on(m, TimeAxis::Span)
+    }
+
+    /// The time series of the bin that contains size `m` with `x` on `axis`.
+    #[must_use]
+    pub fn containing_on(&self, m: f64, axis: TimeAxis) -> Curve {
         self.rows
             .iter()
             .filter(|r| r.m_lo <= m && m <= r.m_hi)
             .map(|r| Sample {
-                x: r.t,
+                x: r.time(axis),
                 mean: r.mean,
                 stderr: r.stderr,
                 count: r.count,
@@ -322,7 +408,8 @@ fn bin_x(r: &BinRow) -> f64 {
 }
 
 impl TransitionTable {
-    /// Reads a `t, m, m_to, mean, stderr, count` table.
+    /// Reads a `t, m, m_to, mean, stderr, count` table (with `t_from, t_to` when it
+    /// has them).
     pub fn from_table(table: &Table, path: &Path) -> Result<Self, AnalysisError> {
         let t = col(table, path, "t")?;
         let m = col(table, path, "m")?;
@@ -330,11 +417,13 @@ impl TransitionTable {
         let mean = col(table, path, "mean")?;
         let se = col(table, path, "stderr")?;
         let n = col(table, path, "count")?;
+        let spans = span_columns(table);
         let rows = table
             .rows
             .iter()
             .map(|r| TransitionRow {
                 t: r[t],
+                span: span_of(r, spans),
                 m: r[m],
                 m_to: r[to],
                 mean: r[mean],
@@ -360,6 +449,7 @@ impl TransitionTable {
                     mean: gain,
                     stderr: f64::NAN,
                     count: r.count,
+                    span: r.span,
                 }),
             }
         }
@@ -385,4 +475,44 @@ pub(crate) fn distinct(values: impl Iterator<Item = f64>) -> Vec<f64> {
     out.sort_by(f64::total_cmp);
     out.dedup_by(|a, b| same(*a, *b));
     out
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    /// A rate row sits at the middle of the span it averages (on every table that
+    /// holds rates, and on `W_f` recomputed from the transitions); its base time stays
+    /// `t`; a table without the span keeps `t`.
+    #[test]
+    fn rates_sit_at_the_middle_of_their_spans() {
+        let path: &Path = "fragmentation.csv".as_ref();
+        let mut t = Table::new(&["t", "t_from", "t_to", "m", "mean", "stderr", "count"]);
+        t.push(vec![16.0, 16.0, 32.0, 19.0, 0.1, 0.01, 100.0]);
+        t.push(vec![32.0, 32.0, 33.0, 19.0, 0.2, 0.01, 100.0]);
+        let rates = SizeTable::from_table(&t, path).unwrap();
+        let xs = |c: Curve| c.iter().map(|s| s.x).collect::<Vec<_>>();
+        assert_eq!(xs(rates.at_size(19.0)), [24.0, 32.5]);
+        assert_eq!(xs(rates.at_size_on(19.0, TimeAxis::Base)), [16.0, 32.0]);
+        assert_eq!(rates.times(), [16.0, 32.0]);
+        let mut b = Table::new(&[
+            "t", "t_from", "t_to", "m_lo", "m_hi", "m_mean", "mean", "stderr", "count",
+        ]);
+        b.push(vec![16.0, 16.0, 20.0, 16.0, 22.0, 19.0, 0.1, 0.01, 100.0]);
+        let binned = BinnedTable::from_table(&b, path).unwrap();
+        assert_eq!(xs(binned.containing(19.0)), [18.0]);
+        assert_eq!(xs(binned.containing_on(19.0, TimeAxis::Base)), [16.0]);
+        let mut w = Table::new(&["t", "t_from", "t_to", "m", "m_to", "mean", "stderr", "count"]);
+        w.push(vec![16.0, 16.0, 18.0, 19.0, 7.0, 0.1, 0.01, 100.0]);
+        w.push(vec![16.0, 16.0, 18.0, 19.0, 19.0, 0.8, 0.01, 100.0]);
+        let frag = TransitionTable::from_table(&w, path).unwrap().fragmentation();
+        assert_eq!(xs(frag.at_size(19.0)), [17.0]);
+        // an older table without the span: the rate at its base time
+        let mut old = Table::new(&["t", "m", "mean", "stderr", "count"]);
+        old.push(vec![16.0, 19.0, 0.1, 0.01, 100.0]);
+        let old = SizeTable::from_table(&old, path).unwrap();
+        assert_eq!(old.rows[0].span, None);
+        assert_eq!(xs(old.at_size(19.0)), [16.0]);
+    }
 }

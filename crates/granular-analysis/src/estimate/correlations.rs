@@ -22,6 +22,7 @@
 //! why (on unit boxes the occupation field's `L` stays below one box before `t1`:
 //! its cusp and tail are then not measurable on the grid, which is the finding).
 
+use super::choices::{Choice, Knob};
 use super::claims::Claim;
 use super::id::{Declaration, EstimateId, paper};
 use super::id::{EstimateId as I, Key};
@@ -431,6 +432,13 @@ fn window_key(id: I, case: &CaseData, w: &Window) -> Key {
     Key::of_case(id, &format!("{}:{}", case.name, w.name))
 }
 
+/// A window before or after `t1` is bounded by the case's `t1` estimate.
+fn bound(d: &mut Draft, case: &CaseData, w: &Window) {
+    if w.name != "all" {
+        d.e.bounded_by(Key::of_case(I::T1, &case.name));
+    }
+}
+
 fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free: bool) {
     let how = if free {
         "of the fit C(r) = c - a r^alpha (c free: the r = 0 spike of a white-noise floor left out)"
@@ -451,12 +459,13 @@ fn cusp(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, free
         ),
     );
     d.e.symbol = format!("{} ({}, {})", id.symbol(), case.name, w.name);
+    bound(&mut d, case, w);
     let Ok(c) = tables(a.data, &case.name, field) else {
         d.skip(format!("{}: no {} table", case.name, field.name()));
         return a.finish(d);
     };
     let mut too_short = 0;
-    for t in times_in(c, w.lo, w.hi, a.data.dt) {
+    for t in times_in(c, w.lo, w.hi, a.data.partner_dt()) {
         let rows = c.at(t);
         let (Some(width), Some((l, _))) = (box_width(&rows), length(field, &rows)) else {
             continue;
@@ -567,6 +576,7 @@ fn tail(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, floo
         ),
     );
     d.e.symbol = format!("{} ({}, {})", id.symbol(), case.name, w.name);
+    bound(&mut d, case, w);
     let (Ok(c), Ok(s)) = (
         tables(a.data, &case.name, field),
         spectrum(a.data, &case.name, field),
@@ -574,7 +584,7 @@ fn tail(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, floo
         d.skip(format!("{}: no {} tables", case.name, field.name()));
         return a.finish(d);
     };
-    for t in times_in(c, w.lo, w.hi, a.data.dt) {
+    for t in times_in(c, w.lo, w.hi, a.data.partner_dt()) {
         let rows = c.at(t);
         let (Some(width), Some((l, _))) = (box_width(&rows), length(field, &rows)) else {
             continue;
@@ -678,6 +688,7 @@ fn breakdown_time(a: &mut Pass<'_>, name: &str, delta: f64) -> Option<(f64, Key,
         ),
     );
     d.e.symbol = format!("t_P(delta={delta})");
+    d.e.depends_on(Choice::Rule(Knob::BreakdownLevel));
     let width = tables(a.data, name, Field::Occupation)
         .ok()
         .and_then(|c| c.times().first().and_then(|&t| box_width(&c.at(t))));
@@ -799,6 +810,7 @@ mod tests {
         StudyData {
             cases: vec![case],
             dt: None,
+            schedule_dt: None,
         }
     }
 

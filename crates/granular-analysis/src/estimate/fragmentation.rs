@@ -5,6 +5,7 @@
 //! | --- | --- | --- |
 //! | `eta` | 1-D collapse over sizes of `W_f m^-eta` vs `t m^-c`, `c = x2/x1` | sizes `>= min_collapse_size`, the fragmentation regime `t >= t1(delta, m)`, points with `>= min_events` fragmentations |
 
+use super::choices::{Choice, Knob};
 use super::claims::Claim;
 use super::id::EstimateId as I;
 use super::id::{Declaration, EstimateId, paper};
@@ -60,6 +61,9 @@ fn eta(a: &mut Pass<'_>) {
         I::ETA,
         "1-D collapse over sizes (logarithmic bins, m >= min_collapse_size) of ln(W_f m^-eta) vs ln(t m^-c) with c = x2/x1 from the sigma collapse, eta in [-3, 3]; each curve in its fragmentation regime t >= t1(delta, m) (sigma(m) < delta^2 for good: where W_f rises), points with >= min_events fragmentations; per step case, combined",
     );
+    // the regions start at t1(delta, m); the points need min_events fragmentations
+    d.e.depends_on(Choice::Rule(Knob::CrossoverLevel));
+    d.e.depends_on(Choice::Rule(Knob::MinEvents));
     let Some(c) = a.get(I::X2_OVER_X1).cloned() else {
         return;
     };

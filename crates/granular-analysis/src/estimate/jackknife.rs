@@ -236,6 +236,8 @@ mod tests {
             paper: None,
             relation: None,
             inputs: inputs.iter().map(|i| Key::from(*i)).collect(),
+            reads: Vec::new(),
+            bounds: Vec::new(),
         }
     }
 

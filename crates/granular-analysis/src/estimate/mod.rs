@@ -62,6 +62,7 @@
 //! `analysis.json` pick it up from the [`Selection`] and the estimates.
 
 pub mod checks;
+pub mod choices;
 pub mod claims;
 pub mod correlations;
 pub mod crossovers;

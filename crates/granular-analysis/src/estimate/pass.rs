@@ -631,6 +631,7 @@ mod tests {
         let data = StudyData {
             cases: vec![case],
             dt: None,
+            schedule_dt: None,
         };
         let a = Pass::new(&data, &cfg);
         let (p, _) = a

@@ -1,17 +1,27 @@
-//! Systematic errors: how far an estimate moves when a rule that chooses its data is
-//! set to another reasonable value.
+//! Systematic errors: how far an estimate moves when a rule that chooses its data, or
+//! a coarse-graining choice that makes its data, is set to another reasonable value.
 //!
 //! Every estimate is made again on the full data under each [`VARIANTS`] entry, one
 //! knob at a time (fit-range rule, transient threshold, collapse span, size limits,
-//! the margins of the small-m and large-m regions), and the systematic error is the
-//! largest shift from the nominal value among the variants that give a value. The
-//! shifts include some statistical noise (different points enter), so the systematic
-//! error is, if anything, an overestimate. No variant is chosen by its result.
+//! the margins of the small-m and large-m regions), and on each coarse-graining
+//! variant the study measured ([`StudyData::variant`]: another cluster separator,
+//! transition interval, successor rule, or the rates at the observation times only).
+//! The systematic error is the largest shift from the nominal value among all of them
+//! that give a value; the record keeps the shift under every choice, rule and coarse
+//! graining apart ([`Shift`]). The shifts include some statistical noise (different
+//! points enter), so the systematic error is, if anything, an overestimate. No variant
+//! is chosen by its result. The coarse-graining variants need the full data only: one
+//! pass each, no replicas.
+//!
+//! An estimate that no variant moves says which choices it depends on that no variant
+//! varies ([`Systematic::unvaried`], from what its estimator reads:
+//! [`super::choices`]).
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::choices::{Choice, depends};
 use super::id::Key;
 use super::{Estimates, estimate_with};
 use crate::data::StudyData;
@@ -102,56 +112,132 @@ pub const VARIANTS: [Variant; 18] = [
     },
 ];
 
+/// What kind of alternative an estimate was made again under.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChoiceKind {
+    /// An alternative analysis rule ([`VARIANTS`]), on the same tables.
+    Rule,
+    /// A coarse-graining variant the study measured: other tables of the same
+    /// realizations.
+    CoarseGraining,
+}
+
+/// The shift of an estimate under one alternative.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Shift {
+    /// The alternative: a rule variant's description, or a coarse-graining variant's
+    /// name (`separator_2`, `dt_2`, ...).
+    pub choice: String,
+    /// Which kind it is.
+    pub kind: ChoiceKind,
+    /// Its value minus the nominal value.
+    pub shift: f64,
+}
+
 /// The systematic error of one estimate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Systematic {
     /// The estimate.
     pub id: Key,
-    /// The largest shift from the nominal value.
+    /// The largest shift from the nominal value (in magnitude).
     pub shift: Option<f64>,
     /// The variant that made it.
     pub by: Option<String>,
     /// Variants that gave a value.
     pub variants: usize,
+    /// The shift under every alternative that gave a value, rules first, then the
+    /// coarse-graining variants, each in its list's order.
+    pub shifts: Vec<Shift>,
+    /// The choices the estimate depends on that no variant varies.
+    pub unvaried: Vec<Choice>,
 }
 
-/// The systematic errors of the estimates `est` (made on `data` with `cfg`).
+impl Systematic {
+    /// The largest shift (in magnitude) of one kind, with its choice.
+    #[must_use]
+    pub fn largest(&self, kind: ChoiceKind) -> Option<&Shift> {
+        self.shifts
+            .iter()
+            .filter(|s| s.kind == kind)
+            .max_by(|a, b| a.shift.abs().total_cmp(&b.shift.abs()))
+    }
+}
+
+/// The values of every estimate under one alternative.
+struct Alternative {
+    choice: String,
+    kind: ChoiceKind,
+    values: BTreeMap<Key, f64>,
+}
+
+impl Alternative {
+    fn of(choice: String, kind: ChoiceKind, e: &Estimates) -> Self {
+        let values = (e.items.iter())
+            .filter_map(|x| Some((x.key.clone(), x.value?)))
+            .collect();
+        Alternative {
+            choice,
+            kind,
+            values,
+        }
+    }
+}
+
+/// The systematic errors of the estimates `est` (made on `data` with `cfg`): every
+/// estimate again under each rule variant and on each coarse-graining variant of
+/// `data`.
 #[must_use]
 pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> Vec<Systematic> {
-    let runs: Vec<(&str, Estimates)> = VARIANTS
+    let rules: Vec<AnalysisConfig> = VARIANTS
         .iter()
         .map(|v| {
             let mut c = cfg.clone();
             (v.apply)(&mut c);
-            (v.name, estimate_with(data, &c))
+            c
         })
         .collect();
-    let values: Vec<(&str, BTreeMap<Key, f64>)> = runs
+    let mut alts: Vec<Alternative> = VARIANTS
         .iter()
-        .map(|(n, e)| {
-            let m = e
-                .items
-                .iter()
-                .filter_map(|x| Some((x.key.clone(), x.value?)))
-                .collect();
-            (*n, m)
-        })
+        .zip(&rules)
+        .map(|(v, c)| Alternative::of(v.name.into(), ChoiceKind::Rule, &estimate_with(data, c)))
         .collect();
+    let coarse = data.variants();
+    alts.extend(coarse.iter().map(|v| {
+        let e = estimate_with(&data.variant(*v), cfg);
+        Alternative::of(v.name(), ChoiceKind::CoarseGraining, &e)
+    }));
+    let deps = depends(est);
     est.items
         .iter()
         .map(|e| {
-            let shifts: Vec<(f64, &str)> = values
+            let shifts: Vec<Shift> = alts
                 .iter()
-                .filter_map(|(n, m)| Some(((m.get(&e.key)? - e.value?).abs(), *n)))
-                .filter(|(d, _)| d.is_finite())
+                .filter_map(|a| {
+                    let shift = a.values.get(&e.key)? - e.value?;
+                    shift.is_finite().then(|| Shift {
+                        choice: a.choice.clone(),
+                        kind: a.kind,
+                        shift,
+                    })
+                })
                 .collect();
-            let max = shifts.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0));
+            let max = shifts
+                .iter()
+                .max_by(|a, b| a.shift.abs().total_cmp(&b.shift.abs()));
+            let unvaried = deps.get(&e.key).map_or_else(Vec::new, |d| {
+                (d.iter().copied())
+                    .filter(|c| !c.varied_by_rules(cfg, &rules) && !c.varied_by_data(&coarse))
+                    .collect()
+            });
             Systematic {
                 id: e.key.clone(),
-                shift: max.map(|m| m.0),
+                shift: max.map(|m| m.shift.abs()),
                 // a zero shift names no variant: none moved the estimate
-                by: max.filter(|m| m.0 > 0.0).map(|m| m.1.to_string()),
+                by: max.filter(|m| m.shift != 0.0).map(|m| m.choice.clone()),
                 variants: shifts.len(),
+                shifts,
+                unvaried,
             }
         })
         .collect()

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::choices::Choice;
 use super::id::{Key, PaperValue};
 use super::selection::Selection;
 use crate::data::same;
@@ -243,6 +244,12 @@ pub struct Estimate {
     pub relation: Option<String>,
     /// The estimates this one is computed from (derived quantities and checks).
     pub inputs: Vec<Key>,
+    /// Choices its estimator declares it depends on besides those its selection records
+    /// ([`super::choices`]): a regime rule that bounds its regions, say.
+    pub reads: Vec<Choice>,
+    /// Estimates whose values bound the regions it measures (not inputs: it does not
+    /// inherit their status); it depends on what they depend on.
+    pub bounds: Vec<Key>,
 }
 
 impl Estimate {
@@ -268,6 +275,22 @@ impl Estimate {
             paper: id.paper(),
             relation: None,
             inputs: Vec::new(),
+            reads: Vec::new(),
+            bounds: Vec::new(),
+        }
+    }
+
+    /// Declares a choice the estimate depends on that its selection does not record.
+    pub fn depends_on(&mut self, choice: Choice) {
+        if !self.reads.contains(&choice) {
+            self.reads.push(choice);
+        }
+    }
+
+    /// Declares an estimate whose value bounds the regions this one measures.
+    pub fn bounded_by(&mut self, key: Key) {
+        if !self.bounds.contains(&key) {
+            self.bounds.push(key);
         }
     }
 

@@ -145,7 +145,7 @@ impl Builder<'_> {
             a.title = format!("velocity cusp, {label}");
             b.title = format!("S_v collapse, {label}");
             if let Some((c, s)) = corr(case, Field::Velocity) {
-                let times: Vec<f64> = base_times(&c.times(), self.data.dt.unwrap_or(1.0))
+                let times: Vec<f64> = base_times(&c.times(), self.data.partner_dt().unwrap_or(1.0))
                     .into_iter()
                     .filter(|&t| t >= 8.0)
                     .collect();

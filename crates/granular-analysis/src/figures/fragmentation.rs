@@ -4,6 +4,7 @@
 use super::panel::{Figure, Legend, Panel};
 use super::{Builder, FigureInfo, NO_STEP, T_AXIS, figure, in_range, pts, reason, scaled};
 use crate::data::text::short;
+use crate::data::tables::TimeAxis;
 use crate::data::{CaseData, Curve, same};
 use crate::estimate::{EstimateId as I, Region};
 use crate::regime::series::{self, Qty, Source, size_series};
@@ -29,15 +30,22 @@ impl Builder<'_> {
     /// `W_f` at one size: the exact size as the paper plots it, unless it has fewer
     /// than three times with at least `min_events` fragmentations and the logarithmic
     /// bin containing it has more (fragmentations are rare: the bin's several sizes
-    /// are then the only estimate of the rate near `m`).
-    pub(crate) fn wf_points(&self, case: &CaseData, m: f64) -> Option<(Curve, Source)> {
+    /// are then the only estimate of the rate near `m`). A rate is drawn at the middle
+    /// of the span its row averages (`TimeAxis::Span`), or at its base time (`Base`)
+    /// beside a quantity observed at that time.
+    pub(crate) fn wf_points(
+        &self,
+        case: &CaseData,
+        m: f64,
+        axis: TimeAxis,
+    ) -> Option<(Curve, Source)> {
         let dt = self.data.dt.unwrap_or(1.0);
         let ev = self.cfg.min_events;
         let good = |c: &Curve| c.iter().filter(|s| s.mean * dt * s.count >= ev).count();
-        let exact = series::series_from(case, Qty::Frag, Source::Exact(m));
+        let exact = series::series_on(case, Qty::Frag, Source::Exact(m), axis);
         let binned = case.fragmentation_binned.as_ref().and_then(|b| {
             let r = b.rows.iter().find(|r| r.m_lo <= m && m <= r.m_hi)?;
-            Some((b.containing(m), Source::Bin(r.m_lo, r.m_hi)))
+            Some((b.containing_on(m, axis), Source::Bin(r.m_lo, r.m_hi)))
         });
         match binned {
             Some(b) if good(&exact) < 3 && good(&b.0) > good(&exact) => Some(b),
@@ -53,7 +61,7 @@ impl Builder<'_> {
         let ev = self.cfg.min_events;
         let mut p = Panel::new(&format!("W_f vs t, m = {m0}"), T_AXIS, "W_f  [1 / time]");
         for (i, (case, delta)) in self.cases.iter().enumerate() {
-            if let Some((cv, src)) = self.wf_points(case, m0) {
+            if let Some((cv, src)) = self.wf_points(case, m0, TimeAxis::Span) {
                 let enough: Vec<f64> = cv
                     .iter()
                     .filter(|s| s.mean * dt * s.count >= ev)
@@ -82,7 +90,8 @@ impl Builder<'_> {
         let mut inset = Panel::new("W_f and sigma", "t", "W_f, sigma");
         if let Some((case, delta)) = self.ref_case {
             inset.title = format!("W_f and sigma, delta = {delta}, m = {m0}");
-            if let Some((cv, _)) = self.wf_points(case, m0) {
+            // beside sigma at the same observation time: each rate at its base time
+            if let Some((cv, _)) = self.wf_points(case, m0, TimeAxis::Base) {
                 inset.all("W_f".into(), pts(&cv, mc), 0);
             }
             if let Some((cv, _)) = size_series(case, Qty::Sigma, m0, mc, 1) {
@@ -128,7 +137,7 @@ impl Builder<'_> {
         let regions = part.map_or_else(default_sizes, |p| p.regions.clone());
         let eta_c = part.and_then(|p| Some((p.value, p.get("c")?)));
         for (i, r) in regions.iter().enumerate() {
-            let Some((cv, src)) = self.wf_points(case, r.param) else {
+            let Some((cv, src)) = self.wf_points(case, r.param, TimeAxis::Span) else {
                 continue;
             };
             let m = r.param;

@@ -1,8 +1,9 @@
 //! `report.md`: first the paper's claims with their tests and verdicts, then the
-//! exponent table, crossovers, consistency checks, the components of every estimate,
-//! the methods and the figures. One function per section.
+//! exponent table, crossovers, consistency checks, which coarse-graining choice moves
+//! what, the components of every estimate, the methods and the figures. One function
+//! per section.
 
-use super::{AnalysisOutput, ClaimRow, Row, pm};
+use super::{AnalysisOutput, ClaimRow, MoveCell, Row, pm};
 use crate::data::text::short;
 use crate::estimate::jackknife::UncertaintyMethod;
 use crate::estimate::{EstimateId, Kind, Part, Status, Verdict};
@@ -90,6 +91,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     exponents(&mut md, out);
     crossovers(&mut md, out);
     checks(&mut md, out);
+    moves(&mut md, out);
     details(&mut md, out);
     methods(&mut md, out);
     figures(&mut md, out);
@@ -151,7 +153,7 @@ fn test_cell(c: &ClaimRow) -> String {
 
 fn claims(md: &mut Md, out: &AnalysisOutput) {
     md.para("## Does this run reproduce the paper?");
-    md.para("Each claim of the paper beside the paper's own test and the program's estimate. *Paper's test*: the collapse measure S (about 1 when the curves agree within their errors) with the exponents the paper's figure uses, on the curves and regions of the program's free collapse, beside the best S those curves allow and the distance between the two in standard deviations of the free collapse. *This run*: the free estimate ± its statistical error (jackknife over blocks of realizations) ± its systematic error (the largest shift under the alternative rules listed under *Methods*). *Verdict*: the distance to the paper's value in combined standard deviations (statistical, systematic and the paper's quoted error), agrees within 2; not testable when the data are too thin, with the reason.");
+    md.para("Each claim of the paper beside the paper's own test and the program's estimate. *Paper's test*: the collapse measure S (about 1 when the curves agree within their errors) with the exponents the paper's figure uses, on the curves and regions of the program's free collapse, beside the best S those curves allow and the distance between the two in standard deviations of the free collapse. *This run*: the free estimate ± its statistical error (jackknife over blocks of realizations) ± its systematic error (the largest shift under the alternative rules and coarse-graining variants listed under *Methods*). *Verdict*: the distance to the paper's value in combined standard deviations (statistical, systematic and the paper's quoted error), agrees within 2; not testable when the data are too thin, with the reason.");
     md.table(&[
         "claim",
         "figure",
@@ -189,7 +191,7 @@ fn claims(md: &mut Md, out: &AnalysisOutput) {
 fn exponents(md: &mut Md, out: &AnalysisOutput) {
     md.para("## Exponents");
     md.para(&format!(
-        "Uncertainties: {}; the systematic error (syst) is the largest shift under the alternative rules listed under *Methods*. *Determined* means the value is a result by the rules under *Methods*, not that it agrees with the paper (that is the last column); `unreliable` means a number came out but the data do not support it as a result (the reason is given below the table); `insufficient data` means no number.",
+        "Uncertainties: {}; the systematic error (syst) is the largest shift under the alternative rules and coarse-graining variants listed under *Methods*. *Determined* means the value is a result by the rules under *Methods*, not that it agrees with the paper (that is the last column); `unreliable` means a number came out but the data do not support it as a result (the reason is given below the table); `insufficient data` means no number.",
         out.uncertainty_method
     ));
     md.table(&[
@@ -272,6 +274,77 @@ fn checks(md: &mut Md, out: &AnalysisOutput) {
     md.line("");
 }
 
+/// What an estimate that no variant moves says about its systematic error.
+fn unmoved_text(unvaried: &[String]) -> String {
+    if unvaried.is_empty() {
+        "no rule or coarse-graining variant moves it; the variants vary every choice it is known to depend on".into()
+    } else {
+        format!(
+            "no rule or coarse-graining variant moves it; it depends on {}, which no variant varies",
+            unvaried.join(", ")
+        )
+    }
+}
+
+/// A shift in units of the statistical error (`+1.2σ`), or as a number without one.
+fn sigmas(c: Option<&MoveCell>) -> String {
+    match c {
+        Some(c) if c.shift == 0.0 => "0".into(),
+        Some(MoveCell {
+            sigmas: Some(x), ..
+        }) if x.abs() < 0.005 => format!("{x:+.1e}σ"),
+        Some(MoveCell {
+            sigmas: Some(x), ..
+        }) => format!("{x:+.2}σ"),
+        Some(c) => format!("{}{} (no stat. error)", if c.shift > 0.0 { "+" } else { "" }, short(c.shift)),
+        None => "—".into(),
+    }
+}
+
+fn moves(md: &mut Md, out: &AnalysisOutput) {
+    let t = &out.moves;
+    md.para("## Which choice moves what");
+    if t.choices.is_empty() {
+        md.para("No coarse-graining variants in this study (`[observe.variants]` in its configuration): the systematic errors come from the alternative rules alone.");
+    } else {
+        md.para("Every estimate that a coarse-graining variant moves: its shift (variant minus nominal) under each variant in units of its statistical error, the largest shift under an alternative rule, and the choice, rule or coarse graining, that moves it most (that shift is its systematic error). Variants are described under *Methods*.");
+        let mut head = vec!["quantity".to_string(), "this run".to_string()];
+        head.extend(t.choices.iter().map(|c| format!("`{}`", c.name)));
+        head.extend(["rules (largest)".to_string(), "moved most by".to_string()]);
+        md.table(&head.iter().map(String::as_str).collect::<Vec<_>>());
+        for r in &t.rows {
+            let mut cells = vec![md_escape(&r.symbol), pm(r.value, r.stat)];
+            cells.extend(r.coarse.iter().map(|c| sigmas(c.as_ref())));
+            cells.push(sigmas(r.rules.as_ref()));
+            cells.push(r.most.as_ref().map_or("—".into(), |m| {
+                format!("{} ({})", md_escape(&m.choice), sigmas(Some(m)))
+            }));
+            md.row(&cells);
+        }
+        md.line("");
+    }
+    if !t.rules_only.is_empty() {
+        let keys: Vec<String> = t.rules_only.iter().map(|k| format!("`{k}`")).collect();
+        md.para(&format!(
+            "Moved by alternative rules but by no coarse-graining variant: {}.",
+            keys.join(", ")
+        ));
+    }
+    if t.unmoved.is_empty() {
+        return;
+    }
+    md.para("Estimates no variant moves (a systematic error of exactly zero), with what they depend on that no variant varies:");
+    for u in &t.unmoved {
+        let text = if u.alternatives == 0 {
+            "no rule or coarse-graining variant gives a value: its systematic error is unknown".to_string()
+        } else {
+            unmoved_text(&u.unvaried)
+        };
+        md.line(&format!("- **{}** (`{}`): {}.", md_escape(&u.symbol), u.id, md_escape(&text)));
+    }
+    md.line("");
+}
+
 fn details(md: &mut Md, out: &AnalysisOutput) {
     md.para("## Details per estimate");
     md.line("Each estimate is combined from components (per case, per size, per fixed time). `q` is chi2/dof of a power-law fit or the collapse measure S at its minimum.");
@@ -294,8 +367,9 @@ fn details(md: &mut Md, out: &AnalysisOutput) {
             match &r.systematic_by {
                 Some(by) => md.line(&format!("Systematic: {} (largest shift: {by}).", short(y))),
                 None => md.line(&format!(
-                    "Systematic: {} (no alternative rule moves it).",
-                    short(y)
+                    "Systematic: {}: {}.",
+                    short(y),
+                    md_escape(&unmoved_text(&r.systematic_unvaried))
                 )),
             }
         }
@@ -344,11 +418,20 @@ fn methods(md: &mut Md, out: &AnalysisOutput) {
         md.line(line);
     }
     md.line("");
-    md.para("**Systematic errors.** Every estimate is made again on the full data with one rule at a time set to an alternative value; the systematic error is the largest shift from the nominal value:");
+    md.para("**Systematic errors.** Every estimate is made again on the full data with one rule at a time set to an alternative value, and on the tables of each coarse-graining variant the study measured in the same realizations; the systematic error is the largest shift from the nominal value. The rules:");
     for v in crate::estimate::systematic::VARIANTS {
         md.line(&format!("- {}", v.name));
     }
     md.line("");
+    if out.moves.choices.is_empty() {
+        md.para("The study measured no coarse-graining variants (`[observe.variants]`): the cluster separator, the transition interval, the successor rule and the rates' intervals are the nominal ones only, and enter no systematic error.");
+    } else {
+        md.para("The coarse-graining variants (each changes one choice; nominal in parentheses):");
+        for c in &out.moves.choices {
+            md.line(&format!("- `{}`: {}", c.name, md_escape(&c.description)));
+        }
+        md.line("");
+    }
     let c = &out.config;
     md.para(&format!(
         "Settings: reference sizes {:?} (m_ref = {}); a mean is used with at least {} samples behind it and a relative error of at most {}; compact when sigma/<u_c^2> < {}; sigma collapses up to {} t1; power-law windows of at least {} points whose local slopes agree within {} sigma + {} x max(|slope|, 0.5), unreliable below {} decade(s); collapses need {} overlapping points, curves of {} points, S <= {}; sizes in collapses over m from {} (small-m fits from {}), at least {}x apart, at most {}; small-m region m < min(m*/{}, m_x) with m_x where N falls below {} x the sticky-gas distribution, large-m region m > {} m*; W_f points need {} fragmentations; velocity cusp fitted to r = {} L_v; figures at delta = {} (Fig. 6: {}), fixed time {}.",
@@ -406,6 +489,8 @@ const METHODS: &[&str] = &[
     "- *Fragmentation products*, `m_x(t, delta)`: scanning up from the smallest size, where N(m,t) first falls below `excess_factor` times the exact sticky-gas aggregate distribution t^(-4/3) f(m/t^(2/3)) (computed from Frachebourg's solution, not fitted). Small-m distributions (tau, alpha, beta) use `small_m_min_size <= m < min(m*/small_m_margin, m_x)` (singletons excluded). At late times sigma falls below delta^2 even for clusters beyond the sticky mass scale whose numbers are still those of the sticky gas (independent of delta, as the paper observes in its Fig. 7b), so m* alone would put the sticky part of the distribution into the small-m region. The sticky curve only bounds the small-m region; the large-m collapse, which tests the sticky scaling, is not selected by agreement with it.",
     "",
     "**Points.** A mean enters a fit or a collapse only with `min_count` samples behind it and a relative standard error of at most `max_rel_err` (the standard error of ln y is stderr/mean, which is meaningless for worse-known means); a fragmentation rate only with `min_events` fragmentations seen. Only the schedule's base times enter anything: the `t + dt` partner of a base time (the same realizations one time unit later) serves the transition rates only.",
+    "",
+    "**Rates on a time axis.** A transition-rate row of base time t averages every interval [t', t' + dt] from t up to the next base time (at most `observe.rates.max_intervals`, 16 by default); its tables give the span [t_from, t_to] those intervals cover. Wherever a rate is a function of time (the W_f curves, the W_f collapse, the rise time t_f, Figs. 5 and 6) it sits at the middle of that span, (t_from + t_to)/2 (at t in tables without the span, from older runs); beside sigma at the same observation time (the inset of Fig. 5) it is drawn at its base time t, and rows are matched to the other tables by t.",
     "",
     "**Power-law fits.** Weighted least squares of ln y on ln x with weights (mean/stderr)^2; the slope error is scaled by the Birge ratio sqrt(chi2/dof) when it exceeds 1. *Fit-range rule*: inside the regime, among all windows of consecutive points (at least the minimum number), keep those whose two-point local slopes all agree with the window's fitted slope within k sigma plus a relative tolerance and whose chi2/dof passes 1 + 3 sqrt(2/dof), and (five points or more) whose quadratic term in (ln x, ln y) is within 3 standard errors of zero; the widest (in ln x) is used. For tau the window must start at one of the two smallest sizes; <u_c^2> is fitted over the last decade of its usable times (the paper's law holds \"at large t\"), without a window choice. A fit is *unreliable* when its window spans less than `min_decades` decades, when no window passes the chi2 test, or when its slope error exceeds max(25% of the slope, 0.1).",
     "",

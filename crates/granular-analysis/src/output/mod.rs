@@ -17,7 +17,7 @@ use crate::data::{CaseData, Dataset, StudyData};
 use crate::error::AnalysisError;
 use crate::estimate::claims;
 use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
-use crate::estimate::systematic::Systematic;
+use crate::estimate::systematic::{Shift, Systematic};
 use crate::estimate::{Estimates, Key, Kind, Part, Status, Verdict};
 use crate::regime::AnalysisConfig;
 
@@ -26,8 +26,10 @@ pub const FORMAT: &str = "granular-analysis/1";
 
 mod claims_table;
 mod markdown;
+mod moves_table;
 
 pub use claims_table::{ClaimRow, PaperTest, claims_rows};
+pub use moves_table::{CoarseVariant, MoveCell, MoveRow, MovesTable, Unmoved, moves_table};
 
 pub use markdown::report_markdown;
 
@@ -48,6 +50,8 @@ pub struct CaseSummary {
     pub t_max: Option<f64>,
     /// Realizations behind the tables (from the manifest), if known.
     pub realizations: Option<f64>,
+    /// The coarse-graining variants whose tables it has.
+    pub variants: Vec<String>,
 }
 
 /// One row of the exponent table.
@@ -91,11 +95,17 @@ pub struct Row {
     pub notes: Vec<String>,
     /// For checks: the relation.
     pub relation: Option<String>,
-    /// The largest shift of the estimate under the alternative rules
-    /// ([`crate::estimate::systematic`]).
+    /// The largest shift of the estimate under the alternative rules and the
+    /// coarse-graining variants ([`crate::estimate::systematic`]).
     pub systematic: Option<f64>,
-    /// The rule that made it.
+    /// The rule or coarse-graining variant that made it.
     pub systematic_by: Option<String>,
+    /// The shift under every alternative that gave a value: `(choice, kind, shift)`,
+    /// kind `rule` or `coarse_graining`.
+    pub systematic_shifts: Vec<Shift>,
+    /// The choices the estimate depends on that no variant varies
+    /// ([`crate::estimate::choices`]).
+    pub systematic_unvaried: Vec<String>,
     /// Against the paper's value (where it gives one): agrees, disagrees, not testable.
     pub verdict: Option<Verdict>,
 }
@@ -121,6 +131,8 @@ pub struct AnalysisOutput {
     pub claims: Vec<ClaimRow>,
     /// Exponents, crossovers and checks.
     pub rows: Vec<Row>,
+    /// Which coarse-graining choice moves which estimate.
+    pub moves: MovesTable,
     /// Figure files `granular figures` writes, relative to the run directory.
     pub figures: Vec<String>,
     /// Remarks.
@@ -185,6 +197,7 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
                 _ => Vec::new(),
             };
             let realizations = run.entry(&c.name).map(|e| e.realizations_done as f64);
+            let variants = c.variants.iter().map(|v| v.variant.name()).collect();
             CaseSummary {
                 name: c.name.clone(),
                 law: LawSummary::of(c),
@@ -193,6 +206,7 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
                 t_min: times.iter().copied().reduce(f64::min),
                 t_max: times.iter().copied().reduce(f64::max),
                 realizations,
+                variants,
             }
         })
         .collect()
@@ -241,6 +255,10 @@ pub fn assemble(
                 relation: e.relation.clone(),
                 systematic,
                 systematic_by: sy.and_then(|s| s.by.clone()),
+                systematic_shifts: sy.map_or_else(Vec::new, |s| s.shifts.clone()),
+                systematic_unvaried: sy.map_or_else(Vec::new, |s| {
+                    s.unvaried.iter().map(|c| c.label(&est.config)).collect()
+                }),
                 verdict,
             }
         })
@@ -254,6 +272,15 @@ pub fn assemble(
         "fit-based: weighted least squares on the tables' stderr (Birge-scaled), collapse errors from the curvature of the collapse measure; no jackknife replicas were given, so correlations between times, sizes and cases are ignored".to_string()
     };
     let claims = claims_rows(&rows);
+    let coarse = data
+        .variants()
+        .into_iter()
+        .map(|v| CoarseVariant {
+            name: v.name(),
+            description: crate::data::variants::describe(v, data.dt),
+        })
+        .collect();
+    let moves = moves_table(&rows, coarse);
     let cases = summarize(data, run);
     let warnings = warnings(&cases, run.manifest().status, est.config.min_count);
     AnalysisOutput {
@@ -266,6 +293,7 @@ pub fn assemble(
         config: est.config.clone(),
         claims,
         rows,
+        moves,
         figures: crate::figures::catalog()
             .iter()
             .map(|f| format!("figures/{}.png", f.name))

@@ -239,6 +239,7 @@ mod tests {
                     mean: n,
                     stderr: 0.01 * n,
                     count: 1000.0,
+                    span: None,
                 }
             })
             .collect();

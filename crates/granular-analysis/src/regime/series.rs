@@ -10,6 +10,7 @@ use std::borrow::Cow;
 
 use serde::Serialize;
 
+use crate::data::tables::TimeAxis;
 use crate::data::{BinnedTable, CaseData, Curve, Sample, SizeTable, same};
 use crate::fit::{self, LogPoint};
 use crate::regime::AnalysisConfig;
@@ -72,12 +73,21 @@ pub(crate) fn tables(
     }
 }
 
-/// The time series of a per-size quantity at size `m` from a given source.
+/// The time series of a per-size quantity at size `m` from a given source (a rate at
+/// the middle of the span its row averages, [`TimeAxis::Span`]).
 pub fn series_from(case: &CaseData, q: Qty, src: Source) -> Curve {
+    series_on(case, q, src, TimeAxis::Span)
+}
+
+/// [`series_from`] with the abscissa of a rate on `axis` (the other quantities are at
+/// their observation times on either).
+pub fn series_on(case: &CaseData, q: Qty, src: Source, axis: TimeAxis) -> Curve {
     let (exact, binned) = tables(case, q);
     match src {
-        Source::Exact(m) => exact.map(|t| t.at_size(m)).unwrap_or_default(),
-        Source::Bin(lo, _) => binned.map(|b| b.containing(lo)).unwrap_or_default(),
+        Source::Exact(m) => exact.map(|t| t.at_size_on(m, axis)).unwrap_or_default(),
+        Source::Bin(lo, _) => binned
+            .map(|b| b.containing_on(lo, axis))
+            .unwrap_or_default(),
     }
 }
 

@@ -134,11 +134,17 @@ fn case_name(delta: f64) -> String {
 /// The typed manifest of a synthetic step-law study with these deltas, observed at
 /// `t = 1, 2, 4, ..., 2^k_max` (and `t + 1`), every case complete with `realizations`.
 pub fn manifest(deltas: &[f64], k_max: i32, realizations: u64) -> Manifest {
+    manifest_with(deltas, k_max, realizations, "")
+}
+
+/// [`manifest`] with `extra` appended to the configuration (after `[observe]`: its
+/// keys or later tables, `[observe.variants]` say).
+pub fn manifest_with(deltas: &[f64], k_max: i32, realizations: u64, extra: &str) -> Manifest {
     let list: Vec<String> = deltas.iter().map(|d| format!("{d}")).collect();
     let text = format!(
         "version = 1\nname = \"synthetic\"\n[system]\nn = 20000\n[dynamics]\nlaw = \"step\"\n\
          r0 = 0.1\ndelta = [{}]\n[ensemble]\nrealizations = {realizations}\nseed = 1\n\
-         [observe]\ntimes = {{ kind = \"powers_of_two\", t_max = {} }}\ndt = 1.0\n",
+         [observe]\ntimes = {{ kind = \"powers_of_two\", t_max = {} }}\ndt = 1.0\n{extra}",
         list.join(", "),
         2f64.powi(k_max)
     );
