@@ -306,7 +306,6 @@ mod tests {
     /// stays `t`.
     #[test]
     fn a_rate_sits_at_the_middle_of_its_span() {
-        use crate::regime::series::{Qty, Source, series_from};
         let root = tempfile::tempdir().unwrap();
         let dir = root.path().join("run");
         run_with_variants(&dir);
@@ -314,7 +313,7 @@ mod tests {
         let case = &set.data.cases[0];
         let table = case.fragmentation.as_ref().unwrap();
         let m = table.rows.iter().find(|r| r.t >= 4.0).unwrap().m;
-        let curve = series_from(case, Qty::Frag, Source::Exact(m));
+        let curve = table.at_size(m);
         let rows: Vec<_> = table.rows.iter().filter(|r| r.m == m).collect();
         assert_eq!(curve.len(), rows.len());
         let mut wider = 0;

@@ -30,7 +30,7 @@ use super::selection::{CollapseSpec, CurveRef, Measure, Pick, Rule, Term};
 use super::types::Estimates;
 use crate::data::text::short;
 use crate::data::variants::Coarsening;
-use crate::regime::AnalysisConfig;
+use crate::regime::{AnalysisConfig, RiseRule, T1Rule};
 use crate::regime::series::{Qty, Source};
 use granular_observe::rates::Variant;
 
@@ -41,14 +41,14 @@ use granular_observe::rates::Variant;
 pub enum Knob {
     /// The reference size `m_ref` (`reference_sizes`) a curve or a crossing is taken at.
     ReferenceSize,
-    /// The level of `t1`: `sigma(m) < delta^2` for good (a constant of
-    /// `regime::rules`).
-    CrossoverLevel,
+    /// The definition of `t1`: where `sigma(m)` stays below `t1_level delta^2`, or
+    /// the knee of `sigma` (`t1_level`, `t1_rule`).
+    CrossoverRule,
     /// Compact clusters, `sigma / <u_c^2> < coherence_ratio` (`t_c`).
     CoherenceRatio,
-    /// The level of the rise of `W_f`: the geometric mean of its minimum and its later
-    /// maximum (a constant of `regime::rise_time`).
-    RiseLevel,
+    /// The definition of the rise time `t_f` of `W_f`: its onset (the minimum) or its
+    /// midpoint (`rise_rule`).
+    RiseRule,
     /// Fewest fragmentations behind a `W_f` (`min_events`).
     MinEvents,
     /// The points a mean enters with (`min_count`, `max_rel_err`).
@@ -69,7 +69,9 @@ impl Knob {
     pub fn fields(self) -> &'static [&'static str] {
         match self {
             Knob::ReferenceSize => &["reference_sizes"],
-            Knob::CrossoverLevel | Knob::RiseLevel | Knob::BreakdownLevel => &[],
+            Knob::CrossoverRule => &["t1_level", "t1_rule"],
+            Knob::RiseRule => &["rise_rule"],
+            Knob::BreakdownLevel => &[],
             Knob::CoherenceRatio => &["coherence_ratio"],
             Knob::MinEvents => &["min_events"],
             Knob::PointThresholds => &["min_count", "max_rel_err"],
@@ -83,15 +85,23 @@ impl Knob {
     pub fn label(self, cfg: &AnalysisConfig) -> String {
         match self {
             Knob::ReferenceSize => format!("the reference size m_ref = {}", short(cfg.m_ref())),
-            Knob::CrossoverLevel => "the delta^2 level of t1 (sigma < delta^2 for good)".into(),
+            Knob::CrossoverRule => match cfg.t1_rule {
+                T1Rule::Threshold => format!(
+                    "the definition of t1 (sigma < {} delta^2 for good)",
+                    short(cfg.t1_level)
+                ),
+                T1Rule::Knee => "the definition of t1 (the knee of sigma)".into(),
+            },
             Knob::CoherenceRatio => format!(
                 "the compactness threshold sigma/<u_c^2> < {}",
                 short(cfg.coherence_ratio)
             ),
-            Knob::RiseLevel => {
-                "the level of the rise of W_f (the geometric mean of its minimum and maximum)"
-                    .into()
-            }
+            Knob::RiseRule => match cfg.rise_rule {
+                RiseRule::Onset => "the definition of t_f (the onset of the rise of W_f)".into(),
+                RiseRule::Midpoint => {
+                    "the definition of t_f (the midpoint of the rise of W_f)".into()
+                }
+            },
             Knob::MinEvents => format!(
                 "the {} fragmentations a W_f point needs",
                 short(cfg.min_events)
@@ -238,7 +248,7 @@ fn measure_reads(m: &Measure, cfg: &AnalysisConfig, out: &mut BTreeSet<Choice>) 
         }
         Measure::Rise { pick } => {
             single(pick, out);
-            rule(&[Knob::RiseLevel, Knob::MinEvents], out);
+            rule(&[Knob::RiseRule, Knob::MinEvents], out);
         }
         Measure::Quality { spec } | Measure::Collapse { spec, .. } => {
             return collapse_reads(spec, out);
@@ -247,7 +257,7 @@ fn measure_reads(m: &Measure, cfg: &AnalysisConfig, out: &mut BTreeSet<Choice>) 
             let q = if matches!(m, Measure::Coherence { .. }) {
                 Knob::CoherenceRatio
             } else {
-                Knob::CrossoverLevel
+                Knob::CrossoverRule
             };
             rule(&[q, Knob::ReferenceSize, Knob::PointThresholds], out);
             out.extend(CLUSTERS.iter().map(|c| Choice::CoarseGraining(*c)));

@@ -23,6 +23,10 @@ def simulate(
     seed: Optional[int] = ...,
     realization: Optional[int] = ...,
     engine: Optional[str] = ...,
+    soft_a: Optional[float] = ...,
+    contact_time: Optional[float] = ...,
+    diameter: Optional[float] = ...,
+    steps_per_contact: Optional[float] = ...,
     snapshots: Optional[bool] = ...,
 ) -> Dict[str, Any]: ...
 
@@ -40,6 +44,10 @@ class System:
         seed: Optional[int] = ...,
         realization: Optional[int] = ...,
         engine: Optional[str] = ...,
+        soft_a: Optional[float] = ...,
+        contact_time: Optional[float] = ...,
+        diameter: Optional[float] = ...,
+        steps_per_contact: Optional[float] = ...,
         boxes: Optional[int] = ...,
     ) -> None: ...
     def advance(self, t: float) -> None: ...
@@ -86,4 +94,18 @@ def load(dir: str) -> Tuple[str, List[Tuple[str, str, List[Tuple[str, List[str],
 def analyze(dir: str, progress: bool) -> str: ...
 def figures(dir: str) -> List[str]: ...
 def presets() -> List[Tuple[str, str]]: ...
+def status(dirs: List[str]) -> str: ...
+def bench(
+    *,
+    projection: Optional[bool] = ...,
+    quick: Optional[bool] = ...,
+    t_max: Optional[float] = ...,
+    preset: Optional[str] = ...,
+    config: Optional[str] = ...,
+    engines: Optional[List[str]] = ...,
+    phase_at: Optional[List[float]] = ...,
+    repeats: Optional[int] = ...,
+    wall: Optional[bool] = ...,
+    progress: Optional[bool] = ...,
+) -> str: ...
 def defaults() -> Dict[str, Any]: ...
