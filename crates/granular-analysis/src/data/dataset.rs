@@ -284,9 +284,16 @@ mod tests {
             let under = &set.data.variant(*v).cases[0];
             let name = v.name();
             assert!(own.fragmentation.is_some(), "{name}");
-            assert_eq!(text(&under.fragmentation), text(&own.fragmentation), "{name}");
+            assert_eq!(
+                text(&under.fragmentation),
+                text(&own.fragmentation),
+                "{name}"
+            );
             assert_eq!(text(&under.split_binned), text(&own.split_binned), "{name}");
-            assert!(text(&own.fragmentation) != text(&case.fragmentation), "{name}");
+            assert!(
+                text(&own.fragmentation) != text(&case.fragmentation),
+                "{name}"
+            );
             // only the separator variant has cluster tables of its own
             assert_eq!(own.sigma.is_some(), v.clusters().is_some(), "{name}");
             let sigma = if v.clusters().is_some() { own } else { case };

@@ -503,10 +503,14 @@ mod tests {
         let binned = BinnedTable::from_table(&b, path).unwrap();
         assert_eq!(xs(binned.containing(19.0)), [18.0]);
         assert_eq!(xs(binned.containing_on(19.0, TimeAxis::Base)), [16.0]);
-        let mut w = Table::new(&["t", "t_from", "t_to", "m", "m_to", "mean", "stderr", "count"]);
+        let mut w = Table::new(&[
+            "t", "t_from", "t_to", "m", "m_to", "mean", "stderr", "count",
+        ]);
         w.push(vec![16.0, 16.0, 18.0, 19.0, 7.0, 0.1, 0.01, 100.0]);
         w.push(vec![16.0, 16.0, 18.0, 19.0, 19.0, 0.8, 0.01, 100.0]);
-        let frag = TransitionTable::from_table(&w, path).unwrap().fragmentation();
+        let frag = TransitionTable::from_table(&w, path)
+            .unwrap()
+            .fragmentation();
         assert_eq!(xs(frag.at_size(19.0)), [17.0]);
         // an older table without the span: the rate at its base time
         let mut old = Table::new(&["t", "m", "mean", "stderr", "count"]);

@@ -30,8 +30,8 @@ use super::selection::{CollapseSpec, CurveRef, Measure, Pick, Rule, Term};
 use super::types::Estimates;
 use crate::data::text::short;
 use crate::data::variants::Coarsening;
-use crate::regime::{AnalysisConfig, RiseRule, T1Rule};
 use crate::regime::series::{Qty, Source};
+use crate::regime::{AnalysisConfig, RiseRule, T1Rule};
 use granular_observe::rates::Variant;
 
 /// An analysis rule an estimate depends on: a knob of [`AnalysisConfig`], or a
@@ -224,7 +224,8 @@ fn at_reference(pick: &Pick, cfg: &AnalysisConfig) -> bool {
 
 /// The choices one measurement reads, and the estimates it takes values from.
 fn measure_reads(m: &Measure, cfg: &AnalysisConfig, out: &mut BTreeSet<Choice>) -> Vec<Key> {
-    let rule = |k: &[Knob], out: &mut BTreeSet<Choice>| out.extend(k.iter().map(|k| Choice::Rule(*k)));
+    let rule =
+        |k: &[Knob], out: &mut BTreeSet<Choice>| out.extend(k.iter().map(|k| Choice::Rule(*k)));
     let single = |p: &Pick, out: &mut BTreeSet<Choice>| {
         curve_reads(&p.curve, out);
         rule(&[Knob::PointThresholds], out);

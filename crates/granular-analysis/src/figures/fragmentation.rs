@@ -3,8 +3,8 @@
 
 use super::panel::{Figure, Legend, Panel};
 use super::{Builder, FigureInfo, NO_STEP, T_AXIS, figure, in_range, pts, reason, scaled};
-use crate::data::text::short;
 use crate::data::tables::TimeAxis;
+use crate::data::text::short;
 use crate::data::{CaseData, Curve, same};
 use crate::estimate::{EstimateId as I, Region};
 use crate::regime::series::{self, Qty, Source, size_series};
