@@ -126,15 +126,16 @@ impl CaseData {
 
     /// The case under `variant`: its rate tables replaced by the variant's, and for a
     /// separator variant its cluster tables too; the rest (energy, collisions,
-    /// aggregates, correlations) as they are. A case without the variant stays as it
-    /// is. The result has no variants of its own.
+    /// aggregates, correlations) as they are. A case the variant was not measured on
+    /// has none of the tables the variant would replace (not the nominal ones: an
+    /// estimate on them would show no shift where nothing was measured). The result
+    /// has no variants of its own.
     #[must_use]
     pub fn with_variant(&self, variant: Variant) -> CaseData {
         let mut c = self.clone();
         c.variants = Vec::new();
-        let Some(v) = self.variant_tables(variant) else {
-            return c;
-        };
+        let empty = CaseData::empty(&self.name, self.law);
+        let v = self.variant_tables(variant).unwrap_or(&empty);
         c.transitions.clone_from(&v.transitions);
         c.fragmentation.clone_from(&v.fragmentation);
         c.split.clone_from(&v.split);
@@ -296,9 +297,10 @@ mod tests {
         assert_eq!(mean(&c.sigma), Some(1.0));
         assert_eq!(level(&c.cluster_count), Some(1.0));
         assert_eq!((d.dt, d.schedule_dt), (Some(4.0), Some(1.0)));
-        // a variant the case was not observed with leaves it as it is
+        // a variant the case was not measured with: no rates, not the nominal ones
         let none = data.variant(Variant::PointRates);
-        assert_eq!(mean(&none.cases[0].fragmentation), Some(1.0));
+        assert_eq!(mean(&none.cases[0].fragmentation), None);
+        assert_eq!(mean(&none.cases[0].sigma), Some(1.0));
         assert!(none.cases[0].variants.is_empty());
     }
 }
