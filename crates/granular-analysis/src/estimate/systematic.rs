@@ -174,7 +174,9 @@ pub struct Systematic {
     /// The shift under every alternative that gave a value, rules first, then the
     /// coarse-graining variants, each in its list's order.
     pub shifts: Vec<Shift>,
-    /// The choices the estimate depends on that no variant varies.
+    /// Every choice the estimate depends on ([`super::choices::depends`]).
+    pub depends: Vec<Choice>,
+    /// The choices of [`Systematic::depends`] that no variant varies.
     pub unvaried: Vec<Choice>,
 }
 
@@ -250,11 +252,12 @@ pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> V
             let max = shifts
                 .iter()
                 .max_by(|a, b| a.shift.abs().total_cmp(&b.shift.abs()));
-            let unvaried = deps.get(&e.key).map_or_else(Vec::new, |d| {
-                (d.iter().copied())
-                    .filter(|c| !c.varied_by_rules(cfg, &rules) && !c.varied_by_data(&coarse))
-                    .collect()
-            });
+            let depends: Vec<Choice> = deps
+                .get(&e.key)
+                .map_or_else(Vec::new, |d| d.iter().copied().collect());
+            let unvaried = (depends.iter().copied())
+                .filter(|c| !c.varied_by_rules(cfg, &rules) && !c.varied_by_data(&coarse))
+                .collect();
             Systematic {
                 id: e.key.clone(),
                 shift: max.map(|m| m.shift.abs()),
@@ -262,6 +265,7 @@ pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> V
                 by: max.filter(|m| m.shift != 0.0).map(|m| m.choice.clone()),
                 variants: shifts.len(),
                 shifts,
+                depends,
                 unvaried,
             }
         })

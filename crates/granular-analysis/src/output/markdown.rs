@@ -3,7 +3,7 @@
 //! what, the components of every estimate, the methods and the figures. One function
 //! per section.
 
-use super::{AnalysisOutput, ClaimRow, MoveCell, Row, pm};
+use super::{AnalysisOutput, ClaimRow, CoarseVariant, MoveCell, Row, pm};
 use crate::data::text::short;
 use crate::estimate::jackknife::UncertaintyMethod;
 use crate::estimate::{EstimateId, Kind, Part, Status, Verdict};
@@ -280,20 +280,36 @@ fn checks(md: &mut Md, out: &AnalysisOutput) {
     md.line("");
 }
 
-/// What an estimate that no variant moves says about its systematic error.
-fn unmoved_text(unvaried: &[String]) -> String {
-    if unvaried.is_empty() {
-        "no rule or coarse-graining variant moves it; the variants vary every choice it is known to depend on".into()
-    } else {
-        format!(
-            "no rule or coarse-graining variant moves it; it depends on {}, which no variant varies",
-            unvaried.join(", ")
-        )
+/// What an estimate that no variant moves says about its systematic error: the choices
+/// it depends on, those no variant varies apart.
+fn unmoved_text(depends: &[String], unvaried: &[String]) -> String {
+    let varied: Vec<&str> = (depends.iter())
+        .filter(|d| !unvaried.contains(d))
+        .map(String::as_str)
+        .collect();
+    let mut text = "no rule or coarse-graining variant moves it".to_string();
+    if !varied.is_empty() {
+        text += &format!(
+            "; the variants vary {} without moving it",
+            varied.join(", ")
+        );
     }
+    if unvaried.is_empty() {
+        if depends.is_empty() {
+            text += "; the choices it depends on are not known to the analysis";
+        }
+    } else {
+        text += &format!(
+            "; it depends on {}, which no variant varies",
+            unvaried.join(", ")
+        );
+    }
+    text
 }
 
-/// A shift in units of the statistical error (`+1.2σ`), or as a number without one.
-fn sigmas(c: Option<&MoveCell>) -> String {
+/// A shift in units of the statistical error (`+1.2σ`), or as a number without one;
+/// `none` where there is no shift.
+fn sigmas(c: Option<&MoveCell>, none: &str) -> String {
     match c {
         Some(c) if c.shift == 0.0 => "0".into(),
         Some(MoveCell {
@@ -302,9 +318,25 @@ fn sigmas(c: Option<&MoveCell>) -> String {
         Some(MoveCell {
             sigmas: Some(x), ..
         }) => format!("{x:+.2}σ"),
-        Some(c) => format!("{}{} (no stat. error)", if c.shift > 0.0 { "+" } else { "" }, short(c.shift)),
-        None => "—".into(),
+        Some(c) => format!(
+            "{}{} (no stat. error)",
+            if c.shift > 0.0 { "+" } else { "" },
+            short(c.shift)
+        ),
+        None => none.into(),
     }
+}
+
+/// A cell of a variant's column: no value under a measured variant, not measured.
+fn variant_cell(c: Option<&MoveCell>, v: &CoarseVariant) -> String {
+    sigmas(
+        c,
+        if v.measured {
+            "no value"
+        } else {
+            "not measured"
+        },
+    )
 }
 
 fn moves(md: &mut Md, out: &AnalysisOutput) {
@@ -313,17 +345,18 @@ fn moves(md: &mut Md, out: &AnalysisOutput) {
     if t.choices.is_empty() {
         md.para("No coarse-graining variants in this study (`[observe.variants]` in its configuration): the systematic errors come from the alternative rules alone.");
     } else {
-        md.para("Every estimate that a coarse-graining variant moves: its shift (variant minus nominal) under each variant in units of its statistical error, the largest shift under an alternative rule, and the choice, rule or coarse graining, that moves it most (that shift is its systematic error). Variants are described under *Methods*.");
+        md.para("Every estimate that a coarse-graining variant moves: its shift (variant minus nominal) under each variant in units of its statistical error, the largest shift under an alternative rule, and the choice, rule or coarse graining, that moves it most (that shift is its systematic error). *no value*: the estimate has no value on the variant's tables; *not measured*: the run has no tables of the variant. Variants are described under *Methods*.");
         let mut head = vec!["quantity".to_string(), "this run".to_string()];
         head.extend(t.choices.iter().map(|c| format!("`{}`", c.name)));
         head.extend(["rules (largest)".to_string(), "moved most by".to_string()]);
         md.table(&head.iter().map(String::as_str).collect::<Vec<_>>());
         for r in &t.rows {
             let mut cells = vec![md_escape(&r.symbol), pm(r.value, r.stat)];
-            cells.extend(r.coarse.iter().map(|c| sigmas(c.as_ref())));
-            cells.push(sigmas(r.rules.as_ref()));
+            let coarse = r.coarse.iter().zip(&t.choices);
+            cells.extend(coarse.map(|(c, v)| variant_cell(c.as_ref(), v)));
+            cells.push(sigmas(r.rules.as_ref(), "—"));
             cells.push(r.most.as_ref().map_or("—".into(), |m| {
-                format!("{} ({})", md_escape(&m.choice), sigmas(Some(m)))
+                format!("{} ({})", md_escape(&m.choice), sigmas(Some(m), "—"))
             }));
             md.row(&cells);
         }
@@ -339,14 +372,20 @@ fn moves(md: &mut Md, out: &AnalysisOutput) {
     if t.unmoved.is_empty() {
         return;
     }
-    md.para("Estimates no variant moves (a systematic error of exactly zero), with what they depend on that no variant varies:");
+    md.para("Estimates no variant moves (a systematic error of exactly zero), with the choices they depend on:");
     for u in &t.unmoved {
         let text = if u.alternatives == 0 {
-            "no rule or coarse-graining variant gives a value: its systematic error is unknown".to_string()
+            "no rule or coarse-graining variant gives a value: its systematic error is unknown"
+                .to_string()
         } else {
-            unmoved_text(&u.unvaried)
+            unmoved_text(&u.depends, &u.unvaried)
         };
-        md.line(&format!("- **{}** (`{}`): {}.", md_escape(&u.symbol), u.id, md_escape(&text)));
+        md.line(&format!(
+            "- **{}** (`{}`): {}.",
+            md_escape(&u.symbol),
+            u.id,
+            md_escape(&text)
+        ));
     }
     md.line("");
 }
@@ -375,7 +414,7 @@ fn details(md: &mut Md, out: &AnalysisOutput) {
                 None => md.line(&format!(
                     "Systematic: {}: {}.",
                     short(y),
-                    md_escape(&unmoved_text(&r.systematic_unvaried))
+                    md_escape(&unmoved_text(&r.systematic_depends, &r.systematic_unvaried))
                 )),
             }
         }
@@ -434,7 +473,22 @@ fn methods(md: &mut Md, out: &AnalysisOutput) {
     } else {
         md.para("The coarse-graining variants (each changes one choice; nominal in parentheses):");
         for c in &out.moves.choices {
-            md.line(&format!("- `{}`: {}", c.name, md_escape(&c.description)));
+            let measured = if !c.measured {
+                " — not measured: the run has none of its tables".to_string()
+            } else if c.not_measured.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " — not measured for {} (no tables there)",
+                    c.not_measured.join(", ")
+                )
+            };
+            md.line(&format!(
+                "- `{}`: {}{}",
+                c.name,
+                md_escape(&c.description),
+                md_escape(&measured)
+            ));
         }
         md.line("");
     }

@@ -15,6 +15,7 @@ use granular_ensemble::saved::SavedRun;
 use crate::data::text::short;
 use crate::data::{CaseData, Dataset, StudyData};
 use crate::error::AnalysisError;
+use crate::estimate::choices::Choice;
 use crate::estimate::claims;
 use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
 use crate::estimate::systematic::{Shift, Systematic};
@@ -107,8 +108,9 @@ pub struct Row {
     /// The shift under every alternative that gave a value: `(choice, kind, shift)`,
     /// kind `rule` or `coarse_graining`.
     pub systematic_shifts: Vec<Shift>,
-    /// The choices the estimate depends on that no variant varies
-    /// ([`crate::estimate::choices`]).
+    /// Every choice the estimate depends on ([`crate::estimate::choices`]), as text.
+    pub systematic_depends: Vec<String>,
+    /// Those of them that no variant varies.
     pub systematic_unvaried: Vec<String>,
     /// Against the paper's value (where it gives one): agrees, disagrees, not testable.
     pub verdict: Option<Verdict>,
@@ -216,6 +218,11 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
         .collect()
 }
 
+/// The choices as the report names them.
+fn labels(choices: &[Choice], cfg: &AnalysisConfig) -> Vec<String> {
+    choices.iter().map(|c| c.label(cfg)).collect()
+}
+
 /// Assembles the output from estimates and uncertainties.
 #[must_use]
 pub fn assemble(
@@ -261,9 +268,8 @@ pub fn assemble(
                 systematic,
                 systematic_by: sy.and_then(|s| s.by.clone()),
                 systematic_shifts: sy.map_or_else(Vec::new, |s| s.shifts.clone()),
-                systematic_unvaried: sy.map_or_else(Vec::new, |s| {
-                    s.unvaried.iter().map(|c| c.label(&est.config)).collect()
-                }),
+                systematic_depends: sy.map_or_else(Vec::new, |s| labels(&s.depends, &est.config)),
+                systematic_unvaried: sy.map_or_else(Vec::new, |s| labels(&s.unvaried, &est.config)),
                 verdict,
             }
         })
@@ -277,13 +283,10 @@ pub fn assemble(
         "fit-based: weighted least squares on the tables' stderr (Birge-scaled), collapse errors from the curvature of the collapse measure; no jackknife replicas were given, so correlations between times, sizes and cases are ignored".to_string()
     };
     let claims = claims_rows(&rows);
-    let coarse = data
-        .variants()
-        .into_iter()
-        .map(|v| CoarseVariant {
-            name: v.name(),
-            description: crate::data::variants::describe(v, data.dt),
-        })
+    // every variant the study lists, measured or not (a listed variant without tables
+    // is said so, never read as no shift)
+    let coarse = (run.study().plan.variants().iter())
+        .map(|v| CoarseVariant::of(*v, data))
         .collect();
     let moves = moves_table(&rows, coarse);
     let cases = summarize(data, run);

@@ -5,17 +5,44 @@
 
 use serde::Serialize;
 
+use granular_observe::rates::Variant;
+
 use super::Row;
+use crate::data::StudyData;
+use crate::data::variants::describe;
 use crate::estimate::Key;
 use crate::estimate::systematic::{ChoiceKind, Shift};
 
-/// A coarse-graining variant the study measured.
+/// A coarse-graining variant the study lists (`[observe.variants]`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CoarseVariant {
     /// Its name (`tables/<case>/variants/<name>/`).
     pub name: String,
     /// What it changes, against the nominal choice.
     pub description: String,
+    /// The cases that have none of its tables (neither in the accumulator states nor
+    /// under `tables/<case>/variants/<name>/`): not measured there, so the estimates
+    /// over those cases have no value under it.
+    pub not_measured: Vec<String>,
+    /// Whether any case has its tables.
+    pub measured: bool,
+}
+
+impl CoarseVariant {
+    /// `variant` as `data` holds it, among the cases of `data`.
+    #[must_use]
+    pub fn of(variant: Variant, data: &StudyData) -> Self {
+        let not_measured: Vec<String> = (data.cases.iter())
+            .filter(|c| c.variant_tables(variant).is_none())
+            .map(|c| c.name.clone())
+            .collect();
+        CoarseVariant {
+            name: variant.name(),
+            description: describe(variant, data.dt),
+            measured: not_measured.len() < data.cases.len(),
+            not_measured,
+        }
+    }
 }
 
 /// One estimate's shift under one choice.
@@ -37,7 +64,9 @@ impl MoveCell {
             choice: s.choice.clone(),
             kind: s.kind,
             shift: s.shift,
-            sigmas: stat.filter(|u| *u > 0.0 && u.is_finite()).map(|u| s.shift / u),
+            sigmas: stat
+                .filter(|u| *u > 0.0 && u.is_finite())
+                .map(|u| s.shift / u),
         }
     }
 }
@@ -54,7 +83,8 @@ pub struct MoveRow {
     /// Its statistical error.
     pub stat: Option<f64>,
     /// The shift under each coarse-graining variant, in [`MovesTable::choices`] order
-    /// (`None`: the variant gives no value).
+    /// (`None`: the variant gives no value, or was not measured:
+    /// [`CoarseVariant::measured`]).
     pub coarse: Vec<Option<MoveCell>>,
     /// The largest shift under a rule variant.
     pub rules: Option<MoveCell>,
@@ -71,14 +101,16 @@ pub struct Unmoved {
     pub symbol: String,
     /// Alternatives that gave a value (all equal to the nominal one).
     pub alternatives: usize,
-    /// The choices it depends on that no variant varies.
+    /// Every choice it depends on.
+    pub depends: Vec<String>,
+    /// Those of them that no variant varies.
     pub unvaried: Vec<String>,
 }
 
 /// The table "which choice moves what".
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MovesTable {
-    /// The coarse-graining variants, in the study's order.
+    /// The coarse-graining variants the study lists, in its order (measured or not).
     pub choices: Vec<CoarseVariant>,
     /// The estimates a coarse-graining variant moves, in the report's order.
     pub rows: Vec<MoveRow>,
@@ -109,6 +141,7 @@ pub fn moves_table(rows: &[Row], choices: Vec<CoarseVariant>) -> MovesTable {
                 id: r.id.clone(),
                 symbol: r.symbol.clone(),
                 alternatives: shifts.len(),
+                depends: r.systematic_depends.clone(),
                 unvaried: r.systematic_unvaried.clone(),
             });
         }
