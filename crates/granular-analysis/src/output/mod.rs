@@ -19,7 +19,7 @@ use crate::estimate::choices::Choice;
 use crate::estimate::claims;
 use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
 use crate::estimate::systematic::{Shift, Systematic};
-use crate::estimate::{Estimates, Key, Kind, Part, Status, Verdict};
+use crate::estimate::{Estimate, Estimates, Key, Kind, Part, Status, Verdict};
 use crate::regime::AnalysisConfig;
 
 /// Format tag of `analysis.json`.
@@ -218,6 +218,47 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
         .collect()
 }
 
+/// One row of the exponent table: the estimate `e` with its uncertainty and its
+/// systematic error.
+fn row(e: &Estimate, unc: &Uncertainties, syst: &[Systematic], cfg: &AnalysisConfig) -> Row {
+    let u = unc.get(&e.key);
+    let uncertainty = u.and_then(|u| u.se);
+    let sy = syst.iter().find(|s| s.id == e.key);
+    let systematic = sy.and_then(|s| s.shift);
+    let verdict = e
+        .paper
+        .is_some()
+        .then(|| claims::verdict(e, uncertainty, systematic));
+    Row {
+        id: e.key.clone(),
+        symbol: e.symbol.clone(),
+        description: e.description.clone(),
+        kind: e.kind,
+        value: e.value,
+        uncertainty,
+        uncertainty_method: u.map_or(UncertaintyMethod::None, |u| u.method),
+        fit_se: e.fit_se,
+        replicas_used: u.map_or(0, |u| u.replicas_used),
+        birge: u.and_then(|u| u.birge),
+        method: e.method.clone(),
+        fit_range: e.range_text(),
+        parts: e.parts.clone(),
+        paper_value: e.paper.map(|p| p.value),
+        paper_uncertainty: e.paper.and_then(|p| p.uncertainty),
+        paper_source: e.paper.map(|p| p.source.to_string()),
+        status: e.status,
+        reason: e.reason.clone(),
+        notes: e.notes.clone(),
+        relation: e.relation.clone(),
+        systematic,
+        systematic_by: sy.and_then(|s| s.by.clone()),
+        systematic_shifts: sy.map_or_else(Vec::new, |s| s.shifts.clone()),
+        systematic_depends: sy.map_or_else(Vec::new, |s| labels(&s.depends, cfg)),
+        systematic_unvaried: sy.map_or_else(Vec::new, |s| labels(&s.unvaried, cfg)),
+        verdict,
+    }
+}
+
 /// The choices as the report names them.
 fn labels(choices: &[Choice], cfg: &AnalysisConfig) -> Vec<String> {
     choices.iter().map(|c| c.label(cfg)).collect()
@@ -232,47 +273,8 @@ pub fn assemble(
     unc: &Uncertainties,
     syst: &[Systematic],
 ) -> AnalysisOutput {
-    let rows: Vec<Row> = est
-        .items
-        .iter()
-        .map(|e| {
-            let u = unc.get(&e.key);
-            let uncertainty = u.and_then(|u| u.se);
-            let sy = syst.iter().find(|s| s.id == e.key);
-            let systematic = sy.and_then(|s| s.shift);
-            let verdict = e
-                .paper
-                .is_some()
-                .then(|| claims::verdict(e, uncertainty, systematic));
-            Row {
-                id: e.key.clone(),
-                symbol: e.symbol.clone(),
-                description: e.description.clone(),
-                kind: e.kind,
-                value: e.value,
-                uncertainty,
-                uncertainty_method: u.map_or(UncertaintyMethod::None, |u| u.method),
-                fit_se: e.fit_se,
-                replicas_used: u.map_or(0, |u| u.replicas_used),
-                birge: u.and_then(|u| u.birge),
-                method: e.method.clone(),
-                fit_range: e.range_text(),
-                parts: e.parts.clone(),
-                paper_value: e.paper.map(|p| p.value),
-                paper_uncertainty: e.paper.and_then(|p| p.uncertainty),
-                paper_source: e.paper.map(|p| p.source.to_string()),
-                status: e.status,
-                reason: e.reason.clone(),
-                notes: e.notes.clone(),
-                relation: e.relation.clone(),
-                systematic,
-                systematic_by: sy.and_then(|s| s.by.clone()),
-                systematic_shifts: sy.map_or_else(Vec::new, |s| s.shifts.clone()),
-                systematic_depends: sy.map_or_else(Vec::new, |s| labels(&s.depends, &est.config)),
-                systematic_unvaried: sy.map_or_else(Vec::new, |s| labels(&s.unvaried, &est.config)),
-                verdict,
-            }
-        })
+    let rows: Vec<Row> = (est.items.iter())
+        .map(|e| row(e, unc, syst, &est.config))
         .collect();
     let uncertainty_method = if unc.replicas > 0 {
         format!(
