@@ -1,6 +1,6 @@
 //! The choices an estimate's value depends on, read from what its estimator measured.
 //!
-//! An estimate's [`Selection`] spec records what it reads: the curves of its fits and
+//! An estimate's [`Selection`](super::Selection) spec records what it reads: the curves of its fits and
 //! collapses (each a table of one coarse graining), the regime rules it evaluates
 //! again on every data set (`t_c`, `t1`, the rise of `W_f`), and the estimates it is
 //! computed from. Each of those reads depends on fixed choices, declared once here

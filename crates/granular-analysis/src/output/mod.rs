@@ -77,7 +77,7 @@ pub struct Row {
     /// Jackknife replicas that gave a value.
     pub replicas_used: usize,
     /// The Birge ratio its error includes, when its parts scatter beyond their errors
-    /// ([`crate::estimate::Uncertainty::birge`]).
+    /// ([`crate::estimate::jackknife::Uncertainty::birge`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub birge: Option<f64>,
     /// How it was estimated.
