@@ -133,7 +133,9 @@ impl Dataset {
     }
 
     /// `f` on the full data with its delete-one-block jackknife standard error
-    /// (`NaN` with fewer than two replicas, or when `f` fails on a replica).
+    /// (`NaN` with fewer than two replicas, or when `f` fails on a replica). The
+    /// replicas are nominal ([`Self::nominal_replica`]): `f` sees the variants' tables
+    /// on the full data only.
     pub fn jackknife(
         &self,
         f: impl Fn(&StudyData) -> Option<f64>,
@@ -141,7 +143,7 @@ impl Dataset {
         let full = f(&self.data).unwrap_or(f64::NAN);
         let mut reps = Vec::with_capacity(self.replica_count());
         for k in 0..self.replica_count() {
-            match f(&self.replica(k)?) {
+            match f(&self.nominal_replica(k)?) {
                 Some(v) => reps.push(v),
                 None => return Ok((full, f64::NAN)),
             }
