@@ -236,7 +236,7 @@ mod tests {
     /// A small step study with every kind of coarse-graining variant, run into `dir`.
     fn run_with_variants(dir: &Path) -> Study {
         use granular_ensemble::driver::{Launch, run_new};
-        use granular_ensemble::run::Silent;
+        use granular_ensemble::pool::Silent;
         let text = "version = 1\n[system]\nn = 200\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
                     delta = [0.05]\n[ensemble]\nrealizations = 4\nseed = 3\nblocks = 2\n\
                     [observe]\ndt = 1.0\nboxes = 200\n\
