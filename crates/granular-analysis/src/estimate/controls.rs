@@ -352,6 +352,7 @@ mod tests {
                     mean: v,
                     stderr: 0.01 * v,
                     count: 1000.0,
+                    span: None,
                 })
                 .collect(),
         };
@@ -363,6 +364,7 @@ mod tests {
         StudyData {
             cases: vec![case, control],
             dt: None,
+            schedule_dt: None,
         }
     }
 

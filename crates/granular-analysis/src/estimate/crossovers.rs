@@ -380,6 +380,7 @@ mod tests {
                     mean: f(t),
                     stderr: 0.02 * f(t),
                     count: 1e5,
+                    span: None,
                 })
                 .collect(),
         };
@@ -403,6 +404,7 @@ mod tests {
         StudyData {
             cases: vec![case],
             dt: Some(1.0),
+            schedule_dt: None,
         }
     }
 

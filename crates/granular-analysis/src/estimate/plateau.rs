@@ -303,6 +303,7 @@ mod tests {
             mean,
             stderr: 0.02 * mean,
             count: 1000.0,
+            span: None,
         };
         let times: Vec<f64> = (0..=112).map(|k| 2f64.powf(f64::from(k) / 8.0)).collect();
         let mut case = CaseData::empty(
@@ -321,6 +322,7 @@ mod tests {
         StudyData {
             cases: vec![case],
             dt: None,
+            schedule_dt: None,
         }
     }
 

@@ -14,10 +14,11 @@ use granular_ensemble::saved::SavedRun;
 
 use crate::data::{CaseData, Dataset, StudyData};
 use crate::error::AnalysisError;
+use crate::estimate::choices::Choice;
 use crate::estimate::claims;
 use crate::estimate::claims::Measured;
 use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
-use crate::estimate::systematic::Systematic;
+use crate::estimate::systematic::{Shift, Systematic};
 use crate::estimate::{Estimates, Key, Kind, Part, Qualifier, Status, Verdict};
 use crate::regime::AnalysisConfig;
 
@@ -27,8 +28,10 @@ pub const FORMAT: &str = "granular-analysis/1";
 mod claims_table;
 mod control;
 mod markdown;
+mod moves_table;
 
 pub use claims_table::{ClaimRow, PaperTest, claims_rows};
+pub use moves_table::{CoarseVariant, MoveCell, MoveRow, MovesTable, Unmoved, moves_table};
 
 pub use markdown::report_markdown;
 
@@ -49,6 +52,8 @@ pub struct CaseSummary {
     pub t_max: Option<f64>,
     /// Realizations behind the tables (from the manifest), if known.
     pub realizations: Option<f64>,
+    /// The coarse-graining variants whose tables it has.
+    pub variants: Vec<String>,
 }
 
 /// One row of the exponent table.
@@ -96,11 +101,18 @@ pub struct Row {
     pub notes: Vec<String>,
     /// For checks: the relation.
     pub relation: Option<String>,
-    /// The largest shift of the estimate under the alternative rules
-    /// ([`crate::estimate::systematic`]).
+    /// The largest shift of the estimate under the alternative rules and the
+    /// coarse-graining variants ([`crate::estimate::systematic`]).
     pub systematic: Option<f64>,
-    /// The rule that made it.
+    /// The rule or coarse-graining variant that made it.
     pub systematic_by: Option<String>,
+    /// The shift under every alternative that gave a value: `(choice, kind, shift)`,
+    /// kind `rule` or `coarse_graining`.
+    pub systematic_shifts: Vec<Shift>,
+    /// Every choice the estimate depends on ([`crate::estimate::choices`]), as text.
+    pub systematic_depends: Vec<String>,
+    /// Those of them that no variant varies.
+    pub systematic_unvaried: Vec<String>,
     /// Against the paper's value (where it gives one, or by the family's own rule):
     /// agrees, disagrees, disagrees like the sticky gas, holds, fails, not testable
     /// ([`crate::estimate::claims::judge`]).
@@ -131,6 +143,8 @@ pub struct AnalysisOutput {
     pub claims: Vec<ClaimRow>,
     /// Exponents, crossovers and checks.
     pub rows: Vec<Row>,
+    /// Which coarse-graining choice moves which estimate.
+    pub moves: MovesTable,
     /// Figure files `granular figures` writes, relative to the run directory.
     pub figures: Vec<String>,
     /// Remarks.
@@ -195,6 +209,7 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
                 _ => Vec::new(),
             };
             let realizations = run.entry(&c.name).map(|e| e.realizations_done as f64);
+            let variants = c.variants.iter().map(|v| v.variant.name()).collect();
             CaseSummary {
                 name: c.name.clone(),
                 law: LawSummary::of(c),
@@ -203,13 +218,20 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
                 t_min: times.iter().copied().reduce(f64::min),
                 t_max: times.iter().copied().reduce(f64::max),
                 realizations,
+                variants,
             }
         })
         .collect()
 }
 
 /// The exponent table's row of one estimate, judged among all of them.
-fn row(m: &Measured<'_>, all: &[Measured<'_>], unc: &Uncertainties, syst: &[Systematic]) -> Row {
+fn row(
+    m: &Measured<'_>,
+    all: &[Measured<'_>],
+    unc: &Uncertainties,
+    syst: &[Systematic],
+    cfg: &AnalysisConfig,
+) -> Row {
     let e = m.estimate;
     let u = unc.get(&e.key);
     let uncertainty = m.stat;
@@ -239,9 +261,17 @@ fn row(m: &Measured<'_>, all: &[Measured<'_>], unc: &Uncertainties, syst: &[Syst
         relation: e.relation.clone(),
         systematic,
         systematic_by: sy.and_then(|s| s.by.clone()),
+        systematic_shifts: sy.map_or_else(Vec::new, |s| s.shifts.clone()),
+        systematic_depends: sy.map_or_else(Vec::new, |s| labels(&s.depends, cfg)),
+        systematic_unvaried: sy.map_or_else(Vec::new, |s| labels(&s.unvaried, cfg)),
         verdict,
         qualifiers,
     }
+}
+
+/// The choices as the report names them.
+fn labels(choices: &[Choice], cfg: &AnalysisConfig) -> Vec<String> {
+    choices.iter().map(|c| c.label(cfg)).collect()
 }
 
 /// Assembles the output from estimates and uncertainties.
@@ -264,7 +294,7 @@ pub fn assemble(
         .collect();
     let rows: Vec<Row> = measured
         .iter()
-        .map(|m| row(m, &measured, unc, syst))
+        .map(|m| row(m, &measured, unc, syst, &est.config))
         .collect();
     let uncertainty_method = if unc.replicas > 0 {
         format!(
@@ -275,6 +305,12 @@ pub fn assemble(
         "fit-based: weighted least squares on the tables' stderr (Birge-scaled), collapse errors from the curvature of the collapse measure; no jackknife replicas were given, so correlations between times, sizes and cases are ignored".to_string()
     };
     let claims = claims_rows(&rows);
+    // every variant the study lists, measured or not (a listed variant without tables
+    // is said so, never read as no shift)
+    let coarse = (run.study().plan.variants().iter())
+        .map(|v| CoarseVariant::of(*v, data))
+        .collect();
+    let moves = moves_table(&rows, coarse);
     let cases = summarize(data, run);
     let warnings = warnings(&cases, run.manifest().status, est.config.min_count);
     AnalysisOutput {
@@ -287,6 +323,7 @@ pub fn assemble(
         config: est.config.clone(),
         claims,
         rows,
+        moves,
         figures: crate::figures::catalog()
             .iter()
             .map(|f| format!("figures/{}.png", f.name))

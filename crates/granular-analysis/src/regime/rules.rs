@@ -308,6 +308,7 @@ mod tests {
                     mean: n,
                     stderr: 0.01 * n,
                     count: 1000.0,
+                    span: None,
                 }
             })
             .collect();
@@ -351,6 +352,7 @@ mod tests {
             mean: y,
             stderr: 1e-3 * y,
             count: 1000.0,
+            span: None,
         };
         let times: Vec<f64> = (0..96).map(|k| 2f64.powf(f64::from(k) / 8.0)).collect();
         let sigma: Vec<SizeRow> = times
