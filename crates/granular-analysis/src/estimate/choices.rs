@@ -60,6 +60,9 @@ pub enum Knob {
     /// The level of the Porod breakdown time `t_P` (a constant of the correlation
     /// estimates).
     BreakdownLevel,
+    /// What makes a window of sigma after `t1` flat, and how long "a while" is
+    /// (`plateau_max_slope_se`, `plateau_min_octaves`).
+    PlateauRule,
 }
 
 impl Knob {
@@ -77,6 +80,7 @@ impl Knob {
             Knob::PointThresholds => &["min_count", "max_rel_err"],
             Knob::FitWindow => &["window"],
             Knob::CollapseOverlap => &["min_overlap"],
+            Knob::PlateauRule => &["plateau_max_slope_se", "plateau_min_octaves"],
         }
     }
 
@@ -123,6 +127,11 @@ impl Knob {
             Knob::BreakdownLevel => format!(
                 "the level of t_P (L_phi above {} boxes)",
                 short(super::correlations::BREAKDOWN_BOXES)
+            ),
+            Knob::PlateauRule => format!(
+                "the flatness rule (a slope within 2 sigma of 0 with an error of at most {}, for at least {} octave(s))",
+                short(cfg.plateau_max_slope_se),
+                short(cfg.plateau_min_octaves)
             ),
         }
     }

@@ -220,6 +220,8 @@ fn expected_largest(a: &mut Pass<'_>) {
         I::M_MAX_EXPECTED,
         "slope of ln E[M_max] vs ln t, E[M_max] = t^(2/3) int (1 - F(z)^n) dz with n = N rho t^(-2/3) and F the exact sticky-gas distribution (crate::theory), at the times of each component of m_max_slope; combined with its weights",
     );
+    // its times are those of m_max_slope's windows
+    e.bounded_by(Key::from(I::M_MAX_SLOPE));
     let n = a.data.step_cases().first().and_then(|(c, _)| particles(c));
     let (Some(n), Some(comps)) = (n, a.components(I::M_MAX_SLOPE)) else {
         e.insufficient("needs m_max_slope and the number of particles");

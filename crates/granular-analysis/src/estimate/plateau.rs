@@ -7,6 +7,7 @@
 //! again on replicas; its level `sigma / delta^2` is (the same points on every
 //! replica), which gives the level its jackknife error.
 
+use super::choices::{Choice, Knob};
 use super::claims::{Measured, Verdict, find, pm};
 use super::id::EstimateId as I;
 use super::id::Key;
@@ -33,8 +34,10 @@ pub(crate) fn plateau(a: &mut Pass<'_>) {
             short(cfg.plateau_min_octaves)
         ),
     );
+    declare_choices(&mut e);
     let mut skipped = Vec::new();
     for (case, delta) in a.data.step_cases() {
+        e.bounded_by(Key::of_case(I::T1, &case.name));
         match case_plateau(a, case, delta) {
             Ok((mut p, src)) => {
                 if let Some((level, rule)) = level_of(a, case, delta, src, &mut p) {
@@ -64,6 +67,14 @@ pub(crate) fn plateau(a: &mut Pass<'_>) {
     }
     // the windows are a choice on the full data: their extent is not measured again
     a.push(e, Rule::Nothing);
+}
+
+/// The choices a plateau depends on beyond its window's points and `t1`: the
+/// flatness rule, the fewest points of a window and the point thresholds.
+fn declare_choices(e: &mut Estimate) {
+    for k in [Knob::PlateauRule, Knob::FitWindow, Knob::PointThresholds] {
+        e.depends_on(Choice::Rule(k));
+    }
 }
 
 /// One case's plateau part (value: the flat window's octaves, 0 without one; not a
@@ -170,6 +181,8 @@ fn level_of(
         Key::of_case(I::SIGMA_PLATEAU_LEVEL, &case.name),
         "weighted mean of ln(sigma(m_ref)/delta^2) over the points of the case's flat window after t1 (reported as its exponential)",
     );
+    declare_choices(&mut e);
+    e.bounded_by(Key::of_case(I::T1, &case.name));
     let mut q = Part::new(Some(&case.name), p.size, level, se);
     q.range = p.range.clone();
     q.xs = p.xs.clone();
