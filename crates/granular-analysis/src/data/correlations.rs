@@ -176,11 +176,11 @@ pub struct CorrelationData {
     pub box_density_binned: Option<BinnedRows>,
     /// Distances between ring neighbours (`x` = mean distance in the bin).
     pub spacing: Option<BinnedRows>,
-    /// Occupied runs per box by length.
+    /// Occupied stretches per box by length.
     pub occupied_length: Option<BinnedRows>,
     /// The same binned.
     pub occupied_length_binned: Option<BinnedRows>,
-    /// Empty runs per box by length.
+    /// Empty stretches per box by length.
     pub empty_length: Option<BinnedRows>,
     /// The same binned.
     pub empty_length_binned: Option<BinnedRows>,

@@ -146,7 +146,7 @@ fn replay_on(a: &mut Pass<'_>, id: EstimateId, sticky: &str) {
             continue;
         };
         let values = |k: &Key| a.value(k.clone());
-        let Ok(out) = measure.run(a.data, a.cfg, &values) else {
+        let Ok(out) = measure.evaluate(a.data, a.cfg, &values) else {
             e.note(format!("no value on the window of {}", p.who()));
             continue;
         };

@@ -252,7 +252,7 @@ fn spectrum<'d>(data: &'d StudyData, case: &str, field: Field) -> Result<&'d Bin
 
 impl CorrMeasure {
     /// The value and its fit-based standard deviation on `data`.
-    pub fn run(&self, data: &StudyData) -> Result<(f64, f64), String> {
+    pub fn evaluate(&self, data: &StudyData) -> Result<(f64, f64), String> {
         match self {
             CorrMeasure::Cusp {
                 free,
@@ -604,7 +604,7 @@ fn tail(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, floo
             hi,
             floor,
         };
-        let Ok((v, se)) = m.run(a.data) else {
+        let Ok((v, se)) = m.evaluate(a.data) else {
             continue;
         };
         let mut p = Part::new(Some(&case.name), None, v, se);
@@ -700,7 +700,7 @@ fn breakdown_time(a: &mut Pass<'_>, name: &str, delta: f64) -> Option<(f64, Key,
                 field: Field::Occupation,
                 level: BREAKDOWN_BOXES * w,
             };
-            match m.run(a.data) {
+            match m.evaluate(a.data) {
                 Ok((t, se)) => {
                     d.add(Part::new(Some(name), None, t, se), Measure::Correlation(m));
                     point = Some((delta, key, se / t));
@@ -732,7 +732,7 @@ fn breakdown_exponent(a: &mut Pass<'_>, points: &[(f64, Key, f64)]) {
         points: points.to_vec(),
     };
     let values = |k: &Key| a.value(k.clone());
-    if let Ok(super::selection::Outcome::Fit(f, _)) = m.run(a.data, a.cfg, &values) {
+    if let Ok(super::selection::Outcome::Fit(f, _)) = m.evaluate(a.data, a.cfg, &values) {
         let mut p = Part::new(None, None, f.slope, f.slope_se);
         p.range = Some(Range {
             variable: "delta".into(),

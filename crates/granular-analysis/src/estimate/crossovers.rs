@@ -153,7 +153,7 @@ fn rise_times(a: &mut Pass<'_>) {
             xs,
         };
         let measure = Measure::Rise { pick };
-        let rule = match measure.run(a.data, a.cfg, &|_| None) {
+        let rule = match measure.evaluate(a.data, a.cfg, &|_| None) {
             Ok(super::selection::Outcome::Time(t, sd)) => {
                 e.set(t, t * sd);
                 e.parts

@@ -237,7 +237,7 @@ fn energy_kink(a: &mut Pass<'_>) {
             continue;
         }
         let measure = Measure::SlopeChange { later, earlier };
-        match measure.run(a.data, a.cfg, &|_| None) {
+        match measure.evaluate(a.data, a.cfg, &|_| None) {
             Ok(Outcome::Value(v, se)) => {
                 let mut p = Part::new(Some(&case.name), None, v, se);
                 p.other.push(("t1".into(), t1));
@@ -283,7 +283,7 @@ fn uc2_delta_ratio(a: &mut Pass<'_>) {
         return;
     };
     let measure = Measure::LogRatio { num, den };
-    match measure.run(a.data, a.cfg, &|_| None) {
+    match measure.evaluate(a.data, a.cfg, &|_| None) {
         Ok(Outcome::Value(v, se)) => d.add(Part::new(None, Some(m), v, se), measure),
         _ => d.skip("no common late times".into()),
     }
@@ -564,7 +564,7 @@ fn energy_amplitude(a: &mut Pass<'_>, corrected: bool) {
                 scale: 1.0,
             }
         };
-        let Ok(out) = measure.run(a.data, a.cfg, &|_| None) else {
+        let Ok(out) = measure.evaluate(a.data, a.cfg, &|_| None) else {
             d.skip(format!("{}: no energy level on its points", p.who()));
             continue;
         };

@@ -258,7 +258,7 @@ impl<'a> Pass<'a> {
             pick: Pick { curve: r.curve, xs },
             sign: r.sign,
         };
-        let Ok(Outcome::Fit(fit, _)) = measure.run(self.data, self.cfg, &|_| None) else {
+        let Ok(Outcome::Fit(fit, _)) = measure.evaluate(self.data, self.cfg, &|_| None) else {
             return Err(format!("{who}: no fit on the window's points"));
         };
         let mut p = Part::new(r.case, r.size, r.sign * fit.slope, fit.slope_se);
@@ -352,7 +352,7 @@ impl<'a> Pass<'a> {
             min_overlap: self.cfg.min_overlap,
         };
         let values = |k: &Key| self.value(k.clone());
-        let result = spec.run(self.data, &values)?;
+        let result = spec.optimise(self.data, &values)?;
         let why = self.judge_collapse(&spec.params, &result);
         let xs: Vec<f64> = regions.iter().flat_map(|g| [g.lo, g.hi]).collect();
         let extent = Range {
@@ -456,7 +456,7 @@ impl Pass<'_> {
             ..free.spec.clone()
         };
         let measure = Measure::Quality { spec };
-        match measure.run(self.data, self.cfg, &|_| None) {
+        match measure.evaluate(self.data, self.cfg, &|_| None) {
             Ok(Outcome::Quality(q)) => {
                 let mut p = Part::new(who.0, who.1, q.s, f64::NAN);
                 let s_free = free.result.quality.s;
@@ -514,7 +514,7 @@ impl Pass<'_> {
             },
         };
         let values = |k: &Key| self.value(k.clone());
-        let Ok(Outcome::Quality(q)) = measure.run(self.data, self.cfg, &values) else {
+        let Ok(Outcome::Quality(q)) = measure.evaluate(self.data, self.cfg, &values) else {
             e.insufficient("no measure at the free minimum");
             self.push(e, Rule::Nothing);
             return;

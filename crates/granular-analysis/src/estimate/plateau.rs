@@ -173,7 +173,7 @@ fn level_of(
         power: 0.0,
         scale: delta * delta,
     };
-    let out = measure.run(a.data, a.cfg, &|_| None).ok()?;
+    let out = measure.evaluate(a.data, a.cfg, &|_| None).ok()?;
     let (level, se) = (out.value(), out.se());
     p.other.push(("level".into(), level));
     p.other.push(("level_se".into(), se));

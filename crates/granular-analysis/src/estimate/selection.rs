@@ -248,7 +248,7 @@ impl CollapseSpec {
     }
 
     /// Optimises the collapse on `data`.
-    pub fn run(
+    pub fn optimise(
         &self,
         data: &StudyData,
         values: &dyn Fn(&Key) -> Option<f64>,
@@ -491,7 +491,7 @@ impl Measure {
     }
 
     /// Measures on `data`; `values` gives the estimates of the same data set.
-    pub fn run(
+    pub fn evaluate(
         &self,
         data: &StudyData,
         cfg: &AnalysisConfig,
@@ -502,7 +502,7 @@ impl Measure {
                 .map(|f| Outcome::Fit(f, *sign))
                 .ok_or_else(|| "no fit on the chosen points".to_string()),
             Measure::Collapse { spec, output } => spec
-                .run(data, values)
+                .optimise(data, values)
                 .map(|r| Outcome::Collapse(r, *output)),
             Measure::Quality { spec } => spec.evaluate(data, values).map(Outcome::Quality),
             Measure::Coherence { case, src } => {
@@ -513,7 +513,7 @@ impl Measure {
                 let c = data.case(case).ok_or("case missing")?;
                 regime::rules::crossover_time_of(c, *src, cfg).map(|(t, sd)| Outcome::Time(t, sd))
             }
-            Measure::Correlation(m) => m.run(data).map(|(v, sd)| Outcome::Value(v, sd)),
+            Measure::Correlation(m) => m.evaluate(data).map(|(v, sd)| Outcome::Value(v, sd)),
             Measure::SlopeChange { later, earlier } => {
                 let (a, b) = (
                     fit::wls(&later.points(data)),
@@ -721,7 +721,7 @@ impl Rule {
                     .iter()
                     .filter(|c| c.ok || !any_ok)
                     .filter_map(|c| {
-                        let v = c.measure.run(data, cfg, values).ok()?.value();
+                        let v = c.measure.evaluate(data, cfg, values).ok()?.value();
                         Some((v, c.weight_se))
                     })
                     .collect();

@@ -573,7 +573,7 @@ fn delta_exponent(a: &Pass<'_>, t: f64, m: f64, in_region: bool) -> (Estimate, R
         }
     }
     let measure = Measure::AcrossCases { points };
-    let Ok(out) = measure.run(a.data, a.cfg, &|_| None) else {
+    let Ok(out) = measure.evaluate(a.data, a.cfg, &|_| None) else {
         e.insufficient(&format!(
             "fewer than two deltas with a usable N at m = {m}, t = {t}"
         ));

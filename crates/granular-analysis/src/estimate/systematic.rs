@@ -1,7 +1,7 @@
 //! Systematic errors: how far an estimate moves when a rule that chooses its data, or
 //! a coarse-graining choice that makes its data, is set to another reasonable value.
 //!
-//! Every estimate is made again on the full data under each [`VARIANTS`] entry, one
+//! Every estimate is made again on the full data under each [`ALTERNATIVE_RULES`] entry, one
 //! knob at a time (fit-range rule, transient threshold, collapse span, size limits,
 //! the margins of the small-m and large-m regions, the definitions of the crossover
 //! times `t1` and `t_f` and the reference size `m_ref`), and on each coarse-graining
@@ -30,7 +30,7 @@ use crate::regime::AnalysisConfig;
 
 /// One alternative rule.
 #[derive(Debug, Clone, Copy)]
-pub struct Variant {
+pub struct AlternativeRule {
     /// What changes, for the report.
     pub name: &'static str,
     /// The change.
@@ -38,100 +38,100 @@ pub struct Variant {
 }
 
 /// The alternative rules, each a factor of about 1.5-2 around the default.
-pub const VARIANTS: [Variant; 24] = [
-    Variant {
+pub const ALTERNATIVE_RULES: [AlternativeRule; 24] = [
+    AlternativeRule {
         name: "fit windows of at least 6 points (4)",
         apply: |c| c.window.min_points = 6,
     },
-    Variant {
+    AlternativeRule {
         name: "local slopes within 1.5 sigma (2)",
         apply: |c| c.window.k_sigma = 1.5,
     },
-    Variant {
+    AlternativeRule {
         name: "local slopes within 3 sigma (2)",
         apply: |c| c.window.k_sigma = 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "compact when sigma < <u_c^2>/4 (/2)",
         apply: |c| c.coherence_ratio = 0.25,
     },
-    Variant {
+    AlternativeRule {
         name: "compact when sigma < <u_c^2> (/2)",
         apply: |c| c.coherence_ratio = 1.0,
     },
-    Variant {
+    AlternativeRule {
         name: "sigma collapses up to 4 t1 (8)",
         apply: |c| c.sigma_collapse_span = 4.0,
     },
-    Variant {
+    AlternativeRule {
         name: "sigma collapses up to 16 t1 (8)",
         apply: |c| c.sigma_collapse_span = 16.0,
     },
-    Variant {
+    AlternativeRule {
         name: "collapses over sizes from m = 3 (5)",
         apply: |c| c.min_collapse_size = 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "collapses over sizes from m = 10 (5)",
         apply: |c| c.min_collapse_size = 10.0,
     },
-    Variant {
+    AlternativeRule {
         name: "sizes at least 1.2 apart (1.4)",
         apply: |c| c.size_ratio = 1.2,
     },
-    Variant {
+    AlternativeRule {
         name: "small-m region m < m*/1.5 (m*/2)",
         apply: |c| c.small_m_margin = 1.5,
     },
-    Variant {
+    AlternativeRule {
         name: "small-m region m < m*/3 (m*/2)",
         apply: |c| c.small_m_margin = 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "fragmentation excess 1.5x sticky (2x)",
         apply: |c| c.excess_factor = 1.5,
     },
-    Variant {
+    AlternativeRule {
         name: "fragmentation excess 3x sticky (2x)",
         apply: |c| c.excess_factor = 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "large-m region m > 1.5 m* (2 m*)",
         apply: |c| c.large_m_margin = 1.5,
     },
-    Variant {
+    AlternativeRule {
         name: "large-m region m > 3 m* (2 m*)",
         apply: |c| c.large_m_margin = 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "velocity cusp fitted to r = L_v/4 (L_v/2)",
         apply: |c| c.velocity_cusp_span = 0.25,
     },
-    Variant {
+    AlternativeRule {
         name: "velocity cusp fitted to r = L_v (L_v/2)",
         apply: |c| c.velocity_cusp_span = 1.0,
     },
-    Variant {
+    AlternativeRule {
         name: "t1 where sigma stays below delta^2/3 (delta^2)",
         apply: |c| c.t1_level = 1.0 / 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "t1 where sigma stays below 3 delta^2 (delta^2)",
         apply: |c| c.t1_level = 3.0,
     },
-    Variant {
+    AlternativeRule {
         name: "t1 at the knee of sigma (the threshold crossing)",
         apply: |c| c.t1_rule = crate::regime::T1Rule::Knee,
     },
-    Variant {
+    AlternativeRule {
         name: "reference size m_ref = 10 (19)",
         apply: |c| c.reference_sizes.iter_mut().take(1).for_each(|m| *m = 10.0),
     },
-    Variant {
+    AlternativeRule {
         name: "reference size m_ref = 38 (19)",
         apply: |c| c.reference_sizes.iter_mut().take(1).for_each(|m| *m = 38.0),
     },
-    Variant {
+    AlternativeRule {
         name: "t_f at the midpoint of the rise of W_f (its onset)",
         apply: |c| c.rise_rule = crate::regime::RiseRule::Midpoint,
     },
@@ -141,7 +141,7 @@ pub const VARIANTS: [Variant; 24] = [
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ChoiceKind {
-    /// An alternative analysis rule ([`VARIANTS`]), on the same tables.
+    /// An alternative analysis rule ([`ALTERNATIVE_RULES`]), on the same tables.
     Rule,
     /// A coarse-graining variant the study measured: other tables of the same
     /// realizations.
@@ -216,7 +216,7 @@ impl Alternative {
 /// `data`.
 #[must_use]
 pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> Vec<Systematic> {
-    let rules: Vec<AnalysisConfig> = VARIANTS
+    let rules: Vec<AnalysisConfig> = ALTERNATIVE_RULES
         .iter()
         .map(|v| {
             let mut c = cfg.clone();
@@ -224,7 +224,7 @@ pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> V
             c
         })
         .collect();
-    let mut alts: Vec<Alternative> = VARIANTS
+    let mut alts: Vec<Alternative> = ALTERNATIVE_RULES
         .iter()
         .zip(&rules)
         .map(|(v, c)| Alternative::of(v.name.into(), ChoiceKind::Rule, &estimate_with(data, c)))

@@ -468,7 +468,7 @@ fn methods(md: &mut Md, out: &AnalysisOutput) {
     }
     md.line("");
     md.para("**Systematic errors.** Every estimate is made again on the full data with one rule at a time set to an alternative value, and on the tables of each coarse-graining variant the study measured in the same realizations; the systematic error is the largest shift from the nominal value. The rules:");
-    for v in crate::estimate::systematic::VARIANTS {
+    for v in crate::estimate::systematic::ALTERNATIVE_RULES {
         md.line(&format!("- {}", v.name));
     }
     md.line("");

@@ -3,7 +3,6 @@
 //! Both are written atomically: to a temporary file in the same directory, then
 //! renamed over the target, so a reader never sees half a file.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -375,25 +374,14 @@ pub fn warnings(cases: &[CaseSummary], status: RunStatus, min_count: f64) -> Vec
     w
 }
 
-/// Writes `contents` to `path` atomically (temporary file in the same directory,
-/// then rename).
+/// Writes `contents` to `path` atomically with the run directory's one writer
+/// ([`granular_ensemble::rundir::write_atomic`]); a failure names `path`.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), AnalysisError> {
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(AnalysisError::io(path, e));
-    }
-    Ok(())
+    use granular_ensemble::rundir::{RunDirError, write_atomic};
+    write_atomic(path, contents).map_err(|e| match e {
+        RunDirError::Io { error, .. } => AnalysisError::io(path, error),
+        other => other.into(),
+    })
 }
 
 /// The JSON text of `analysis.json`.
