@@ -112,7 +112,8 @@ impl Frame {
         Frame::coarse_grained(snap, boxes, separators, true)
     }
 
-    /// [`Frame::separated`] without the clusters' velocities (`u_c` and `sigma` are 0):
+    /// [`Frame::separated`] without the clusters' velocities (`u_c` and `sigma` are 0) or
+    /// the sticky gas's aggregates:
     /// the partition alone, all that successors need.
     #[must_use]
     pub fn partitions(snap: &Snapshot, boxes: usize, separators: &[Separator]) -> Vec<Frame> {
@@ -143,7 +144,8 @@ impl Frame {
                     boxes: b,
                     clusters,
                     energy,
-                    aggregates: snap.aggregates.clone(),
+                    // read at observation times only (the sticky gas's aggregates)
+                    aggregates: snap.aggregates.clone().filter(|_| velocities),
                 }
             })
             .collect()
@@ -213,7 +215,7 @@ impl Frame {
     /// spread over more than one cluster of `later` (a split).
     #[must_use]
     pub fn successors(&self, later: &Frame) -> Vec<Successor> {
-        self.successors_by(later, None)
+        self.successors_by(later, &later.owners(), None)
     }
 
     /// The successors by `rule`; [`SuccessorRule::CentreOfMass`] needs the later
@@ -225,17 +227,35 @@ impl Frame {
         rule: SuccessorRule,
         later_snapshot: &Snapshot,
     ) -> Vec<Successor> {
+        self.successors_owned(later, &later.owners(), rule, later_snapshot)
+    }
+
+    /// [`Self::successors_with`] given `later`'s [`Self::owners`] (made once for every
+    /// interval that ends on `later`).
+    #[must_use]
+    pub fn successors_owned(
+        &self,
+        later: &Frame,
+        owner: &[u32],
+        rule: SuccessorRule,
+        later_snapshot: &Snapshot,
+    ) -> Vec<Successor> {
         match rule {
-            SuccessorRule::MostParticles => self.successors_by(later, None),
-            SuccessorRule::CentreOfMass => self.successors_by(later, Some(later_snapshot)),
+            SuccessorRule::MostParticles => self.successors_by(later, owner, None),
+            SuccessorRule::CentreOfMass => self.successors_by(later, owner, Some(later_snapshot)),
         }
     }
 
     /// The successors: by most particles without `centre`, else by the centre of mass
-    /// in `centre`'s positions.
-    fn successors_by(&self, later: &Frame, centre: Option<&Snapshot>) -> Vec<Successor> {
+    /// in `centre`'s positions; `owner` is `later`'s owner of each particle.
+    fn successors_by(
+        &self,
+        later: &Frame,
+        owner: &[u32],
+        centre: Option<&Snapshot>,
+    ) -> Vec<Successor> {
         debug_assert_eq!(self.n, later.n);
-        let owner = later.owners();
+        debug_assert_eq!(owner.len(), later.n);
         let mut count = vec![0u32; later.clusters.len()];
         let mut touched: Vec<u32> = Vec::new();
         let mut out = Vec::with_capacity(self.clusters.len());

@@ -28,7 +28,7 @@
 //! assert_eq!(n, 500);
 //! ```
 
-use crate::clusters::{Frame, Separator, Successor};
+use crate::clusters::{Frame, Separator};
 use crate::correlations::{CorrelationSpec, Correlator};
 use crate::rates::RatePlan;
 use crate::schedule::Schedule;
@@ -98,15 +98,9 @@ impl<'a> Observer<'a> {
             self.record(i, snapshot, &frames, &counters());
         }
         self.close_intervals(stop, snapshot, &frames);
-        let done: Vec<usize> = self
-            .kept
-            .keys()
-            .copied()
-            .filter(|&k| self.last_use[k].is_none_or(|e| e <= stop))
-            .collect();
-        for k in done {
-            self.kept.remove(&k);
-        }
+        let last_use = &self.last_use;
+        self.kept
+            .retain(|&k, _| last_use[k].is_some_and(|e| e > stop));
         if self.last_use[stop].is_some_and(|e| e > stop) {
             self.kept.insert(stop, frames);
         }
@@ -141,27 +135,29 @@ impl<'a> Observer<'a> {
         }
     }
 
-    /// Records every interval of every rate set that ends at `stop`.
+    /// Records every interval of every rate set that ends at `stop` (intervals are in
+    /// order of their ends, and every end is a stop, so none is skipped). The owners of
+    /// each frame's particles are made once, for every set that ends on it.
     fn close_intervals(&mut self, stop: usize, snapshot: &Snapshot, frames: &[Frame]) {
+        let mut owners: Vec<Option<Vec<u32>>> = vec![None; frames.len()];
         for (r, set) in self.plan.sets().iter().enumerate() {
             let spec = set.spec();
             let slot = self.slot(spec.separator);
             let intervals = set.intervals();
             while let Some(iv) = intervals.get(self.next[r]).filter(|iv| iv.end <= stop) {
                 self.next[r] += 1;
-                if iv.end < stop {
-                    continue; // cannot happen with stops in order
-                }
-                let start: &Frame = if iv.start == stop {
-                    &frames[slot]
-                } else {
-                    match self.kept.get(&iv.start) {
-                        Some(f) => &f[slot],
-                        None => continue,
-                    }
+                debug_assert_eq!(iv.end, stop, "an interval's end is a stop");
+                let Some(kept) = self.kept.get(&iv.start) else {
+                    debug_assert!(
+                        false,
+                        "the start frame of an interval is kept until its end"
+                    );
+                    continue;
                 };
-                let succ: Vec<Successor> =
-                    start.successors_with(&frames[slot], spec.rule, snapshot);
+                let start = &kept[slot];
+                let later = &frames[slot];
+                let owner = owners[slot].get_or_insert_with(|| later.owners());
+                let succ = start.successors_owned(later, owner, spec.rule, snapshot);
                 record_transitions(self.tally.times[iv.row].transitions_of(r), start, &succ);
             }
         }

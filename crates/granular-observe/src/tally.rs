@@ -243,11 +243,6 @@ impl TimeTally {
         }
     }
 
-    /// Records where the clusters of `frame` went, in the nominal transitions.
-    pub fn record_transitions(&mut self, frame: &Frame, successors: &[Successor]) {
-        record_transitions(&mut self.transitions, frame, successors);
-    }
-
     /// The transitions of rate set `set` ([`crate::rates::RatePlan::sets`]: 0 the
     /// nominal one, `k + 1` variant `k`), made if missing.
     pub fn transitions_of(&mut self, set: usize) -> &mut BTreeMap<u32, TransitionTally> {
