@@ -316,10 +316,10 @@ fn intervals_of(schedule: &Schedule, specs: &[RateSpec]) -> Result<Vec<Vec<Timed
                 .enumerate()
                 .step_by(stride(s, &nominal))
             {
-                let offset = if s.dt == nominal.dt {
-                    (j + 1) as f64 * s.dt
-                } else {
-                    j as f64 * nominal.dt + s.dt
+                let offset = match whole_multiple(s.dt, nominal.dt) {
+                    // on the nominal grid: the same arithmetic as the nominal ends
+                    Some(k) => (j as f64 + k) * nominal.dt,
+                    None => j as f64 * nominal.dt + s.dt,
                 };
                 v.push((i, a, times[i] + offset));
                 total += 2;
@@ -330,6 +330,13 @@ fn intervals_of(schedule: &Schedule, specs: &[RateSpec]) -> Result<Vec<Vec<Timed
         }
     }
     Ok(raw)
+}
+
+/// `dt / dt0` when it is a whole number (to rounding), so that an interval of `dt` from
+/// a nominal start ends on a nominal end, number for number.
+fn whole_multiple(dt: f64, dt0: f64) -> Option<f64> {
+    let k = (dt / dt0).round();
+    (k >= 1.0 && (k * dt0 - dt).abs() <= 1e-12 * dt).then_some(k)
 }
 
 impl RateSet {
@@ -429,6 +436,27 @@ mod tests {
             iv.windows(2)
                 .all(|w| w[0].end == w[1].start || w[0].row != w[1].row)
         );
+    }
+
+    #[test]
+    fn a_whole_multiple_of_a_decimal_dt_ends_on_the_nominal_stops() {
+        // dt = 0.1 and its multiple 0.3: 0.1 + 0.2 is not 0.3 in floating point, so the
+        // variant's ends are computed as the nominal ends are, and add no stop
+        let times = [0.5, 1.7, 3.1];
+        let nominal = plan(&times, 0.1, None, &[]);
+        let with = plan(&times, 0.1, None, &[Variant::Dt(0.3)]);
+        let t = |p: &RatePlan| p.stops().iter().map(|s| s.time).collect::<Vec<f64>>();
+        let (a, b) = (t(&nominal), t(&with));
+        // only the last row's longer interval (3.1 .. 3.4) ends past the nominal stops
+        let last = a[a.len() - 1];
+        let extra: Vec<f64> = (b.iter().copied())
+            .filter(|x| !a.contains(x) && *x <= last)
+            .collect();
+        assert_eq!(extra, Vec::<f64>::new(), "nominal stops {a:?}");
+        assert_eq!(b.len(), a.len() + 1);
+        assert_eq!(whole_multiple(0.3, 0.1), Some(3.0));
+        assert_eq!(whole_multiple(0.5, 1.0), None);
+        assert_eq!(whole_multiple(4.0, 1.0), Some(4.0));
     }
 
     #[test]
