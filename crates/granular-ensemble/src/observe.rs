@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 /// The most intervals per row by default: 16 (at 8 times per octave the rows are wider
 /// than that from t of about 180 on). Each interval is a stop of the engine and a
 /// snapshot, which the ghost engine (the hybrid engine's late times) pays for with a
-/// sort of every run: 16 keep a study's cost within about a fifth more than the
+/// sort of every train: 16 keep a study's cost within about a fifth more than the
 /// point-in-time rates' (docs/performance.md, "Transitions over every interval").
 pub const DEFAULT_MAX_INTERVALS: u32 = 16;
 
@@ -67,7 +67,8 @@ pub struct RatesConfig {
     /// `intervals` (default) or `points`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampling: Option<SamplingName>,
-    /// With `intervals`: at most this many per row (0: all; default 64).
+    /// With `intervals`: at most this many per row (0: all; default
+    /// [`DEFAULT_MAX_INTERVALS`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_intervals: Option<u32>,
 }
@@ -136,6 +137,14 @@ impl ObserveConfig {
         }
         if let Some(v) = &self.variants {
             v.check(schedule.dt())?;
+            let max = r.max_intervals.unwrap_or(0);
+            if v.point_rates && (sampling == SamplingName::Points || max == 1) {
+                return err(
+                    "observe.variants.point_rates: the nominal rates are point-in-time already \
+                     (observe.rates sampling = \"points\" or max_intervals = 1), so the variant \
+                     would be the nominal",
+                );
+            }
         }
         self.rate_plan(schedule).map(|_| ())
     }
