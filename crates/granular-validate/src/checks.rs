@@ -192,7 +192,7 @@ impl Run {
             return None;
         }
         (0..n)
-            .map(|k| self.0.replica(k).ok()?.cases.first().and_then(f))
+            .map(|k| self.0.nominal_replica(k).ok()?.cases.first().and_then(f))
             .collect()
     }
 }

@@ -68,7 +68,7 @@ fn paired_ratio(a: &Dataset, b: &Dataset, f: &dyn Fn(&CaseData) -> Option<f64>) 
     }
     let mut reps = Vec::with_capacity(count);
     for k in 0..count {
-        let (Ok(x), Ok(y)) = (a.replica(k), b.replica(k)) else {
+        let (Ok(x), Ok(y)) = (a.nominal_replica(k), b.nominal_replica(k)) else {
             return (full, f64::NAN);
         };
         match ratio(&x, &y) {

@@ -132,23 +132,24 @@ pub const RISE_FACTOR: f64 = 3.0;
 /// maximum is less than [`RISE_FACTOR`] times the minimum.
 #[must_use]
 pub fn rise_time(points: &[LogPoint]) -> Crossing {
-    if points.len() < 3 {
-        return Crossing::NoData;
-    }
-    let Some(imin) = (0..points.len()).min_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))
-    else {
-        return Crossing::NoData;
-    };
-    let Some(imax) = (imin..points.len()).max_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))
-    else {
+    let Some((imin, imax)) = rise_extent(points) else {
         return Crossing::NoData;
     };
     let (lmin, lmax) = (points[imin].ly, points[imax].ly);
-    let rise = lmax - lmin;
-    if imax == imin || !rise.is_finite() || rise < RISE_FACTOR.ln() {
-        return Crossing::NoData;
-    }
     crossing(&points[imin..=imax], 0.5 * (lmin + lmax), false)
+}
+
+/// The rise of a rate: the index of its minimum and of its largest later value, when
+/// there are at least three points and the latter is at least [`RISE_FACTOR`] times
+/// the former.
+fn rise_extent(points: &[LogPoint]) -> Option<(usize, usize)> {
+    if points.len() < 3 {
+        return None;
+    }
+    let imin = (0..points.len()).min_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))?;
+    let imax = (imin..points.len()).max_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))?;
+    let rise = points[imax].ly - points[imin].ly;
+    (imax != imin && rise.is_finite() && rise >= RISE_FACTOR.ln()).then_some((imin, imax))
 }
 
 /// Where a rate that falls or stays low and then rises starts to rise: its minimum
@@ -159,21 +160,9 @@ pub fn rise_time(points: &[LogPoint]) -> Crossing {
 /// `NoData` as for [`rise_time`].
 #[must_use]
 pub fn rise_onset(points: &[LogPoint]) -> Crossing {
-    if points.len() < 3 {
-        return Crossing::NoData;
-    }
-    let Some(imin) = (0..points.len()).min_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))
-    else {
+    let Some((imin, _)) = rise_extent(points) else {
         return Crossing::NoData;
     };
-    let Some(imax) = (imin..points.len()).max_by(|&i, &j| points[i].ly.total_cmp(&points[j].ly))
-    else {
-        return Crossing::NoData;
-    };
-    let rise = points[imax].ly - points[imin].ly;
-    if imax == imin || !rise.is_finite() || rise < RISE_FACTOR.ln() {
-        return Crossing::NoData;
-    }
     if imin == 0 {
         return Crossing::Before(points[0].x());
     }
