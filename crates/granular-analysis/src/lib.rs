@@ -139,6 +139,8 @@ pub fn analyze(
         .iter()
         .map(|d| estimate::estimate_with(d, cfg))
         .collect();
+    let master = estimate::fragmentation::master::master_equation(full);
+    let mut master_reps = Vec::new();
     let mut reps = Vec::new();
     let mut fam_reps: Vec<Vec<_>> = fams.iter().map(|_| Vec::new()).collect();
     replicas.for_each(|g, r| {
@@ -149,6 +151,9 @@ pub fn analyze(
             });
         }
         reps.push(est.selection.replay(r, cfg));
+        if let Some(m) = &master {
+            master_reps.push(m.replay(r));
+        }
         for (k, f) in fams.iter().enumerate() {
             let sub = families::subset(r, &f.cases);
             fam_reps[k].push(fam_est[k].selection.replay(&sub, cfg));
@@ -165,7 +170,8 @@ pub fn analyze(
     }
     let syst = estimate::systematic::systematics(full, cfg, &est);
     let (est, unc) = estimate::jackknife::combine(est, &reps);
-    let out = output::assemble(&set.run, full, &est, &unc, &syst);
+    let mut out = output::assemble(&set.run, full, &est, &unc, &syst);
+    out.master_equation = master.map(|m| m.with_errors(&master_reps));
     output::write_outputs(dir, &out)?;
     Ok(out)
 }

@@ -412,11 +412,24 @@ fn analyze_and_figures_read_a_run_directory() {
             .iter()
             .any(|r| r["id"] == "x1")
     );
+    let report = std::fs::read_to_string(tmp.path().join("r/report.md")).unwrap();
+    assert!(report.contains("x1"));
+    // the master equation integrated for both cases from t0 = 1, 4, 16 (t <= 64), with
+    // errors from the two replicas; it starts on the measurement
     assert!(
-        std::fs::read_to_string(tmp.path().join("r/report.md"))
-            .unwrap()
-            .contains("x1")
+        report.contains("## Does the master equation close?"),
+        "{report}"
     );
+    let me = &a["master_equation"];
+    let closures = me["closures"].as_array().unwrap();
+    assert_eq!(closures.len(), 6, "{me}");
+    assert_eq!(me["replicas"], 2);
+    let first = &closures[0]["points"][0];
+    assert_eq!(first["mass"]["value"], 0.0);
+    assert_eq!(first["count_ratio"]["value"], 1.0);
+    let later = &closures[0]["points"][4];
+    assert!(later["mass"]["value"].as_f64().unwrap() > 0.0, "{later}");
+    assert!(later["mass"]["se"].is_number(), "{later}");
     let o = granular(tmp.path(), &["figures", "r"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains(THIN), "{}", stderr(&o));

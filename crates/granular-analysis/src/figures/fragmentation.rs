@@ -1,16 +1,21 @@
 //! Figs. 5-6: the fragmentation rate `W_f` against `t` for several `delta` (inset:
-//! with `sigma`) and several `m` (inset: its collapse).
+//! with `sigma`) and several `m` (inset: its collapse); beyond the paper, Fig. 15: the
+//! master equation (eq. 3) integrated with the measured rates against the measured
+//! `N(m, t)` ([`crate::estimate::fragmentation::master`]).
 
-use super::panel::{Figure, Legend, Panel};
+use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, NO_STEP, T_AXIS, figure, in_range, pts, reason, scaled};
+use granular_core::restitution::Law;
+
 use crate::data::tables::TimeAxis;
 use crate::data::text::short;
 use crate::data::{CaseData, Curve, same};
+use crate::estimate::fragmentation::master::{closure, integrated, start_times};
 use crate::estimate::{EstimateId as I, Region};
 use crate::regime::series::{self, Qty, Source, size_series};
 
 /// The figures of this family.
-pub const FIGURES: [FigureInfo; 2] = [
+pub const FIGURES: [FigureInfo; 3] = [
     FigureInfo {
         name: "fig05_fragmentation_delta",
         caption: "Fig. 5: W_f vs t for several delta (m = 19); inset: W_f and sigma vs t (delta = 0.004, m = 19) with t1",
@@ -19,11 +24,15 @@ pub const FIGURES: [FigureInfo; 2] = [
         name: "fig06_fragmentation_size",
         caption: "Fig. 6: (a) W_f vs t for several m (delta = 0.008); inset: the paper's collapse W_f m^-0.5 vs t m^-0.88 with its S beside the best free S; (b) the program's own collapse W_f m^-eta vs t m^(-x2/x1), when it has one",
     },
+    FigureInfo {
+        name: "fig15_master_equation",
+        caption: "Master equation (eq. 3): (a) N(m, t) per logarithmic bin of m, measured (markers) and integrated from the start time t0 nearest t1 with the measured rates (lines: particles carried; dashed: clusters as the equation counts them), delta = 0.004; (b) the closure D_M (fraction of particles in clusters of the wrong size, over logarithmic bins of m) against t from every start time, the sticky gas dashed",
+    },
 ];
 
 /// Builds the figures of this family.
 pub(crate) fn build(b: &Builder<'_>) -> Vec<Figure> {
-    vec![b.fig5(), b.fig6()]
+    vec![b.fig5(), b.fig6(), b.fig15()]
 }
 
 impl Builder<'_> {
@@ -185,6 +194,112 @@ impl Builder<'_> {
         own.y_label = format!("W_f m^-{}", short(eta));
         own.legend = Legend::LowerLeft;
         figure(&FIGURES[1], vec![p, own])
+    }
+}
+
+impl Builder<'_> {
+    pub(crate) fn fig15(&self) -> Figure {
+        let dt = self.data.dt.unwrap_or(1.0);
+        let mut a = Panel::new(
+            "(a) N(m, t): measured and integrated",
+            "m",
+            "N(m, t)  [per box]",
+        );
+        let mut d = Panel::new(
+            "(b) closure D_M against t",
+            T_AXIS,
+            "D_M = Σ_bins |(mN)_int - mN| / Σ mN",
+        );
+        let Some((case, delta)) = self.ref_case else {
+            a.missing(NO_STEP.into());
+            d.missing(NO_STEP.into());
+            return figure(&FIGURES[2], vec![a, d]);
+        };
+        let starts = start_times(case);
+        let t1 = self.crossover(I::T1, case);
+        // the start time nearest t1 (in log t), else the middle one
+        let t0 = match t1 {
+            Some(t1) => starts
+                .iter()
+                .copied()
+                .min_by(|x, y| (x / t1).ln().abs().total_cmp(&(y / t1).ln().abs())),
+            None => starts.get(starts.len() / 2).copied(),
+        };
+        if let Some(t0) = t0 {
+            a.title = format!("(a) N(m, t), delta = {delta}, from t0 = {}", short(t0));
+            self.master_sizes(&mut a, case, dt, t0);
+        }
+        d.title = format!("(b) closure D_M over bins of m, delta = {delta} (sticky gas dashed)");
+        let sticky = self
+            .data
+            .cases
+            .iter()
+            .find(|c| matches!(c.law, Law::Sticky));
+        for (i, &t0) in starts.iter().enumerate() {
+            let d_m = |c: &CaseData| {
+                closure(c, dt, t0).map(|cl| {
+                    cl.points
+                        .iter()
+                        .map(|p| (p.t, p.mass_binned.value, f64::NAN))
+                        .collect::<Vec<_>>()
+                })
+            };
+            if let Some(v) = d_m(case) {
+                d.all(format!("t0 = {}", short(t0)), v, i);
+            }
+            if let Some(v) = sticky.and_then(d_m) {
+                d.line(
+                    String::new(),
+                    v.iter().map(|p| (p.0, p.1)).collect(),
+                    Style::Guide,
+                    Some(i),
+                );
+            }
+        }
+        if let Some(t1) = t1 {
+            d.vertical(format!("t1 = {}", short(t1)), t1, None);
+        }
+        d.notes.push("jackknife errors: report.md".into());
+        d.legend = Legend::LowerRight;
+        for p in [&mut a, &mut d] {
+            if !p.has_data() {
+                p.missing("no transition tables".into());
+            }
+        }
+        figure(&FIGURES[2], vec![a, d])
+    }
+
+    /// Panel (a): the measured `N(m, t)` per logarithmic bin at `t0, 4 t0, 16 t0`, and
+    /// the integrations summed over the same bins.
+    fn master_sizes(&self, a: &mut Panel, case: &CaseData, dt: f64, t0: f64) {
+        let mc = self.mc();
+        let Some(binned) = &case.cluster_number_binned else {
+            return;
+        };
+        for (i, f) in [1.0, 4.0, 16.0].into_iter().enumerate() {
+            let t = f * t0;
+            let rows: Vec<_> = binned.rows.iter().filter(|r| same(r.t, t)).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            a.all(format!("t = {}", short(t)), pts(&binned.at_time(t), mc), i);
+            let Some((num, per_m)) = (i > 0).then(|| integrated(case, dt, t0, t)).flatten() else {
+                continue;
+            };
+            let line = |v: &[f64]| -> Vec<(f64, f64)> {
+                (rows.iter())
+                    .filter_map(|r| {
+                        let (lo, hi) = (r.m_lo.max(1.0) as usize, r.m_hi as usize);
+                        let sum: f64 = v.get(lo..=hi.min(v.len().saturating_sub(1)))?.iter().sum();
+                        Some((r.m_mean, sum / (hi + 1 - lo) as f64))
+                    })
+                    .collect()
+            };
+            a.line(String::new(), line(&per_m), Style::Line, Some(i));
+            a.line(String::new(), line(&num), Style::Guide, Some(i));
+        }
+        a.notes.push("per logarithmic bin, per unit m".into());
+        a.legend = Legend::LowerLeft;
     }
 }
 

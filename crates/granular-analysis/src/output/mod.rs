@@ -16,6 +16,7 @@ use crate::error::AnalysisError;
 use crate::estimate::choices::Choice;
 use crate::estimate::claims;
 use crate::estimate::claims::Measured;
+use crate::estimate::fragmentation::master::MasterEquation;
 use crate::estimate::jackknife::{Uncertainties, UncertaintyMethod};
 use crate::estimate::systematic::{Shift, Systematic};
 use crate::estimate::{Estimates, Key, Kind, Part, Qualifier, Status, Verdict};
@@ -27,6 +28,7 @@ pub const FORMAT: &str = "granular-analysis/1";
 mod claims_table;
 mod control;
 mod markdown;
+mod master;
 mod moves_table;
 
 pub use claims_table::{ClaimRow, PaperTest, claims_rows};
@@ -151,6 +153,12 @@ pub struct AnalysisOutput {
     /// What a reader must know about the run before trusting its estimates: a run
     /// that is not complete, cases with too few realizations for some estimates.
     pub warnings: Vec<String>,
+    /// The paper's eq. 3 integrated from the measured `N(m, t0)` with the measured
+    /// rates, against the measured `N(m, t)`
+    /// ([`crate::estimate::fragmentation::master`]); absent without transition tables
+    /// (and in the per-family outputs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub master_equation: Option<MasterEquation>,
 }
 
 impl AnalysisOutput {
@@ -332,6 +340,7 @@ pub fn assemble(
             "The exact sticky-gas curves in the figures (f(z) and lim E t^(2/3) = 0.2214) are computed in crate::theory (Frachebourg; Frachebourg, Martin & Piasecki), not fitted.".into(),
         ],
         warnings,
+        master_equation: None,
     }
 }
 

@@ -4,6 +4,11 @@
 //! | id | estimator | data used |
 //! | --- | --- | --- |
 //! | `eta` | 1-D collapse over sizes of `W_f m^-eta` vs `t m^-c`, `c = x2/x1` | sizes `>= min_collapse_size`, the fragmentation regime `t >= t1(delta, m)`, points with `>= min_events` fragmentations |
+//!
+//! The rates themselves, `W(m -> m'; t)`, are tested in [`master`]: the paper's eq. 3
+//! integrated from the measured `N(m, t0)` against the measured `N(m, t)`.
+
+pub mod master;
 
 use super::choices::{Choice, Knob};
 use super::claims::Claim;
