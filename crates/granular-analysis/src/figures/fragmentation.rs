@@ -26,7 +26,7 @@ pub const FIGURES: [FigureInfo; 3] = [
     },
     FigureInfo {
         name: "fig15_master_equation",
-        caption: "Master equation (eq. 3): (a) N(m, t) per logarithmic bin of m, measured (markers) and integrated from the start time t0 nearest t1 with the measured rates (lines: particles carried; dashed: clusters as the equation counts them), delta = 0.004; (b) the closure D_M (fraction of particles in clusters of the wrong size, over logarithmic bins of m) against t from every start time, the sticky gas dashed",
+        caption: "Master equation (eq. 3): (a) N(m, t) per logarithmic bin of m, measured (markers) and integrated from the start time t0 nearest t1 with the measured rates (lines: the particles, each fragmentation's other piece born; dashed: clusters as the equation counts them), delta = 0.004; (b) the closure D_M of the particles with the fragments born (fraction of particles in clusters of the wrong size, over logarithmic bins of m) against t from every start time, the sticky gas dashed",
     },
 ];
 
@@ -229,7 +229,7 @@ impl Builder<'_> {
             a.title = format!("(a) N(m, t), delta = {delta}, from t0 = {}", short(t0));
             self.master_sizes(&mut a, case, dt, t0);
         }
-        d.title = format!("(b) closure D_M over bins of m, delta = {delta} (sticky gas dashed)");
+        d.title = format!("(b) closure D_M, fragments born, delta = {delta} (sticky gas dashed)");
         let sticky = self
             .data
             .cases
@@ -240,7 +240,7 @@ impl Builder<'_> {
                 closure(c, dt, t0).map(|cl| {
                     cl.points
                         .iter()
-                        .map(|p| (p.t, p.mass_binned.value, f64::NAN))
+                        .map(|p| (p.t, p.born_binned.value, f64::NAN))
                         .collect::<Vec<_>>()
                 })
             };

@@ -18,7 +18,7 @@
 //! fragmentation is nobody's successor). The equation as written moves each cluster to
 //! its successor's size, so it conserves `Σ_m N(m)` while the measured cluster number
 //! falls: a merger is counted once per predecessor and the pieces that are not
-//! successors are never born. Two countings are integrated with the same rates:
+//! successors are never born. Three countings are integrated with the same rates:
 //!
 //! - *clusters* (the equation as written): `N(m)` itself; closure measure
 //!   `D_N(t) = Σ_m |N_int - N_meas| / Σ_m N_meas` (SPEC §8), and the ratio of cluster
@@ -28,7 +28,11 @@
 //!   predecessors' particles end up in the merged cluster) and conserves the number of
 //!   particles; it still misplaces the pieces of a fragmentation (they travel with the
 //!   successor). Closure measure `D_M(t) = Σ_m |(m N)_int - m N_meas| / Σ_m m N_meas`,
-//!   the fraction of particles the equation puts in clusters of the wrong size.
+//!   the fraction of particles the equation puts in clusters of the wrong size;
+//! - *particles, fragments born*: the same, except that a fragmentation `m -> m' < m`
+//!   puts `m'` particles in the successor and the other `m - m'` in a new cluster (a
+//!   binary split; the tables do not say how many pieces there were): every particle
+//!   is counted once, and both a merger and a binary split land where they should.
 //!
 //! *Binned*: `D_M` over logarithmic bins of sizes (four per octave), which does not
 //! count a particle put one size off, and at late times, when clusters of any one
@@ -79,6 +83,8 @@ pub struct ClosurePoint {
     /// `D_M` over logarithmic bins of sizes (`BINS_PER_OCTAVE`): the particles put in
     /// clusters of the wrong size by more than a quarter octave.
     pub mass_binned: Measured,
+    /// The binned `D_M` with the other piece of each fragmentation born.
+    pub born_binned: Measured,
     /// `Σ N_int / Σ N_meas`.
     pub count_ratio: Measured,
     /// The noise scale of `D_N`: what independent errors of the measured `N(m, t)`
@@ -171,6 +177,7 @@ impl MasterEquation {
                 p.number.se = at(|q| q.number.value);
                 p.mass.se = at(|q| q.mass.value);
                 p.mass_binned.se = at(|q| q.mass_binned.value);
+                p.born_binned.se = at(|q| q.born_binned.value);
                 p.count_ratio.se = at(|q| q.count_ratio.value);
             }
         }
@@ -292,20 +299,54 @@ fn largest_size(case: &CaseData) -> Option<usize> {
     (m >= 1.0).then_some(m.round() as usize)
 }
 
-/// One forward-Euler step of length `h`: `n += h (gain - loss)`, on both countings;
-/// `flows` is scratch space (one entry per rate).
-fn step(n: &mut [f64], mass: &mut [f64], rates: &Rates, h: f64, flows: &mut Vec<(f64, f64)>) {
-    flows.clear();
-    flows.extend(
-        rates
-            .iter()
-            .map(|&(a, _, w)| (h * w * n[a], h * w * mass[a])),
-    );
-    for (&(a, b, _), &(f_n, f_m)) in rates.iter().zip(flows.iter()) {
-        n[a] -= f_n;
-        n[b] += f_n;
-        mass[a] -= f_m;
-        mass[b] += f_m;
+/// The integrated distribution in its three countings, dense in `m`.
+struct State {
+    /// Clusters as the equation counts them.
+    n: Vec<f64>,
+    /// Particles carried by the same rates (`m N`).
+    mass: Vec<f64>,
+    /// Particles, with the other piece of each fragmentation born (`m N`).
+    born: Vec<f64>,
+    /// Scratch: one flow per rate.
+    flows: Vec<(f64, f64, f64)>,
+}
+
+impl State {
+    fn new(n: &[f64]) -> Self {
+        let mass: Vec<f64> = n.iter().enumerate().map(|(m, v)| m as f64 * v).collect();
+        State {
+            n: n.to_vec(),
+            born: mass.clone(),
+            mass,
+            flows: Vec::new(),
+        }
+    }
+
+    /// One forward-Euler step of length `h`: `n += h (gain - loss)` in each counting.
+    /// With fragments born, a fragmentation `m -> m' < m` puts `m'` of the `m`
+    /// particles in the successor and the other `m - m'` in a new cluster (a binary
+    /// split).
+    fn step(&mut self, rates: &Rates, h: f64) {
+        self.flows.clear();
+        let (n, mass, born) = (&self.n, &self.mass, &self.born);
+        (self.flows).extend(rates.iter().map(|&(a, _, w)| {
+            let f = h * w;
+            (f * n[a], f * mass[a], f * born[a])
+        }));
+        for (&(a, b, _), &(f_n, f_m, f_b)) in rates.iter().zip(self.flows.iter()) {
+            self.n[a] -= f_n;
+            self.n[b] += f_n;
+            self.mass[a] -= f_m;
+            self.mass[b] += f_m;
+            self.born[a] -= f_b;
+            if b < a {
+                let kept = b as f64 / a as f64;
+                self.born[b] += f_b * kept;
+                self.born[a - b] += f_b * (1.0 - kept);
+            } else {
+                self.born[b] += f_b;
+            }
+        }
     }
 }
 
@@ -317,16 +358,18 @@ fn bin_of(m: usize) -> usize {
     ((m as f64).log2() * BINS_PER_OCTAVE).floor() as usize
 }
 
-/// The measures of the integrated `n`, `mass` against the measurement.
-fn compare(t: f64, n: &[f64], mass: &[f64], meas: &Measurement) -> ClosurePoint {
+/// The measures of the integrated state against the measurement.
+fn compare(t: f64, state: &State, meas: &Measurement) -> ClosurePoint {
+    let (n, mass, born) = (&state.n, &state.mass, &state.born);
     let total: f64 = meas.number.iter().sum();
     let total_mass: f64 = (meas.number.iter().enumerate())
         .map(|(m, v)| m as f64 * v)
         .sum();
     let (mut dn, mut dm, mut se_n, mut se_m) = (0.0, 0.0, 0.0, 0.0);
     let bins = bin_of(meas.number.len().max(2) - 1) + 1;
-    // per bin: integrated mass, measured mass, variance of the measured mass
-    let mut binned = vec![(0.0, 0.0, 0.0); bins];
+    // per bin: integrated mass, measured mass, variance of the measured mass, mass
+    // with fragments born
+    let mut binned = vec![(0.0, 0.0, 0.0, 0.0); bins];
     for m in 1..meas.number.len() {
         let x = m as f64;
         dn += (n[m] - meas.number[m]).abs();
@@ -337,8 +380,10 @@ fn compare(t: f64, n: &[f64], mass: &[f64], meas: &Measurement) -> ClosurePoint 
         b.0 += mass[m];
         b.1 += x * meas.number[m];
         b.2 += (x * meas.se[m]).powi(2);
+        b.3 += born[m];
     }
     let db: f64 = binned.iter().map(|b| (b.0 - b.1).abs()).sum();
+    let dborn: f64 = binned.iter().map(|b| (b.3 - b.1).abs()).sum();
     let se_b: f64 = binned.iter().map(|b| b.2.sqrt()).sum();
     let gauss = (2.0 / std::f64::consts::PI).sqrt();
     ClosurePoint {
@@ -346,6 +391,7 @@ fn compare(t: f64, n: &[f64], mass: &[f64], meas: &Measurement) -> ClosurePoint 
         number: Measured::of(dn / total),
         mass: Measured::of(dm / total_mass),
         mass_binned: Measured::of(db / total_mass),
+        born_binned: Measured::of(dborn / total_mass),
         count_ratio: Measured::of(n.iter().sum::<f64>() / total),
         number_noise: gauss * se_n / total,
         mass_noise: gauss * se_m / total_mass,
@@ -361,20 +407,18 @@ pub fn closure(case: &CaseData, dt: f64, t0: f64) -> Option<Closure> {
     Prepared::new(case)?.closure(&case.name, dt, t0)
 }
 
-/// The integrated `N(m, t)` of `case` from `t0` at the observation time `t`, in both
-/// countings (index `m`): clusters as the equation counts them, and the particles'
-/// `(m N)_int / m`. `None` where [`closure`] has no point at `t`.
+/// The integrated `N(m, t)` of `case` from `t0` at the observation time `t` (index
+/// `m`): clusters as the equation counts them, and the particles with the fragments
+/// born, `(m N)_int / m`. `None` where [`closure`] has no point at `t`.
 #[must_use]
 pub fn integrated(case: &CaseData, dt: f64, t0: f64, t: f64) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut found = None;
-    Prepared::new(case)?.integrate(dt, t0, |s, n, mass, _| {
+    Prepared::new(case)?.integrate(dt, t0, |s, state, _| {
         if same(s, t) {
-            let per_m = mass
-                .iter()
-                .enumerate()
+            let per_m = (state.born.iter().enumerate())
                 .map(|(m, v)| if m == 0 { 0.0 } else { v / m as f64 })
                 .collect();
-            found = Some((n.to_vec(), per_m));
+            found = Some((state.n.clone(), per_m));
         }
     })?;
     found
@@ -404,8 +448,8 @@ impl Prepared {
 
     fn closure(&self, case: &str, dt: f64, t0: f64) -> Option<Closure> {
         let mut points = Vec::new();
-        self.integrate(dt, t0, |t, n, mass, meas| {
-            points.push(compare(t, n, mass, meas));
+        self.integrate(dt, t0, |t, state, meas| {
+            points.push(compare(t, state, meas));
         })?;
         Some(Closure {
             case: case.to_string(),
@@ -414,20 +458,18 @@ impl Prepared {
         })
     }
 
-    /// Integrates from `t0` and calls `each(t, n, mass, measured)` at `t0` and every
+    /// Integrates from `t0` and calls `each(t, state, measured)` at `t0` and every
     /// later base time up to `HORIZON t0` (until the rates run out).
     fn integrate(
         &self,
         dt: f64,
         t0: f64,
-        mut each: impl FnMut(f64, &[f64], &[f64], &Measurement),
+        mut each: impl FnMut(f64, &State, &Measurement),
     ) -> Option<()> {
         let meas = &self.meas;
         let start = meas.iter().position(|(t, _)| same(*t, t0))?;
-        let mut n = meas[start].1.number.clone();
-        let mut mass: Vec<f64> = n.iter().enumerate().map(|(m, v)| m as f64 * v).collect();
-        let mut flows = Vec::new();
-        each(t0, &n, &mass, &meas[start].1);
+        let mut state = State::new(&meas[start].1.number);
+        each(t0, &state, &meas[start].1);
         for k in start..meas.len() - 1 {
             let (t_a, t_b) = (meas[k].0, meas[k + 1].0);
             if t_b > HORIZON * t0 * (1.0 + 1e-9) {
@@ -439,10 +481,10 @@ impl Prepared {
             let mut left = t_b - t_a;
             while left > 1e-9 * t_b {
                 let h = left.min(dt);
-                step(&mut n, &mut mass, w, h, &mut flows);
+                state.step(w, h);
                 left -= h;
             }
-            each(t_b, &n, &mass, &meas[k + 1].1);
+            each(t_b, &state, &meas[k + 1].1);
         }
         Some(())
     }
@@ -553,6 +595,33 @@ mod tests {
         assert!((p.number.value - 1.0).abs() < 1e-12);
         // the particles land right
         assert!(p.mass.value < 1e-12);
+    }
+
+    #[test]
+    fn a_binary_split_is_closed_only_with_its_fragment_born() {
+        // every 4-cluster splits into 3 + 1 between t = 1 and t = 2: the successor is
+        // the 3, the monomer is nobody's successor
+        let mut c = CaseData::empty("toy", Law::Sticky);
+        c.cluster_number = Some(size_rows(&[
+            (1.0, 4.0, 1.0),
+            (2.0, 1.0, 1.0),
+            (2.0, 3.0, 1.0),
+        ]));
+        c.transitions = Some(transition_rows(&[
+            (1.0, 4.0, 3.0, 1.0),
+            (2.0, 1.0, 1.0, 1.0),
+            (2.0, 3.0, 3.0, 1.0),
+        ]));
+        let cl = closure(&c, 1.0, 1.0).expect("integrates");
+        let p = cl.at(2.0).expect("reaches t = 2");
+        // carried with the successor, all four particles sit at m = 3: one in four
+        // misplaced, counted where it is missing and where it is extra
+        assert!((p.mass.value - 0.5).abs() < 1e-12, "{p:?}");
+        assert!(p.born_binned.value < 1e-12, "{p:?}");
+        let (n, born) = integrated(&c, 1.0, 1.0, 2.0).expect("at t = 2");
+        assert_eq!(n[3], 1.0);
+        assert_eq!(n[1], 0.0);
+        assert!((born[1] - 1.0).abs() < 1e-12 && (born[3] - 1.0).abs() < 1e-12);
     }
 
     #[test]
