@@ -49,7 +49,9 @@
 //!
 //! [correlations]       # optional: correlation functions, structure factors and the
 //!                      # distributions behind the Porod law (docs/correlations.md)
-//! boxes = 20000        # grid of the fields, default observe.boxes
+//! boxes = 20000        # grid of the fields, default observe.boxes; or a list of grids,
+//!                      # [20000, 10000, 5000]: the first is the nominal one, the others'
+//!                      # tables go to tables/<case>/correlations_B<boxes>/
 //! lags = 32            # lags and modes kept one by one before logarithmic bins
 //! bins_per_octave = 8  # logarithmic bins of lags, modes and distances
 //! ```
@@ -95,9 +97,10 @@ pub struct Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CorrelationsConfig {
-    /// Boxes of the fields (default `observe.boxes`).
+    /// Boxes of the fields (default `observe.boxes`): one grid, or several (the first
+    /// the nominal one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub boxes: Option<u64>,
+    pub boxes: Option<BoxCounts>,
     /// Lags and modes kept one by one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lags: Option<u64>,
@@ -106,14 +109,54 @@ pub struct CorrelationsConfig {
     pub bins_per_octave: Option<u32>,
 }
 
+/// `correlations.boxes`: one number of boxes, or a list of them.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a number of boxes or a list of numbers of boxes"
+)]
+pub enum BoxCounts {
+    /// One grid.
+    One(u64),
+    /// Several grids, the nominal one first.
+    Many(Vec<u64>),
+}
+
+impl BoxCounts {
+    /// The grids, the nominal one first.
+    #[must_use]
+    pub fn values(&self) -> Vec<u64> {
+        match self {
+            BoxCounts::One(b) => vec![*b],
+            BoxCounts::Many(v) => v.clone(),
+        }
+    }
+}
+
 impl CorrelationsConfig {
     /// Fills the defaults and checks the ranges (`boxes` defaults to `cluster_boxes`).
     fn resolve(&mut self, cluster_boxes: u64) -> Result<(), ConfigError> {
-        let boxes = *self.boxes.get_or_insert(cluster_boxes);
-        if !(2..=MAX_CORRELATION_BOXES).contains(&boxes) {
-            return err(format!(
-                "correlations.boxes = {boxes} is out of range: 2 <= boxes <= {MAX_CORRELATION_BOXES}"
-            ));
+        let grids = self
+            .boxes
+            .get_or_insert(BoxCounts::One(cluster_boxes))
+            .values();
+        if grids.is_empty() {
+            return err(
+                "correlations.boxes = [] lists no grid: give a number of boxes or a non-empty list"
+                    .to_string(),
+            );
+        }
+        for (i, &boxes) in grids.iter().enumerate() {
+            if !(2..=MAX_CORRELATION_BOXES).contains(&boxes) {
+                return err(format!(
+                    "correlations.boxes = {boxes} is out of range: 2 <= boxes <= {MAX_CORRELATION_BOXES}"
+                ));
+            }
+            if grids[..i].contains(&boxes) {
+                return err(format!(
+                    "correlations.boxes lists {boxes} twice: every grid once"
+                ));
+            }
         }
         let lags = *self.lags.get_or_insert(32);
         if !(1..=65_536).contains(&lags) {
@@ -130,14 +173,27 @@ impl CorrelationsConfig {
         Ok(())
     }
 
-    /// The observer's grid (of a resolved configuration).
+    /// The observer's nominal grid (of a resolved configuration).
     #[must_use]
     pub fn spec(&self) -> granular_observe::correlations::CorrelationSpec {
-        granular_observe::correlations::CorrelationSpec {
-            boxes: self.boxes.unwrap_or(2) as usize,
-            lags: self.lags.unwrap_or(32) as usize,
-            bins_per_octave: self.bins_per_octave.unwrap_or(8),
-        }
+        self.specs().swap_remove(0)
+    }
+
+    /// Every grid of a resolved configuration, the nominal one first.
+    #[must_use]
+    pub fn specs(&self) -> Vec<granular_observe::correlations::CorrelationSpec> {
+        let grids = self
+            .boxes
+            .as_ref()
+            .map_or_else(|| vec![2], BoxCounts::values);
+        let grids = if grids.is_empty() { vec![2] } else { grids };
+        (grids.into_iter())
+            .map(|boxes| granular_observe::correlations::CorrelationSpec {
+                boxes: boxes as usize,
+                lags: self.lags.unwrap_or(32) as usize,
+                bins_per_octave: self.bins_per_octave.unwrap_or(8),
+            })
+            .collect()
     }
 }
 
@@ -604,7 +660,7 @@ times = { kind = "powers_of_two", t_max = 64 }
         let k = with.correlations.clone().unwrap();
         assert_eq!(
             (k.boxes, k.lags, k.bins_per_octave),
-            (Some(100), Some(32), Some(8))
+            (Some(BoxCounts::One(100)), Some(32), Some(8))
         );
         let again = Config::from_toml(&with.to_toml(), "resolved")
             .unwrap()
@@ -618,6 +674,31 @@ times = { kind = "powers_of_two", t_max = 64 }
             Ok(_) => panic!("accepted:\n{text}"),
             Err(e) => e.0,
         }
+    }
+
+    #[test]
+    fn several_correlation_grids_round_trip_and_one_stays_a_number() {
+        let with = |boxes: &str| {
+            Config::from_toml(
+                &format!("{GOOD}[correlations]\nboxes = {boxes}\n"),
+                "g.toml",
+            )
+            .unwrap()
+            .resolve()
+            .unwrap()
+        };
+        let many = with("[100, 50, 25]");
+        let k = many.correlations.clone().unwrap();
+        let boxes: Vec<usize> = k.specs().iter().map(|s| s.boxes).collect();
+        assert_eq!(boxes, [100, 50, 25]);
+        assert_eq!(k.spec().boxes, 100);
+        let again = Config::from_toml(&many.to_toml(), "resolved")
+            .unwrap()
+            .resolve()
+            .unwrap();
+        assert_eq!(again, many);
+        // a single grid is written as a number, as before lists were allowed
+        assert!(with("100").to_toml().contains("boxes = 100\n"));
     }
 
     #[test]
@@ -641,6 +722,10 @@ times = { kind = "powers_of_two", t_max = 64 }
         assert!(e.starts_with("bad.toml: line "), "{e}");
         let corr = |body: &str| error_of(&format!("{GOOD}[correlations]\n{body}\n"));
         assert!(corr("boxes = 1").contains("correlations.boxes = 1 is out of range"));
+        assert!(corr("boxes = [100, 1]").contains("correlations.boxes = 1 is out of range"));
+        assert!(corr("boxes = [100, 50, 100]").contains("lists 100 twice"));
+        assert!(corr("boxes = []").contains("lists no grid"));
+        assert!(corr("boxes = \"many\"").contains("a number of boxes or a list"));
         assert!(corr("lags = 0").contains("correlations.lags = 0"));
         assert!(corr("bins_per_octave = 65").contains("correlations.bins_per_octave = 65"));
         assert!(corr("fields = 3").contains("unknown field `fields`"));

@@ -48,7 +48,8 @@ pub fn observe<E: Engine>(
     cancel: &AtomicBool,
 ) -> Result<(Tally, Counters), RealizationError> {
     let mut observer = Observer::new(&study.schedule, &study.plan, study.boxes)
-        .with_correlations(study.correlations.as_ref());
+        .with_correlations(study.correlations.as_ref())
+        .with_correlation_grids(&study.correlation_grids);
     for (k, stop) in study.plan.stops().iter().enumerate() {
         let t = stop.time;
         let slice = (t / 64.0).max(1.0);

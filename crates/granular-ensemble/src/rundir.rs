@@ -4,8 +4,9 @@
 use crate::config::{Case, Config};
 use crate::pool::PoolTotals;
 use crate::study::{ProgramInfo, Study};
+use granular_observe::correlations::tables::grid_dir_name;
 use granular_observe::state::{CaseState, StateError};
-use granular_observe::tables::{case_tables, variant_tables};
+use granular_observe::tables::{case_tables, grid_tables, variant_tables};
 use serde::{Deserialize, Serialize};
 use std::fs;
 use std::io::Write;
@@ -591,6 +592,13 @@ impl RunDir {
             }
             for (name, tables) in variant_tables(&ctx, &state.blocks) {
                 let dir = dir.join("variants").join(name);
+                fs::create_dir_all(&dir).map_err(io(&dir))?;
+                for (id, table) in tables {
+                    write_atomic(&dir.join(id.file_name()), table.to_csv().as_bytes())?;
+                }
+            }
+            for (boxes, tables) in grid_tables(&ctx, &state.blocks, None) {
+                let dir = dir.join(grid_dir_name(boxes));
                 fs::create_dir_all(&dir).map_err(io(&dir))?;
                 for (id, table) in tables {
                     write_atomic(&dir.join(id.file_name()), table.to_csv().as_bytes())?;

@@ -145,6 +145,26 @@ impl SavedRun {
         read_table(&self.variant_table_path(case, variant, id))
     }
 
+    /// The file of table `id` of `case` on the further correlation grid of `boxes`
+    /// boxes (`tables/<case>/correlations_B<boxes>/`).
+    #[must_use]
+    pub fn grid_table_path(&self, case: &Case, boxes: usize, id: TableId) -> PathBuf {
+        self.tables_dir(case)
+            .join(granular_observe::correlations::tables::grid_dir_name(boxes))
+            .join(id.file_name())
+    }
+
+    /// Table `id` of `case` on the further correlation grid of `boxes` boxes as
+    /// written, or `None` when the run has not written it.
+    pub fn grid_table(
+        &self,
+        case: &Case,
+        boxes: usize,
+        id: TableId,
+    ) -> Result<Option<Table>, RunDirError> {
+        read_table(&self.grid_table_path(case, boxes, id))
+    }
+
     /// Every table file of `case` as written (`*.csv`, by file stem, in name order);
     /// none before the run's first checkpoint.
     pub fn table_files(&self, case: &Case) -> Result<Vec<(String, Table)>, RunDirError> {

@@ -111,8 +111,11 @@ pub struct Study {
     pub init: InitialState,
     /// Number of boxes.
     pub boxes: usize,
-    /// The correlation grid (`[correlations]`), if the study measures correlations.
+    /// The nominal correlation grid (`[correlations]`), if the study measures
+    /// correlations.
     pub correlations: Option<CorrelationSpec>,
+    /// The further correlation grids (`correlations.boxes` a list), in its order.
+    pub correlation_grids: Vec<CorrelationSpec>,
     /// Engine for inelastic laws.
     pub engine: EngineKind,
     /// Jackknife blocks.
@@ -145,7 +148,12 @@ impl Study {
             zero_momentum: s.zero_momentum.unwrap_or(true),
         };
         let boxes = config.observe.boxes.unwrap_or(s.n) as usize;
-        let correlations = config.correlations.as_ref().map(|c| c.spec());
+        let mut grids = config
+            .correlations
+            .as_ref()
+            .map_or_else(Vec::new, |c| c.specs());
+        let correlations = (!grids.is_empty()).then(|| grids.remove(0));
+        let correlation_grids = grids;
         let engine = config.dynamics.engine.unwrap_or_default();
         let blocks = config.ensemble.blocks.unwrap_or(16) as usize;
         let fingerprint = format!(
@@ -165,6 +173,7 @@ impl Study {
             init,
             boxes,
             correlations,
+            correlation_grids,
             engine,
             blocks,
             program,
@@ -190,6 +199,14 @@ impl Study {
         self.config.name.as_deref().unwrap_or("study")
     }
 
+    fn correlation_context(&self, spec: CorrelationSpec) -> CorrelationContext {
+        CorrelationContext {
+            spec,
+            particles: self.init.n,
+            length: self.init.length(),
+        }
+    }
+
     /// What the tables need.
     #[must_use]
     pub fn table_context(&self) -> Context<'_> {
@@ -199,11 +216,13 @@ impl Study {
             boxes: self.boxes,
             length: self.init.length(),
             bins: SizeBins::new(self.config.observe.bins_per_octave.unwrap_or(4)),
-            correlations: self.correlations.clone().map(|spec| CorrelationContext {
-                spec,
-                particles: self.init.n,
-                length: self.init.length(),
-            }),
+            correlations: self
+                .correlations
+                .clone()
+                .map(|spec| self.correlation_context(spec)),
+            correlation_grids: (self.correlation_grids.iter())
+                .map(|spec| self.correlation_context(spec.clone()))
+                .collect(),
         }
     }
 }

@@ -93,17 +93,23 @@ fn all_tables(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut out = BTreeMap::new();
     for case in std::fs::read_dir(dir.join("tables")).unwrap() {
         let case = case.unwrap().path();
-        for f in std::fs::read_dir(&case).unwrap() {
-            let f = f.unwrap().path();
-            let key = format!(
-                "{}/{}",
-                case.file_name().unwrap().to_string_lossy(),
-                f.file_name().unwrap().to_string_lossy()
-            );
+        let name = case.file_name().unwrap().to_string_lossy().to_string();
+        add_files(&case, &name, &mut out);
+    }
+    out
+}
+
+/// The files under `dir` (and its folders), keyed `prefix/relative path`.
+fn add_files(dir: &Path, prefix: &str, out: &mut BTreeMap<String, Vec<u8>>) {
+    for f in std::fs::read_dir(dir).unwrap() {
+        let f = f.unwrap().path();
+        let key = format!("{prefix}/{}", f.file_name().unwrap().to_string_lossy());
+        if f.is_dir() {
+            add_files(&f, &key, out);
+        } else {
             out.insert(key, std::fs::read(&f).unwrap());
         }
     }
-    out
 }
 
 /// (size, sigma, u_c, labels) of a cluster.
@@ -379,6 +385,64 @@ fn tables_do_not_depend_on_threads_or_shards() {
             &program()
         )
         .is_err()
+    );
+}
+
+/// Several correlation grids: the nominal tables are those of a study of that grid
+/// alone, each further grid's are those of a study with it as the only grid, and
+/// shards merge to the same files (their states carry the further grids).
+#[test]
+fn further_correlation_grids_are_the_studies_of_each_grid() {
+    let with = |boxes: &str| {
+        let text = config(300, 6, 16.0, 300)
+            .to_toml()
+            .replace("boxes = 256", &format!("boxes = {boxes}"));
+        Study::new(&Config::from_toml(&text, "grids").unwrap(), program()).unwrap()
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let many = tmp.path().join("many");
+    run_into(&with("[256, 128, 64]"), &many, 2, None);
+    let files = all_tables(&many);
+    for (boxes, prefix) in [
+        (256, ""),
+        (128, "correlations_B128/"),
+        (64, "correlations_B64/"),
+    ] {
+        let alone = tmp.path().join(format!("alone{boxes}"));
+        run_into(&with(&boxes.to_string()), &alone, 1, None);
+        let reference = all_tables(&alone);
+        let mut compared = 0;
+        for (key, bytes) in &reference {
+            let (case, file) = key.split_once('/').unwrap();
+            let id = TableId::CORRELATIONS
+                .iter()
+                .find(|id| id.file_name() == file);
+            if id.is_none() && !prefix.is_empty() {
+                continue;
+            }
+            let ours = &files[&format!("{case}/{prefix}{file}")];
+            assert!(ours == bytes, "{case}/{prefix}{file} differs");
+            compared += 1;
+        }
+        assert!(compared >= 26, "{compared} tables compared for B = {boxes}");
+    }
+    let shards: Vec<_> = (0..2)
+        .map(|i| {
+            let d = tmp.path().join(format!("shard{i}"));
+            run_into(
+                &with("[256, 128, 64]"),
+                &d,
+                1,
+                Some(Shard { index: i, count: 2 }),
+            );
+            d
+        })
+        .collect();
+    let merged = tmp.path().join("merged");
+    driver::merge(&shards, &merged, &program()).unwrap();
+    assert!(
+        all_tables(&merged) == files,
+        "merged shards differ from one run"
     );
 }
 

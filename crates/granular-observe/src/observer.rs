@@ -51,6 +51,8 @@ pub struct Observer<'a> {
     /// Per rate set, the next interval (they are sorted by end).
     next: Vec<usize>,
     correlator: Option<Correlator>,
+    /// The further correlation grids, in the study's order.
+    grids: Vec<Correlator>,
 }
 
 impl<'a> Observer<'a> {
@@ -74,6 +76,7 @@ impl<'a> Observer<'a> {
             last_use,
             next: vec![0; plan.sets().len()],
             correlator: None,
+            grids: Vec::new(),
         }
     }
 
@@ -82,6 +85,15 @@ impl<'a> Observer<'a> {
     #[must_use]
     pub fn with_correlations(mut self, spec: Option<&CorrelationSpec>) -> Self {
         self.correlator = spec.map(Correlator::new);
+        self
+    }
+
+    /// Also measures the correlation observables on each further grid of `specs`
+    /// (after the nominal one of [`Self::with_correlations`]), into
+    /// [`crate::tally::TimeTally::correlation_grids`] in their order.
+    #[must_use]
+    pub fn with_correlation_grids(mut self, specs: &[CorrelationSpec]) -> Self {
+        self.grids = specs.iter().map(Correlator::new).collect();
         self
     }
 
@@ -132,6 +144,10 @@ impl<'a> Observer<'a> {
             .filter(|_| self.schedule.is_base(i))
         {
             self.tally.times[i].correlations = Some(Box::new(c.measure(snapshot)));
+        }
+        if self.schedule.is_base(i) {
+            let grids = self.grids.iter_mut().map(|c| c.measure(snapshot)).collect();
+            self.tally.times[i].correlation_grids = grids;
         }
     }
 

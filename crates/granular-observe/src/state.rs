@@ -5,7 +5,14 @@
 //! string: the magic `GRANACC\0`, a format version, the payload length, a CRC-32 of the
 //! payload, then the payload (postcard). [`CaseState::decode`] rejects anything else
 //! with a [`StateError`] that says what is wrong.
+//!
+//! Format 2 is the payload of the [`CaseState`] alone. Format 3 (a study whose
+//! `[correlations]` lists several grids) appends the further grids' correlation tallies,
+//! per block and observation time ([`crate::tally::TimeTally::correlation_grids`]); a
+//! state without further grids is written as format 2, byte for byte as before, and
+//! both formats read.
 
+use crate::correlations::CorrelationTally;
 use crate::tally::Tally;
 use serde::{Deserialize, Serialize};
 
@@ -13,6 +20,11 @@ const MAGIC: &[u8; 8] = b"GRANACC\0";
 /// Version 2 added the coarse-graining variants and the transitions of every interval;
 /// a version 1 file (from an older build) is refused by name.
 const FORMAT: u32 = 2;
+/// Version 3: version 2 followed by the further correlation grids' tallies.
+const FORMAT_GRIDS: u32 = 3;
+
+/// The further grids' tallies of a state: per block, per observation time, per grid.
+type GridTallies = Vec<Vec<Vec<CorrelationTally>>>;
 
 /// A set of realization indices as sorted, disjoint half-open ranges.
 ///
@@ -136,7 +148,7 @@ pub enum StateError {
     Magic,
     /// Written by an incompatible version.
     #[error(
-        "accumulator format version {0} is not supported (this program reads version 2; version 1 is from an older build: its tables/*.csv still read)"
+        "accumulator format version {0} is not supported (this program reads versions 2 and 3; version 1 is from an older build: its tables/*.csv still read)"
     )]
     Version(u32),
     /// Shorter than its header says.
@@ -207,13 +219,31 @@ impl CaseState {
         Ok(())
     }
 
+    /// The further grids' tallies of every block and time (all empty with one grid).
+    fn grid_tallies(&self) -> GridTallies {
+        (self.blocks.iter())
+            .map(|b| {
+                b.times
+                    .iter()
+                    .map(|t| t.correlation_grids.clone())
+                    .collect()
+            })
+            .collect()
+    }
+
     /// The self-checking byte form (see the module docs).
     #[must_use]
     pub fn encode(&self) -> Vec<u8> {
-        let payload = postcard::to_stdvec(self).expect("in-memory state always serializes");
+        let mut payload = postcard::to_stdvec(self).expect("in-memory state always serializes");
+        let grids = self.grid_tallies();
+        let further = grids.iter().flatten().any(|g| !g.is_empty());
+        if further {
+            payload.extend(postcard::to_stdvec(&grids).expect("in-memory tallies serialize"));
+        }
+        let format = if further { FORMAT_GRIDS } else { FORMAT };
         let mut out = Vec::with_capacity(payload.len() + 24);
         out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&FORMAT.to_le_bytes());
+        out.extend_from_slice(&format.to_le_bytes());
         out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
         out.extend_from_slice(&payload);
@@ -234,7 +264,7 @@ impl CaseState {
         }
         let word = |a: usize, b: usize| -> &[u8] { &bytes[a..b] };
         let version = u32::from_le_bytes(word(8, 12).try_into().map_err(|_| StateError::Magic)?);
-        if version != FORMAT {
+        if version != FORMAT && version != FORMAT_GRIDS {
             return Err(StateError::Version(version));
         }
         let len =
@@ -251,7 +281,25 @@ impl CaseState {
         if crc32fast::hash(payload) != crc {
             return Err(StateError::Checksum);
         }
-        postcard::from_bytes(payload).map_err(|e| StateError::Decode(e.to_string()))
+        let decode = |e: postcard::Error| StateError::Decode(e.to_string());
+        if version == FORMAT {
+            return postcard::from_bytes(payload).map_err(decode);
+        }
+        let (mut state, rest): (CaseState, _) =
+            postcard::take_from_bytes(payload).map_err(decode)?;
+        let grids: GridTallies = postcard::from_bytes(rest).map_err(decode)?;
+        let shape = |g: &GridTallies| g.iter().map(Vec::len).collect::<Vec<_>>();
+        if shape(&grids) != shape(&state.grid_tallies()) {
+            return Err(StateError::Decode(
+                "the correlation grids' tallies do not match the blocks".into(),
+            ));
+        }
+        for (block, times) in state.blocks.iter_mut().zip(grids) {
+            for (t, g) in block.times.iter_mut().zip(times) {
+                t.correlation_grids = g;
+            }
+        }
+        Ok(state)
     }
 }
 
@@ -281,6 +329,39 @@ mod tests {
             CaseState::decode(b"hello world, not a state"),
             Err(StateError::Magic)
         );
+    }
+
+    #[test]
+    fn further_grids_round_trip_as_format_3_and_one_grid_stays_format_2() {
+        let mut s = CaseState::new("abc", "delta_0.004", 2, 2);
+        let mut t = Tally::new(2);
+        t.realizations = 1;
+        t.times[0].energy.add(0.5);
+        s.add(0, &t).unwrap();
+        let one = s.encode();
+        assert_eq!(u32::from_le_bytes(one[8..12].try_into().unwrap()), 2);
+        // format 2 is the plain payload of the state
+        assert_eq!(&one[24..], &postcard::to_stdvec(&s).unwrap()[..]);
+        let mut g = CorrelationTally {
+            realizations: 1,
+            occupied: 7,
+            ..Default::default()
+        };
+        g.density_acf.push(11);
+        t.times[1].correlation_grids = vec![g.clone(), CorrelationTally::default()];
+        s.add(1, &t).unwrap();
+        let two = s.encode();
+        assert_eq!(u32::from_le_bytes(two[8..12].try_into().unwrap()), 3);
+        let back = CaseState::decode(&two).unwrap();
+        assert_eq!(back, s);
+        assert_eq!(back.blocks[1].times[1].correlation_grids[0], g);
+        assert_eq!(
+            CaseState::decode(&one).unwrap().blocks[1].times[1].correlation_grids,
+            []
+        );
+        let mut old = one.clone();
+        old[8..12].copy_from_slice(&1u32.to_le_bytes());
+        assert_eq!(CaseState::decode(&old), Err(StateError::Version(1)));
     }
 
     #[test]

@@ -9,7 +9,9 @@
 //! tallies. The file layout is
 //! documented in `docs/run-directory.md`.
 
-use crate::correlations::tables::{CorrelationContext, correlation_tables};
+use crate::correlations::tables::{
+    CorrelationContext, correlation_tables, grid_correlation_tables,
+};
 use crate::exact::ExactSum;
 use crate::jackknife;
 use crate::rates::RatePlan;
@@ -76,6 +78,8 @@ pub struct Context<'a> {
     pub bins: SizeBins,
     /// The correlation grid, for a study that measures correlations.
     pub correlations: Option<CorrelationContext>,
+    /// The further correlation grids, in the study's order (empty with one grid).
+    pub correlation_grids: Vec<CorrelationContext>,
 }
 
 pub(crate) fn exact_count(c: u64) -> ExactSum {
@@ -116,6 +120,27 @@ pub fn case_tables(ctx: &Context<'_>, blocks: &[Tally]) -> Vec<(TableId, Table)>
 #[must_use]
 pub fn variant_tables(ctx: &Context<'_>, blocks: &[Tally]) -> Vec<(String, Vec<(TableId, Table)>)> {
     variants_of(ctx, blocks.iter())
+}
+
+/// The correlation tables of each further grid of one case, with its number of boxes
+/// (the directory `tables/<case>/correlations_B<boxes>/`), in the study's order.
+/// `left_out`: a block removed (a jackknife replica).
+#[must_use]
+pub fn grid_tables(
+    ctx: &Context<'_>,
+    blocks: &[Tally],
+    left_out: Option<usize>,
+) -> Vec<(usize, Vec<(TableId, Table)>)> {
+    let live: Vec<&Tally> = (blocks.iter().enumerate())
+        .filter(|&(g, b)| Some(g) != left_out && b.realizations > 0)
+        .map(|(_, b)| b)
+        .collect();
+    (ctx.correlation_grids.iter().enumerate())
+        .map(|(g, cc)| {
+            let tables = grid_correlation_tables(cc, ctx.times, &live, g);
+            (cc.spec.boxes, tables)
+        })
+        .collect()
 }
 
 /// [`variant_tables`] with block `left_out` removed (a jackknife replica).
@@ -520,6 +545,7 @@ mod tests {
             length: 1.0,
             bins: SizeBins::new(4),
             correlations: None,
+            correlation_grids: Vec::new(),
         };
         let tables = case_tables(&ctx, &blocks);
         let energy = &tables

@@ -154,6 +154,12 @@ pub struct TimeTally {
     pub aggregate_masses: BTreeMap<u32, u64>,
     /// Correlation observables (base times of a study with a correlation grid).
     pub correlations: Option<Box<CorrelationTally>>,
+    /// The correlation observables on each further grid of the study (`[correlations]`
+    /// with several `boxes`), in its order; empty with one grid. Not part of this
+    /// type's serde form: [`crate::state::CaseState::encode`] carries them after the
+    /// blocks, so a state of one grid keeps the bytes of format version 2.
+    #[serde(skip)]
+    pub correlation_grids: Vec<CorrelationTally>,
     /// One per coarse-graining variant of the study, in its order (empty without
     /// variants).
     pub variants: Vec<VariantTally>,
@@ -213,6 +219,13 @@ impl TimeTally {
             *self.aggregate_masses.entry(*m).or_default() += c;
         }
         CorrelationTally::merge_into(&mut self.correlations, &o.correlations);
+        if self.correlation_grids.len() < o.correlation_grids.len() {
+            self.correlation_grids
+                .resize(o.correlation_grids.len(), CorrelationTally::default());
+        }
+        for (a, b) in self.correlation_grids.iter_mut().zip(&o.correlation_grids) {
+            a.merge(b);
+        }
         if self.variants.len() < o.variants.len() {
             self.variants
                 .resize(o.variants.len(), VariantTally::default());

@@ -32,13 +32,41 @@ fn count_of(c: u64) -> i128 {
     i128::from(c)
 }
 
-/// The correlation tables of one case: one per [`TableId::CORRELATIONS`] entry.
-/// `live` are the blocks with at least one realization.
+/// The correlation tables of one case on the nominal grid: one per
+/// [`TableId::CORRELATIONS`] entry. `live` are the blocks with at least one
+/// realization.
 #[must_use]
 pub fn correlation_tables(
     ctx: &CorrelationContext,
     times: &[f64],
     live: &[&Tally],
+) -> Vec<(TableId, Table)> {
+    tables_of_grid(ctx, times, live, None)
+}
+
+/// The correlation tables of one case on the further grid `grid` (its index in
+/// [`crate::tally::TimeTally::correlation_grids`]), as [`correlation_tables`].
+#[must_use]
+pub fn grid_correlation_tables(
+    ctx: &CorrelationContext,
+    times: &[f64],
+    live: &[&Tally],
+    grid: usize,
+) -> Vec<(TableId, Table)> {
+    tables_of_grid(ctx, times, live, Some(grid))
+}
+
+/// The folder of a further grid's tables inside `tables/<case>/`.
+#[must_use]
+pub fn grid_dir_name(boxes: usize) -> String {
+    format!("correlations_B{boxes}")
+}
+
+fn tables_of_grid(
+    ctx: &CorrelationContext,
+    times: &[f64],
+    live: &[&Tally],
+    grid: Option<usize>,
 ) -> Vec<(TableId, Table)> {
     let spec = &ctx.spec;
     let n = ctx.particles as f64;
@@ -49,7 +77,10 @@ pub fn correlation_tables(
     for (i, &t) in times.iter().enumerate() {
         let blocks: Vec<&CorrelationTally> = live
             .iter()
-            .filter_map(|blk| blk.times[i].correlations.as_deref())
+            .filter_map(|blk| match grid {
+                None => blk.times[i].correlations.as_deref(),
+                Some(g) => blk.times[i].correlation_grids.get(g),
+            })
             .filter(|c| c.realizations > 0)
             .collect();
         if blocks.is_empty() {
