@@ -186,6 +186,15 @@ pub struct CorrelationData {
     pub empty_length_binned: Option<BinnedRows>,
 }
 
+/// The correlation tables of one further grid of a case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridData {
+    /// Its number of boxes `B`.
+    pub boxes: usize,
+    /// Its tables.
+    pub data: CorrelationData,
+}
+
 impl CorrelationData {
     /// The tables of one field.
     #[must_use]
@@ -223,7 +232,7 @@ impl CorrelationData {
     }
 }
 
-/// Reads the correlation tables of a case; `None` when it has none.
+/// Reads the correlation tables of a case (of one grid); `None` when it has none.
 pub(crate) fn load(
     get: &super::read::Source<'_>,
 ) -> Result<Option<CorrelationData>, AnalysisError> {

@@ -14,7 +14,9 @@
 //! Every case comes with the tables of each coarse-graining variant the study lists
 //! (`[observe.variants]`, [`crate::data::variants`]): from the states, full and per
 //! replica, or from `tables/<case>/variants/<name>/*.csv`. A study without variants
-//! reads as before.
+//! reads as before. Likewise every case comes with the correlation tables of each
+//! further grid of the study ([`crate::data::correlations::GridData`], from the states
+//! or from `tables/<case>/correlations_B<boxes>/*.csv`), in every replica too.
 //!
 //! ```no_run
 //! use granular_analysis::data::Dataset;
@@ -34,10 +36,13 @@ use granular_observe::state::CaseState;
 use granular_observe::table::Table;
 use granular_observe::table_id::TableId;
 use granular_observe::tables::{
-    case_tables, replica_tables, replica_variant_tables, variant_tables,
+    case_tables, grid_tables, replica_tables, replica_variant_tables, variant_tables,
 };
 
-use super::read::{case_from_files, case_from_tables, case_variant_from_files};
+use super::read::{
+    case_from_files, case_from_tables, case_grids_from_files, case_variant_from_files,
+    grid_from_tables,
+};
 use super::{StudyData, VariantTables};
 use crate::error::AnalysisError;
 
@@ -73,6 +78,7 @@ impl Dataset {
                 let mut cases = Vec::with_capacity(run.cases().len());
                 for case in run.cases() {
                     let mut c = case_from_files(&run, case)?;
+                    c.correlation_grids = case_grids_from_files(&run, case)?;
                     for &v in run.study().plan.variants() {
                         c.variants.extend(case_variant_from_files(&run, case, v)?);
                     }
@@ -204,6 +210,11 @@ impl Blocks {
             };
             let tables: BTreeMap<TableId, Table> = list.into_iter().collect();
             let mut c = case_from_tables(case, &tables)?;
+            for (boxes, list) in grid_tables(&ctx, &state.blocks, left_out) {
+                let tables: BTreeMap<TableId, Table> = list.into_iter().collect();
+                c.correlation_grids
+                    .extend(grid_from_tables(case, boxes, &tables)?);
+            }
             if variants == Variants::Read && !study.plan.variants().is_empty() {
                 let lists = match left_out {
                     None => variant_tables(&ctx, &state.blocks),

@@ -104,6 +104,9 @@ pub struct CaseData {
     /// Correlation functions, structure factors and their distributions
     /// ([`crate::data::correlations`]), for a study that measures them.
     pub correlations: Option<crate::data::correlations::CorrelationData>,
+    /// The correlation tables of each further grid of the study (`correlations.boxes` a
+    /// list), in its order; empty with one grid.
+    pub correlation_grids: Vec<crate::data::correlations::GridData>,
     /// The tables of each coarse-graining variant the case was observed with
     /// ([`variants`]), in the study's order.
     pub variants: Vec<VariantTables>,
@@ -139,6 +142,7 @@ impl CaseData {
             aggregate_number: None,
             aggregate_number_binned: None,
             correlations: None,
+            correlation_grids: Vec::new(),
             variants: Vec::new(),
         }
     }

@@ -1,5 +1,6 @@
 //! A case's typed tables ([`CaseData`]) from numeric tables: the files a run wrote
-//! ([`case_from_files`], a variant's: [`case_variant_from_files`]), or tables computed
+//! ([`case_from_files`], a variant's: [`case_variant_from_files`], the further
+//! correlation grids': [`case_grids_from_files`]), or tables computed
 //! in memory from its accumulator states ([`case_from_tables`], full or a jackknife
 //! replica).
 
@@ -13,6 +14,7 @@ use granular_observe::table_id::TableId;
 
 use granular_observe::rates::Variant;
 
+use super::correlations::GridData;
 use super::{BinnedTable, CaseData, SizeTable, TimeSeries, TransitionTable, VariantTables};
 use crate::error::AnalysisError;
 
@@ -41,6 +43,41 @@ pub fn case_variant_from_files(
         Ok(table.map(|t| (t, run.variant_table_path(case, &name, id))))
     })?;
     Ok((!tables.tables().is_empty()).then_some(VariantTables { variant, tables }))
+}
+
+/// The correlation tables of `case` on each further grid of the study as the run
+/// directory holds them (`tables/<case>/correlations_B<boxes>/*.csv`); a grid without
+/// files is left out.
+pub fn case_grids_from_files(run: &SavedRun, case: &Case) -> Result<Vec<GridData>, AnalysisError> {
+    let mut out = Vec::new();
+    for spec in &run.study().correlation_grids {
+        let boxes = spec.boxes;
+        let data = super::correlations::load(&|id| {
+            let table = run.grid_table(case, boxes, id)?;
+            Ok(table.map(|t| (t, run.grid_table_path(case, boxes, id))))
+        })?;
+        out.extend(data.map(|data| GridData { boxes, data }));
+    }
+    Ok(out)
+}
+
+/// The correlation tables of one further grid from tables in memory (a jackknife
+/// replica's, say); `None` when there are none.
+pub fn grid_from_tables(
+    case: &Case,
+    boxes: usize,
+    tables: &BTreeMap<TableId, Table>,
+) -> Result<Option<GridData>, AnalysisError> {
+    let data = super::correlations::load(&|id| {
+        Ok(tables.get(&id).map(|t| {
+            let dir = granular_observe::correlations::tables::grid_dir_name(boxes);
+            (
+                t.clone(),
+                PathBuf::from(format!("{}/{dir}/{}", case.name, id.file_name())),
+            )
+        }))
+    })?;
+    Ok(data.map(|data| GridData { boxes, data }))
 }
 
 /// A case from tables already in memory (e.g. a jackknife replica computed from the
@@ -102,6 +139,7 @@ fn build_case(case: &Case, get: &Source<'_>) -> Result<CaseData, AnalysisError> 
         })?,
         aggregate_number_binned: bt(T::AggregateNumberBinned)?,
         correlations: super::correlations::load(get)?,
+        correlation_grids: Vec::new(),
         variants: Vec::new(),
     })
 }

@@ -31,7 +31,7 @@ use super::types::Estimates;
 use crate::data::text::short;
 use crate::data::variants::Coarsening;
 use crate::regime::series::{Qty, Source};
-use crate::regime::{AnalysisConfig, RiseRule, T1Rule};
+use crate::regime::{AnalysisConfig, CrossingRule, RiseRule, T1Rule};
 use granular_observe::rates::Variant;
 
 /// An analysis rule an estimate depends on: a knob of [`AnalysisConfig`], or a
@@ -60,6 +60,9 @@ pub enum Knob {
     /// The level of the Porod breakdown time `t_P` (a constant of the correlation
     /// estimates).
     BreakdownLevel,
+    /// Where `t_P` is placed between its bracketing observation times
+    /// (`breakdown_crossing`).
+    BreakdownCrossing,
     /// What makes a window of sigma after `t1` flat, and how long "a while" is
     /// (`plateau_max_slope_se`, `plateau_min_octaves`).
     PlateauRule,
@@ -75,6 +78,7 @@ impl Knob {
             Knob::CrossoverRule => &["t1_level", "t1_rule"],
             Knob::RiseRule => &["rise_rule"],
             Knob::BreakdownLevel => &[],
+            Knob::BreakdownCrossing => &["breakdown_crossing"],
             Knob::CoherenceRatio => &["coherence_ratio"],
             Knob::MinEvents => &["min_events"],
             Knob::PointThresholds => &["min_count", "max_rel_err"],
@@ -128,6 +132,18 @@ impl Knob {
                 "the level of t_P (L_phi above {} boxes)",
                 short(super::correlations::BREAKDOWN_BOXES)
             ),
+            Knob::BreakdownCrossing => match cfg.breakdown_crossing {
+                CrossingRule::LogLog => {
+                    "the placing of t_P between its observation times (log-log interpolation)"
+                        .into()
+                }
+                CrossingRule::Before => {
+                    "the placing of t_P between its observation times (the earlier)".into()
+                }
+                CrossingRule::After => {
+                    "the placing of t_P between its observation times (the later)".into()
+                }
+            },
             Knob::PlateauRule => format!(
                 "the flatness rule (a slope within 2 sigma of 0 with an error of at most {}, for at least {} octave(s))",
                 short(cfg.plateau_max_slope_se),

@@ -4,7 +4,8 @@
 //! Every estimate is made again on the full data under each [`ALTERNATIVE_RULES`] entry, one
 //! knob at a time (fit-range rule, transient threshold, collapse span, size limits,
 //! the margins of the small-m and large-m regions, the definitions of the crossover
-//! times `t1` and `t_f` and the reference size `m_ref`), and on each coarse-graining
+//! times `t1` and `t_f` and the reference size `m_ref`, the placing of the Porod time
+//! `t_P` between its observation times), and on each coarse-graining
 //! variant the study measured ([`StudyData::variant`]: another cluster separator,
 //! transition interval, successor rule, or the rates at the observation times only).
 //! The systematic error is the largest shift from the nominal value among all of them
@@ -38,7 +39,7 @@ pub struct AlternativeRule {
 }
 
 /// The alternative rules, each a factor of about 1.5-2 around the default.
-pub const ALTERNATIVE_RULES: [AlternativeRule; 24] = [
+pub const ALTERNATIVE_RULES: [AlternativeRule; 26] = [
     AlternativeRule {
         name: "fit windows of at least 6 points (4)",
         apply: |c| c.window.min_points = 6,
@@ -134,6 +135,14 @@ pub const ALTERNATIVE_RULES: [AlternativeRule; 24] = [
     AlternativeRule {
         name: "t_f at the midpoint of the rise of W_f (its onset)",
         apply: |c| c.rise_rule = crate::regime::RiseRule::Midpoint,
+    },
+    AlternativeRule {
+        name: "t_P at the last observation below its level (log-log interpolated)",
+        apply: |c| c.breakdown_crossing = crate::regime::CrossingRule::Before,
+    },
+    AlternativeRule {
+        name: "t_P at the first observation above its level for good (log-log interpolated)",
+        apply: |c| c.breakdown_crossing = crate::regime::CrossingRule::After,
     },
 ];
 

@@ -252,12 +252,40 @@ fn floor_power(rows: &[BinnedRow], lo: f64, hi: f64, range: (f64, f64)) -> Optio
     })
 }
 
+/// Where between its two bracketing observation times a crossing is placed: the
+/// observations are discrete, and the crossing lies somewhere between the last time on
+/// the wrong side of the level and the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrossingRule {
+    /// Log-log interpolation between the two (the nominal rule).
+    #[default]
+    LogLog,
+    /// The last observation time on the wrong side of the level.
+    Before,
+    /// The first observation time after which the curve stays on the right side.
+    After,
+}
+
 /// The time after which `y(t) > level` at every later time (`rising`) or `y(t) <
 /// level` (falling), log-log interpolated between the two times around the last
 /// crossing, with the standard deviation of `ln t` from the two points' errors through
 /// the local slope. `None` when the curve ends on the wrong side or never crosses.
 #[must_use]
 pub fn crossing(curve: &[Sample], level: f64, rising: bool) -> Option<(f64, f64)> {
+    crossing_by(curve, level, rising, CrossingRule::LogLog)
+}
+
+/// [`crossing`] with the crossing placed by `rule` inside its bracket; the standard
+/// deviation of `ln t` is the interpolation's in every case (a bracket end moves with
+/// the data only when the last crossing moves to another bracket).
+#[must_use]
+pub fn crossing_by(
+    curve: &[Sample],
+    level: f64,
+    rising: bool,
+    rule: CrossingRule,
+) -> Option<(f64, f64)> {
     let above = |s: &Sample| {
         if rising {
             s.mean > level
@@ -274,10 +302,14 @@ pub fn crossing(curve: &[Sample], level: f64, rising: bool) -> Option<(f64, f64)
     let (la, lb) = (a.mean.ln(), b.mean.ln());
     let f = (level.ln() - la) / (lb - la);
     let (ta, tb) = (a.x.ln(), b.x.ln());
-    let lt = ta + f * (tb - ta);
     let slope = (lb - la) / (tb - ta);
     let sd_ly = ((1.0 - f) * a.stderr / a.mean).hypot(f * b.stderr / b.mean);
-    Some((lt.exp(), sd_ly / slope.abs()))
+    let t = match rule {
+        CrossingRule::LogLog => (ta + f * (tb - ta)).exp(),
+        CrossingRule::Before => a.x,
+        CrossingRule::After => b.x,
+    };
+    Some((t, sd_ly / slope.abs()))
 }
 
 #[cfg(test)]
@@ -295,6 +327,54 @@ mod tests {
             stderr: e,
             count: 8.0,
         }
+    }
+
+    /// `L(t) = 0.5 t^(1/2)` crosses 3 at `t = 36` exactly; observed at 8 times per
+    /// octave, log-log interpolation finds it, and the bracket ends lie on either side
+    /// within one step (a factor `2^(1/8)`).
+    #[test]
+    fn a_crossing_is_found_and_bracketed_by_its_observation_times() {
+        let curve: Vec<Sample> = (0..80)
+            .map(|i| {
+                let t = 2f64.powf(f64::from(i) / 8.0);
+                Sample {
+                    x: t,
+                    mean: 0.5 * t.sqrt(),
+                    stderr: 0.01,
+                    count: 8.0,
+                }
+            })
+            .collect();
+        let (t, sd) = crossing(&curve, 3.0, true).unwrap();
+        assert!((t - 36.0).abs() < 1e-9, "{t}");
+        // sd of ln t: the two points' relative errors (about 0.01/3), weighted by the
+        // interpolation and added in quadrature, through the slope 1/2
+        let one = 2.0 * 0.01 / 3.0;
+        assert!(sd > one / 2f64.sqrt() * 0.95 && sd < one * 1.05, "{sd}");
+        let (lo, _) = crossing_by(&curve, 3.0, true, CrossingRule::Before).unwrap();
+        let (hi, _) = crossing_by(&curve, 3.0, true, CrossingRule::After).unwrap();
+        let step = 2f64.powf(1.0 / 8.0);
+        assert!(lo < 36.0 && 36.0 < hi, "{lo} {hi}");
+        assert!((hi / lo - step).abs() < 1e-12);
+        // on a curve that is not a power law the interpolation misses the crossing
+        // by less than the bracket: L = 3 + (t - 36)/10 is linear in t
+        let bent: Vec<Sample> = curve
+            .iter()
+            .map(|s| Sample {
+                mean: 3.0 + (s.x - 36.0) / 10.0,
+                ..*s
+            })
+            .collect();
+        let (t, _) = crossing(&bent, 3.0, true).unwrap();
+        let (lo, _) = crossing_by(&bent, 3.0, true, CrossingRule::Before).unwrap();
+        let (hi, _) = crossing_by(&bent, 3.0, true, CrossingRule::After).unwrap();
+        assert!(t != 36.0 && (t - 36.0).abs() < (hi - lo));
+        assert!(lo < 36.0 && 36.0 < hi);
+        // a curve that falls back below the level: the last crossing counts
+        let mut back = curve.clone();
+        back[60].mean = 1.0;
+        let (t, _) = crossing(&back, 3.0, true).unwrap();
+        assert!(t > back[60].x && t < back[61].x);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::fit::WindowRule;
+pub use crate::fit::porod::CrossingRule;
 
 /// Knobs of the estimators, all with documented defaults; the report prints them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -89,6 +90,10 @@ pub struct AnalysisConfig {
     pub t1_rule: T1Rule,
     /// Which definition of the rise time `t_f` of `W_f`.
     pub rise_rule: RiseRule,
+    /// Where the Porod breakdown time `t_P` is placed between its two bracketing
+    /// observation times (log-log interpolation; the bracket's ends are the variants
+    /// that carry the interpolation into its systematic error).
+    pub breakdown_crossing: CrossingRule,
 }
 
 /// The definitions of the crossover `t1(delta, m)` of `sigma` (SPEC §8).
@@ -149,6 +154,7 @@ impl Default for AnalysisConfig {
             t1_level: 1.0,
             t1_rule: T1Rule::Threshold,
             rise_rule: RiseRule::Onset,
+            breakdown_crossing: CrossingRule::LogLog,
         }
     }
 }

@@ -45,7 +45,7 @@ pub mod config;
 pub mod rules;
 pub mod series;
 
-pub use config::{AnalysisConfig, RiseRule, T1Rule};
+pub use config::{AnalysisConfig, CrossingRule, RiseRule, T1Rule};
 
 use crate::data::{BinRow, BinnedTable, CaseData, same};
 use crate::fit::LogPoint;

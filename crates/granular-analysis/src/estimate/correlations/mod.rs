@@ -10,10 +10,11 @@
 //! | `occupation_cusp_exponent[..]` | the same for the occupation field (`L_phi`: first zero of `C_phi`) | `1 box <= r <= L_phi/3` |
 //! | `occupation_cusp_naive[..]` | the plain slope of `C_phi(0) - C_phi(r)` (what a fit that ignores the floor reads) | the same |
 //! | `occupation_tail_exponent[..]`, `occupation_floor[..]` | `theta` and `F / C_phi(0)` of `S_phi = F + A k^-theta` | `2/L_phi <= k <= k_N` |
-//! | `porod_breakdown[<case>]` | time after which `L_phi(t) > 3` boxes for good | step cases |
+//! | `porod_breakdown[<case>]` | time after which `L_phi(t) > 3` boxes for good ([`breakdown`]: its interpolation error is systematic) | step cases |
+//! | `porod_breakdown[<case>:B<boxes>]` | the same on a further correlation grid | step cases |
 //! | `porod_breakdown_ratio[<case>]` | `t_P / t1` | |
-//! | `porod_breakdown_delta_exponent` | line through `ln t_P` vs `ln delta` | step cases |
-//! | `check_porod_t1_exponent` | that exponent minus `t1_delta_exponent` (same realizations) | |
+//! | `porod_breakdown_delta_exponent` (`[B<boxes>]`) | line through `ln t_P` vs `ln delta` (on a further grid) | step cases |
+//! | `check_porod_t1_exponent` (`[B<boxes>]`) | that exponent minus `t1_delta_exponent` (same realizations) | |
 //!
 //! Windows: for a step case `early` is `T_MIN <= t <= t1` (t1 from sigma) and `late`
 //! is `t >= 4 t1`; for any other case one window `all`, `t >= T_MIN`. A time enters a
@@ -22,19 +23,20 @@
 //! why (on unit boxes the occupation field's `L` stays below one box before `t1`:
 //! its cusp and tail are then not measurable on the grid, which is the finding).
 
-use super::choices::{Choice, Knob};
+mod breakdown;
+
 use super::claims::Claim;
 use super::id::{Declaration, EstimateId, paper};
 use super::id::{EstimateId as I, Key};
-use super::pass::{Draft, FitRequest, Pass, derived};
-use super::selection::{CurveRef, Measure, Rule};
+use super::pass::{Draft, FitRequest, Pass};
+use super::selection::{CurveRef, Measure};
 use super::types::{Flaw, Kind, Part, Range};
 use crate::data::correlations::{BinnedRow, BinnedRows, Field};
 use crate::data::text::short;
 use crate::data::{CaseData, StudyData};
 use crate::fit::Anchor;
 use crate::fit::porod::{
-    crossing, cusp_fit, cusp_free, floor_tail, length, length_curve, length_rule,
+    CrossingRule, crossing_by, cusp_fit, cusp_free, floor_tail, length, length_curve, length_rule,
 };
 
 /// The estimates of this family, each declared once.
@@ -225,7 +227,8 @@ pub enum CorrMeasure {
         /// Report `F / C(0)` instead of `theta`.
         floor: bool,
     },
-    /// The time after which `L(t)` of `field` exceeds `level` for good.
+    /// The time after which `L(t)` of `field` exceeds `level` for good, placed between
+    /// its observation times by `rule`.
     Breakdown {
         /// Case name.
         case: String,
@@ -233,14 +236,43 @@ pub enum CorrMeasure {
         field: Field,
         /// Level (same units as `r`).
         level: f64,
+        /// The grid's boxes for a further grid (`None`: the nominal grid).
+        grid: Option<usize>,
+        /// Where between the bracketing times.
+        rule: CrossingRule,
     },
 }
 
 fn tables<'d>(data: &'d StudyData, case: &str, field: Field) -> Result<&'d BinnedRows, String> {
-    data.case(case)
-        .and_then(|c| c.correlations.as_ref())
-        .and_then(|c| c.field(field).c.as_ref())
-        .ok_or_else(|| format!("{case}: no {} correlation table", field.name()))
+    tables_on(data, case, field, None)
+}
+
+/// The correlation table of `field` on the grid of `grid` boxes (`None`: the nominal
+/// grid).
+fn tables_on<'d>(
+    data: &'d StudyData,
+    case: &str,
+    field: Field,
+    grid: Option<usize>,
+) -> Result<&'d BinnedRows, String> {
+    let c = data.case(case);
+    match grid {
+        None => c.and_then(|c| c.correlations.as_ref()),
+        Some(b) => c.and_then(|c| {
+            c.correlation_grids
+                .iter()
+                .find(|g| g.boxes == b)
+                .map(|g| &g.data)
+        }),
+    }
+    .and_then(|c| c.field(field).c.as_ref())
+    .ok_or_else(|| match grid {
+        None => format!("{case}: no {} correlation table", field.name()),
+        Some(b) => format!(
+            "{case}: no {} correlation table on the grid of {b} boxes",
+            field.name()
+        ),
+    })
 }
 
 fn spectrum<'d>(data: &'d StudyData, case: &str, field: Field) -> Result<&'d BinnedRows, String> {
@@ -291,10 +323,16 @@ impl CorrMeasure {
                     Ok((f.theta, f.theta_se))
                 }
             }
-            CorrMeasure::Breakdown { case, field, level } => {
-                let l = length_curve(tables(data, case, *field)?, *field);
+            CorrMeasure::Breakdown {
+                case,
+                field,
+                level,
+                grid,
+                rule,
+            } => {
+                let l = length_curve(tables_on(data, case, *field, *grid)?, *field);
                 let l: Vec<_> = l.into_iter().filter(|s| s.x >= T_MIN * 0.99).collect();
-                crossing(&l, *level, true)
+                crossing_by(&l, *level, true, *rule)
                     .map(|(t, sd)| (t, t * sd))
                     .ok_or_else(|| format!("L_{} never exceeds {level} for good", field.symbol()))
             }
@@ -401,7 +439,7 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
             tail(a, case, &w, Field::Occupation, I::OCCUPATION_FLOOR, true);
         }
     }
-    breakdowns(a);
+    breakdown::breakdowns(a);
 }
 
 fn length_slope(a: &mut Pass<'_>, case: &CaseData) {
@@ -631,128 +669,6 @@ fn tail(a: &mut Pass<'_>, case: &CaseData, w: &Window, field: Field, id: I, floo
             w.end(),
             field.name()
         ));
-    }
-    a.finish(d);
-}
-
-fn breakdowns(a: &mut Pass<'_>) {
-    let step: Vec<(String, f64)> = a
-        .data
-        .step_cases()
-        .iter()
-        .filter(|(c, _)| c.correlations.is_some())
-        .map(|(c, d)| (c.name.clone(), *d))
-        .collect();
-    let mut points = Vec::new();
-    for (name, delta) in &step {
-        points.extend(breakdown_time(a, name, *delta));
-        let (Some(t1), Some(tp)) = (
-            a.get(Key::of_case(I::T1, name)).cloned(),
-            a.get(Key::of_case(I::POROD_BREAKDOWN, name)).cloned(),
-        ) else {
-            continue;
-        };
-        let (mut e, rule) = derived(
-            I::POROD_BREAKDOWN_RATIO,
-            &[&t1, &tp],
-            |v| v[1] / v[0],
-            "t_P / t1 on the same realizations (t1 from sigma)",
-        );
-        e.key = Key::of_case(I::POROD_BREAKDOWN_RATIO, name);
-        e.symbol = format!("t_P/t1(delta={delta})");
-        a.push(e, rule);
-    }
-    breakdown_exponent(a, &points);
-    if let (Some(p), Some(t)) = (
-        a.get(I::POROD_BREAKDOWN_DELTA_EXPONENT).cloned(),
-        a.get(I::T1_DELTA_EXPONENT).cloned(),
-    ) {
-        let (e, rule) = derived(
-            I::CHECK_POROD_T1_EXPONENT,
-            &[&p, &t],
-            |v| v[0] - v[1],
-            "porod_breakdown_delta_exponent - t1_delta_exponent (both on the same realizations)",
-        );
-        a.push(e, rule);
-    }
-}
-
-/// `t_P[<case>]`; returns `(delta, key, relative error)` of a case that has one, a
-/// point of the line `ln t_P` against `ln delta`.
-fn breakdown_time(a: &mut Pass<'_>, name: &str, delta: f64) -> Option<(f64, Key, f64)> {
-    let key = Key::of_case(I::POROD_BREAKDOWN, name);
-    let mut d = Draft::new(
-        key.clone(),
-        &format!(
-            "time after which the occupation length L_phi(t) (first zero of C_phi) exceeds {BREAKDOWN_BOXES} boxes at every later observation (a gas of point clusters stays below one box), log-log interpolation"
-        ),
-    );
-    d.e.symbol = format!("t_P(delta={delta})");
-    d.e.depends_on(Choice::Rule(Knob::BreakdownLevel));
-    let width = tables(a.data, name, Field::Occupation)
-        .ok()
-        .and_then(|c| c.times().first().and_then(|&t| box_width(&c.at(t))));
-    let mut point = None;
-    match width {
-        Some(w) => {
-            let m = CorrMeasure::Breakdown {
-                case: name.to_string(),
-                field: Field::Occupation,
-                level: BREAKDOWN_BOXES * w,
-            };
-            match m.evaluate(a.data) {
-                Ok((t, se)) => {
-                    d.add(Part::new(Some(name), None, t, se), Measure::Correlation(m));
-                    point = Some((delta, key, se / t));
-                }
-                Err(why) => d.skip(format!("{name}: {why}")),
-            }
-        }
-        None => d.skip(format!("{name}: no occupation correlation table")),
-    }
-    a.finish(d);
-    point
-}
-
-/// `porod_breakdown_delta_exponent`: the line through the breakdown times.
-fn breakdown_exponent(a: &mut Pass<'_>, points: &[(f64, Key, f64)]) {
-    let mut d = Draft::new(
-        I::POROD_BREAKDOWN_DELTA_EXPONENT,
-        "weighted least-squares line of ln t_P vs ln delta over the step cases with a breakdown time",
-    );
-    if points.len() < 2 {
-        d.e.insufficient(&format!(
-            "{} delta(s) with a Porod breakdown time; the line needs two",
-            points.len()
-        ));
-        a.push(d.e, Rule::Nothing);
-        return;
-    }
-    let m = Measure::LineThrough {
-        points: points.to_vec(),
-    };
-    let values = |k: &Key| a.value(k.clone());
-    if let Ok(super::selection::Outcome::Fit(f, _)) = m.evaluate(a.data, a.cfg, &values) {
-        let mut p = Part::new(None, None, f.slope, f.slope_se);
-        p.range = Some(Range {
-            variable: "delta".into(),
-            lo: points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
-            hi: points.iter().map(|p| p.0).fold(0.0, f64::max),
-            points: points.len(),
-        });
-        p.quality = Some(f.chi2_dof());
-        p.other.push(("amplitude_ln".into(), f.intercept));
-        if points.len() < 3 {
-            p.unreliable(
-                Flaw::TooFewCurves,
-                "only two deltas: the line is not tested".into(),
-            );
-        } else if f.weighted && f.chi2_dof() > crate::fit::chi2_dof_limit(f.dof) {
-            p.unreliable(Flaw::PoorFit, format!("chi2/dof = {:.2}", f.chi2_dof()));
-        }
-        d.add(p, m);
-    } else {
-        d.skip("the breakdown times do not determine a line".into());
     }
     a.finish(d);
 }
