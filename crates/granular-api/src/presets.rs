@@ -6,6 +6,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("paper", include_str!("../../../presets/paper.toml")),
     ("study", include_str!("../../../presets/study.toml")),
     ("deep", include_str!("../../../presets/deep.toml")),
+    ("crossover", include_str!("../../../presets/crossover.toml")),
     ("chi", include_str!("../../../presets/chi.toml")),
     (
         "chi-tabulated",
