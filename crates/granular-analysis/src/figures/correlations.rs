@@ -1,7 +1,8 @@
-//! Figs. 11-13: the correlation functions and the Porod law (`docs/correlations.md`):
+//! Figs. 11-14: the correlation functions and the Porod law (`docs/correlations.md`):
 //! length scales against `t`, the velocity field's collapse with `L_v` (cusp and
-//! `k^-2` tail), and the occupation field's structure factor with its white-noise
-//! floor and the cusp exponents by time.
+//! `k^-2` tail), the occupation field's structure factor with its white-noise
+//! floor and the cusp exponents by time, and the two crossover times `t1` (sigma) and
+//! `t_P` (every correlation grid) against `delta`.
 
 use super::panel::{Figure, Legend, Panel, Style};
 use super::{Builder, FigureInfo, T_AXIS, figure, spread};
@@ -13,7 +14,7 @@ use crate::estimate::{EstimateId as I, Key};
 use crate::fit::porod::{length, length_curve};
 
 /// The figures of this family.
-pub const FIGURES: [FigureInfo; 3] = [
+pub const FIGURES: [FigureInfo; 4] = [
     FigureInfo {
         name: "fig11_correlation_length",
         caption: "Fig. 11: length scales L_v (half-height of the velocity correlation) and L_phi (first zero of the occupation correlation) vs t, with t^(2/3), the breakdown level and t_P",
@@ -26,11 +27,15 @@ pub const FIGURES: [FigureInfo; 3] = [
         name: "fig13_occupation_floor",
         caption: "Fig. 13: occupation field after 4 t1, (a) S_phi/C_phi(0) vs k L_phi with each time's fitted white-noise floor F, (b) the tail S_phi - F with k^-2; (c) cusp exponents (floor separated) by time with t1",
     },
+    FigureInfo {
+        name: "fig14_crossover_times",
+        caption: "Fig. 14: the crossover t1 of sigma and the Porod breakdown time t_P (on every correlation grid) vs delta, with their fitted lines and the slope -1",
+    },
 ];
 
 /// Builds the figures of this family.
 pub(crate) fn build(b: &Builder<'_>) -> Vec<Figure> {
-    vec![b.fig11(), b.fig12(), b.fig13()]
+    vec![b.fig11(), b.fig12(), b.fig13(), b.fig14()]
 }
 
 const NO_CORR: &str = "no correlation tables in this run (add a [correlations] section)";
@@ -320,5 +325,122 @@ impl Builder<'_> {
         }
         b.legend = Legend::LowerRight;
         b
+    }
+
+    /// Fig. 14: `t1` and `t_P` (each grid) against `delta`, with the lines fitted
+    /// through them (`t1_delta_exponent`, `porod_breakdown_delta_exponent`) and the
+    /// slope -1 of `t ~ 1/delta` for reference.
+    pub(crate) fn fig14(&self) -> Figure {
+        let mut p = Panel::new(
+            "crossover times vs delta: t1 (sigma) and t_P (Porod breakdown)",
+            "delta",
+            "crossover time",
+        );
+        let point = |key: Key, delta: f64| {
+            let e = self.est.get(key)?;
+            Some((delta, e.value?, e.fit_se.unwrap_or(f64::NAN)))
+        };
+        let mut grids: Vec<Option<usize>> = vec![None];
+        for g in self.cases.iter().flat_map(|(c, _)| &c.correlation_grids) {
+            if !grids.contains(&Some(g.boxes)) {
+                grids.push(Some(g.boxes));
+            }
+        }
+        let t1: Vec<_> = (self.cases.iter())
+            .filter_map(|(c, d)| point(Key::of_case(I::T1, &c.name), *d))
+            .collect();
+        let mut anchor = t1.clone();
+        p.all("t1 (sigma = delta^2)".into(), t1, 0);
+        self.fitted_line(&mut p, I::T1_DELTA_EXPONENT.into(), "t1", 0);
+        for (k, grid) in grids.iter().enumerate() {
+            let (suffix, tag, exponent) = match grid {
+                None => (
+                    String::new(),
+                    "t_P".to_string(),
+                    I::POROD_BREAKDOWN_DELTA_EXPONENT.into(),
+                ),
+                Some(b) => (
+                    format!(":B{b}"),
+                    format!("t_P (B = {b})"),
+                    Key::of_case(I::POROD_BREAKDOWN_DELTA_EXPONENT, &format!("B{b}")),
+                ),
+            };
+            let tp: Vec<_> = (self.cases.iter())
+                .filter_map(|(c, d)| {
+                    point(
+                        Key::of_case(I::POROD_BREAKDOWN, &format!("{}{suffix}", c.name)),
+                        *d,
+                    )
+                })
+                .collect();
+            let nominal = grid.is_none();
+            if nominal && !tp.is_empty() {
+                anchor.clone_from(&tp);
+            }
+            p.data(
+                format!("{tag}{}", if nominal { " (nominal grid)" } else { "" }),
+                tp,
+                k + 1,
+                &|_| nominal,
+            );
+            self.fitted_line(&mut p, exponent, &tag, k + 1);
+        }
+        if p.has_data() {
+            // through the middle (in logs) of the nominal t_P, else of t1
+            let mid = |v: &[(f64, f64, f64)]| {
+                let n = v.len() as f64;
+                let (x, y) = v
+                    .iter()
+                    .fold((0.0, 0.0), |(a, b), q| (a + q.0.ln(), b + q.1.ln()));
+                (n > 0.0).then(|| ((x / n).exp(), (y / n).exp()))
+            };
+            if let (Some((x0, y0)), Some((lo, hi))) = (mid(&anchor), p.xrange()) {
+                p.power_law(
+                    "slope -1 (t ~ 1/delta)".into(),
+                    -1.0,
+                    x0,
+                    y0,
+                    lo,
+                    hi,
+                    Style::Guide,
+                    None,
+                );
+            }
+            p.notes.push(
+                "error bars: fit-based (the report gives jackknife and systematic errors); filled t_P: the nominal grid, open: the further grids"
+                    .into(),
+            );
+        } else {
+            p.missing("no step-law case with t1 or t_P in this run".into());
+        }
+        p.legend = Legend::UpperRight;
+        figure(&FIGURES[3], vec![p])
+    }
+
+    /// The line `exp(amplitude_ln) delta^slope` of a fitted delta exponent, over its
+    /// range of deltas, labelled with the slope.
+    fn fitted_line(&self, p: &mut Panel, key: Key, tag: &str, color: usize) {
+        let Some(e) = self.est.get(key) else {
+            return;
+        };
+        let (Some(slope), Some(part)) = (e.value, e.parts.first()) else {
+            return;
+        };
+        let (Some(a), Some(r)) = (part.get("amplitude_ln"), part.range.as_ref()) else {
+            return;
+        };
+        let se = e
+            .fit_se
+            .map_or(String::new(), |s| format!(" ± {}", short(s)));
+        p.power_law(
+            format!("{tag} fit: slope {}{se}", short(slope)),
+            slope,
+            1.0,
+            a.exp(),
+            r.lo,
+            r.hi,
+            Style::Line,
+            Some(color),
+        );
     }
 }

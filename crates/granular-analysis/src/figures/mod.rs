@@ -18,7 +18,7 @@
 //!
 //! One module per family of scaling relations, as in [`crate::estimate`]: [`sigma`]
 //! (Figs. 1-2), [`growth`] (Figs. 3-4 and the energy figure), [`fragmentation`]
-//! (Figs. 5-6), [`sizes`] (Figs. 7-9), [`correlations`] (Figs. 11-13); [`panel`] holds the figure data types and their
+//! (Figs. 5-6), [`sizes`] (Figs. 7-9), [`correlations`] (Figs. 11-14); [`panel`] holds the figure data types and their
 //! helpers.
 
 pub mod correlations;

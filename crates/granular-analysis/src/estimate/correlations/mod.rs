@@ -137,7 +137,11 @@ impl EstimateId {
         symbol: "check_porod_t1_exponent",
         relation: "d ln t_P/d ln delta - d ln t1/d ln delta = 0",
         kind: Kind::Check,
-        paper: None,
+        paper: paper(
+            0.0,
+            None,
+            "one crossover if t_P and t1 mark the same change (t_P ~ 1/delta beside t1 ~ delta^(-2/x1) would give -1/3)",
+        ),
         form: None,
     });
 }
@@ -158,12 +162,20 @@ pub(crate) const ESTIMATES: [EstimateId; 11] = [
 ];
 
 /// The claims this family tests.
-pub(crate) const CLAIMS: [Claim; 1] = [Claim {
-    statement: "t1 ~ 1/delta from the correlation functions (arXiv 0811.0231)",
-    figure: "Fig. 11",
-    estimate: I::POROD_BREAKDOWN_DELTA_EXPONENT,
-    test: None,
-}];
+pub(crate) const CLAIMS: [Claim; 2] = [
+    Claim {
+        statement: "t1 ~ 1/delta from the correlation functions (arXiv 0811.0231)",
+        figure: "Fig. 11",
+        estimate: I::POROD_BREAKDOWN_DELTA_EXPONENT,
+        test: None,
+    },
+    Claim {
+        statement: "the Porod breakdown of the correlations and the crossover of sigma scale alike with delta: d ln t_P/d ln delta - d ln t1/d ln delta = 0 (same realizations)",
+        figure: "Fig. 14",
+        estimate: I::CHECK_POROD_T1_EXPONENT,
+        test: None,
+    },
+];
 
 /// The earliest time of the cusp and length estimates (the end of the early
 /// transient in every case we ran: clusters form by `t ~ 8`).
