@@ -14,8 +14,8 @@
 //! the last observation below the level and the next one (the bracket): it is placed
 //! by log-log interpolation. The jackknife cannot see the error of that placing (every
 //! replica has the same observation times), so it is carried as a systematic error: two
-//! alternative rules ([`super::super::systematic::ALTERNATIVE_RULES`]) put `t_P` at
-//! the bracket's ends ([`CrossingRule::Before`], [`CrossingRule::After`]). The
+//! alternative rules ([`crate::estimate::systematic::ALTERNATIVE_RULES`]) put `t_P` at
+//! the bracket's ends ([`crate::fit::porod::CrossingRule::Before`], [`crate::fit::porod::CrossingRule::After`]). The
 //! crossing lies inside the bracket for certain, so these are the extreme placements
 //! (linear interpolation, or any other, lies between them), and the systematic error,
 //! the largest shift, is at least half the bracket and at most all of it: a factor

@@ -10,7 +10,7 @@
 //! | `occupation_cusp_exponent[..]` | the same for the occupation field (`L_phi`: first zero of `C_phi`) | `1 box <= r <= L_phi/3` |
 //! | `occupation_cusp_naive[..]` | the plain slope of `C_phi(0) - C_phi(r)` (what a fit that ignores the floor reads) | the same |
 //! | `occupation_tail_exponent[..]`, `occupation_floor[..]` | `theta` and `F / C_phi(0)` of `S_phi = F + A k^-theta` | `2/L_phi <= k <= k_N` |
-//! | `porod_breakdown[<case>]` | time after which `L_phi(t) > 3` boxes for good ([`breakdown`]: its interpolation error is systematic) | step cases |
+//! | `porod_breakdown[<case>]` | time after which `L_phi(t) > 3` boxes for good (`breakdown.rs`: its interpolation error is systematic) | step cases |
 //! | `porod_breakdown[<case>:B<boxes>]` | the same on a further correlation grid | step cases |
 //! | `porod_breakdown_ratio[<case>]` | `t_P / t1` | |
 //! | `porod_breakdown_delta_exponent` (`[B<boxes>]`) | line through `ln t_P` vs `ln delta` (on a further grid) | step cases |
