@@ -246,15 +246,24 @@ mod tests {
 
     /// A small step study with every kind of coarse-graining variant, run into `dir`.
     fn run_with_variants(dir: &Path) -> Study {
+        run_text(
+            dir,
+            "[observe.variants]\nseparator = [2]\ndt = [2.0]\n\
+             successor = [\"centre_of_mass\"]\npoint_rates = true\n",
+        )
+    }
+
+    /// A small step study with `extra` after its `[observe]` section, run into `dir`.
+    fn run_text(dir: &Path, extra: &str) -> Study {
         use granular_ensemble::driver::{Launch, run_new};
         use granular_ensemble::pool::Silent;
-        let text = "version = 1\n[system]\nn = 200\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
-                    delta = [0.05]\n[ensemble]\nrealizations = 4\nseed = 3\nblocks = 2\n\
-                    [observe]\ndt = 1.0\nboxes = 200\n\
-                    times = { kind = \"powers_of_two\", t_max = 16 }\n[observe.variants]\n\
-                    separator = [2]\ndt = [2.0]\nsuccessor = [\"centre_of_mass\"]\n\
-                    point_rates = true\n";
-        let study = Study::new(&Config::from_toml(text, "t.toml").unwrap(), program()).unwrap();
+        let text = format!(
+            "version = 1\n[system]\nn = 200\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
+             delta = [0.05]\n[ensemble]\nrealizations = 4\nseed = 3\nblocks = 2\n\
+             [observe]\ndt = 1.0\nboxes = 200\n\
+             times = {{ kind = \"powers_of_two\", t_max = 16 }}\n{extra}"
+        );
+        let study = Study::new(&Config::from_toml(&text, "t.toml").unwrap(), program()).unwrap();
         let cancel = std::sync::atomic::AtomicBool::new(false);
         let launch = Launch {
             threads: 1,
@@ -320,6 +329,37 @@ mod tests {
         let files = Dataset::open(&dir).unwrap();
         assert!(!files.has_states());
         assert_eq!(text(&files.data.cases[0].variants), text(&case.variants));
+    }
+
+    /// The further correlation grids are read for every case, from the states (full
+    /// data and replicas) and, the same, from `tables/<case>/correlations_B<boxes>/`.
+    #[test]
+    fn correlation_grids_are_read_from_states_and_files_alike() {
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("run");
+        run_text(&dir, "[correlations]\nboxes = [200, 100, 50]\nlags = 8\n");
+        let set = Dataset::open(&dir).unwrap();
+        let case = &set.data.cases[0];
+        let boxes: Vec<usize> = case.correlation_grids.iter().map(|g| g.boxes).collect();
+        assert_eq!(boxes, [100, 50]);
+        let text = |x: &dyn std::fmt::Debug| format!("{x:?}");
+        let grid = &case.correlation_grids[0].data;
+        assert!(
+            grid.field(super::super::correlations::Field::Occupation)
+                .c
+                .is_some()
+        );
+        assert!(text(grid) != text(case.correlations.as_ref().unwrap()));
+        let replica = set.replica(0).unwrap();
+        assert_eq!(replica.cases[0].correlation_grids.len(), 2);
+        assert!(text(&replica.cases[0].correlation_grids) != text(&case.correlation_grids));
+        std::fs::remove_dir_all(dir.join("state")).unwrap();
+        let files = Dataset::open(&dir).unwrap();
+        assert!(!files.has_states());
+        assert_eq!(
+            text(&files.data.cases[0].correlation_grids),
+            text(&case.correlation_grids)
+        );
     }
 
     /// A rate's abscissa is the middle of the span its row averages; its base time
