@@ -284,7 +284,9 @@ impl RunPlan {
                 .collect::<Vec<_>>()
                 .join(", "),
             range.end - range.start,
-            study.init.n,
+            (study.config.system.n.values().iter().map(u64::to_string))
+                .collect::<Vec<_>>()
+                .join(", "),
             self.threads,
             out.display()
         )

@@ -5,18 +5,19 @@
 //! name = "quick"
 //!
 //! [system]
-//! n = 20000            # particles, >= 2
+//! n = 20000            # particles, >= 2; or a list: one set of cases per size
 //! density = 1.0        # N / L, > 0
 //! zero_momentum = true # subtract the mean initial velocity
 //!
 //! [dynamics]
 //! law = "step"         # step | constant | smooth | sticky | soft | tabulated
-//! r0 = 0.1             # step, smooth: restitution above delta, 0..=1
+//! r0 = 0.1             # step, smooth: restitution above delta, 0..=1; or a list
 //! delta = [0.004, 0.008] # step, smooth, soft, tabulated: one case per value, >= 0 (> 0 but for step)
 //! # r = 0.9           # constant: one case per value, 0..=1
 //! # chi = 2.0         # smooth (>= 1), soft, tabulated (> 0): exponent(s), one case per value
 //! # points = [[0.001, 0.99], [0.1, 0.5]]  # tabulated: (g, r) points instead of chi and delta
 //! # sticky_control = true  # one more case, "sticky": the sticky gas on the same states
+//! # smooth_control = { r0 = 0.1, chi = 2.0 }  # step: the smooth law at every delta too
 //! engine = "hybrid"    # hybrid (default) | fast | ghost | heap | reference (not for sticky); soft (only, and the default) for law soft
 //!
 //! # [dynamics.soft]    # soft (and tabulated from chi, delta): the contact model, all optional
@@ -36,7 +37,7 @@
 //! times = { kind = "powers_of_two", t_max = 4096 }  # or { kind = "list", times = [...] }
 //!                                                  # or { kind = "log", start, stop, per_decade }
 //! dt = 1.0             # transition interval (0: no transitions)
-//! boxes = 20000        # default N
+//! boxes = 20000        # default N (each case's N with several sizes; then not allowed)
 //! bins_per_octave = 4  # logarithmic size bins
 //! rates = { sampling = "intervals", max_intervals = 16 }  # every interval dt between
 //!                      # base times, at most 16 per row (0: all); or "points": (t, t + dt)
@@ -56,7 +57,8 @@
 //!
 //! Unknown keys are errors; every value is checked and an error names the key and its
 //! allowed range. [`Config::resolve`] fills every default, and the resolved file, written
-//! into each run directory, runs again as input.
+//! into each run directory, runs again as input. Several sizes, several `r0` and the
+//! smooth control, and the case names they make, are [`crate::sweep`]'s.
 
 use granular_core::engine::EngineKind;
 use granular_core::restitution::{Law, LawKind};
@@ -107,13 +109,24 @@ pub struct CorrelationsConfig {
 }
 
 impl CorrelationsConfig {
-    /// Fills the defaults and checks the ranges (`boxes` defaults to `cluster_boxes`).
-    fn resolve(&mut self, cluster_boxes: u64) -> Result<(), ConfigError> {
-        let boxes = *self.boxes.get_or_insert(cluster_boxes);
-        if !(2..=MAX_CORRELATION_BOXES).contains(&boxes) {
-            return err(format!(
-                "correlations.boxes = {boxes} is out of range: 2 <= boxes <= {MAX_CORRELATION_BOXES}"
-            ));
+    /// Fills the defaults and checks the ranges (`boxes` defaults to `cluster_boxes`;
+    /// `None`, several sizes: each case's `N`, and `boxes` given is refused).
+    fn resolve(&mut self, cluster_boxes: Option<u64>, sizes: &Sizes) -> Result<(), ConfigError> {
+        match cluster_boxes {
+            Some(b) => {
+                let boxes = *self.boxes.get_or_insert(b);
+                check_correlation_boxes(boxes)?;
+            }
+            None if self.boxes.is_some() => {
+                return err(
+                    "correlations.boxes cannot be given with several system.n: each case's grid is its N; remove it",
+                );
+            }
+            None => {
+                for n in sizes.values() {
+                    check_correlation_boxes(n)?;
+                }
+            }
         }
         let lags = *self.lags.get_or_insert(32);
         if !(1..=65_536).contains(&lags) {
@@ -130,14 +143,25 @@ impl CorrelationsConfig {
         Ok(())
     }
 
-    /// The observer's grid (of a resolved configuration).
+    /// The observer's grid (of a resolved configuration) for a case of `particles`
+    /// particles (the boxes when the configuration leaves them to each case).
     #[must_use]
-    pub fn spec(&self) -> granular_observe::correlations::CorrelationSpec {
+    pub fn spec(&self, particles: u64) -> granular_observe::correlations::CorrelationSpec {
         granular_observe::correlations::CorrelationSpec {
-            boxes: self.boxes.unwrap_or(2) as usize,
+            boxes: self.boxes.unwrap_or(particles) as usize,
             lags: self.lags.unwrap_or(32) as usize,
             bins_per_octave: self.bins_per_octave.unwrap_or(8),
         }
+    }
+}
+
+fn check_correlation_boxes(boxes: u64) -> Result<(), ConfigError> {
+    if (2..=MAX_CORRELATION_BOXES).contains(&boxes) {
+        Ok(())
+    } else {
+        err(format!(
+            "correlations.boxes = {boxes} is out of range: 2 <= boxes <= {MAX_CORRELATION_BOXES}"
+        ))
     }
 }
 
@@ -149,8 +173,8 @@ pub const MAX_CORRELATION_BOXES: u64 = 1 << 24;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SystemConfig {
-    /// Number of particles.
-    pub n: u64,
+    /// Number of particles, or several (one set of cases per size).
+    pub n: Sizes,
     /// Number density.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub density: Option<f64>,
@@ -184,9 +208,9 @@ impl OneOrMany {
 pub struct DynamicsConfig {
     /// Which law.
     pub law: LawKind,
-    /// `step`, `smooth`: restitution above `delta`.
+    /// `step`, `smooth`: restitution above `delta`; several: one case each.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub r0: Option<f64>,
+    pub r0: Option<OneOrMany>,
     /// `step`, `smooth`: velocity scale(s); one case each.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delta: Option<OneOrMany>,
@@ -210,6 +234,9 @@ pub struct DynamicsConfig {
     /// gas shares with it, SPEC §8).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub sticky_control: bool,
+    /// `step`: the smooth law at every `delta` too, one more family ([`SmoothControl`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smooth_control: Option<SmoothControl>,
 }
 
 /// `[ensemble]`.
@@ -226,6 +253,7 @@ pub struct EnsembleConfig {
 }
 
 pub use crate::observe::{ObserveConfig, RatesConfig, VariantsConfig};
+pub use crate::sweep::{Sizes, SmoothControl};
 
 /// A configuration that cannot be used: always names the key (or the file position).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -239,12 +267,7 @@ fn err<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
 impl SystemConfig {
     /// Checks `n` and the density and fills the defaults.
     fn resolve(&mut self) -> Result<(), ConfigError> {
-        if !(2..=100_000_000).contains(&self.n) {
-            return err(format!(
-                "system.n = {} is out of range: 2 <= n <= 100000000",
-                self.n
-            ));
-        }
+        self.n.check()?;
         let density = *self.density.get_or_insert(1.0);
         if !(density.is_finite() && density > 0.0) {
             return err(format!(
@@ -286,6 +309,14 @@ impl DynamicsConfig {
                 if d.law == LawKind::Smooth && d.chi.is_none() {
                     return err("dynamics.chi is required by law \"smooth\"");
                 }
+                if let Some(s) = &d.smooth_control {
+                    if d.law != LawKind::Step {
+                        return err(format!(
+                            "dynamics.smooth_control is used only by law \"step\", not \"{law}\"; remove it"
+                        ));
+                    }
+                    s.check()?;
+                }
             }
             LawKind::Constant => {
                 unused("r0", d.r0.is_some())?;
@@ -294,6 +325,7 @@ impl DynamicsConfig {
                 if d.r.is_none() {
                     return err("dynamics.r is required by law \"constant\"");
                 }
+                unused("smooth_control", d.smooth_control.is_some())?;
             }
             LawKind::Sticky => {
                 for (k, p) in [
@@ -302,6 +334,7 @@ impl DynamicsConfig {
                     ("r", d.r.is_some()),
                     ("chi", d.chi.is_some()),
                     ("engine", d.engine.is_some()),
+                    ("smooth_control", d.smooth_control.is_some()),
                 ] {
                     unused(k, p)?;
                 }
@@ -311,7 +344,10 @@ impl DynamicsConfig {
                     );
                 }
             }
-            LawKind::Soft | LawKind::Tabulated => crate::soft::resolve(d)?,
+            LawKind::Soft | LawKind::Tabulated => {
+                unused("smooth_control", d.smooth_control.is_some())?;
+                crate::soft::resolve(d)?;
+            }
         }
         if !matches!(d.law, LawKind::Soft | LawKind::Tabulated) {
             unused("points", d.points.is_some())?;
@@ -352,14 +388,22 @@ impl EnsembleConfig {
 
 impl ObserveConfig {
     /// Checks the schedule, boxes and bins and fills the defaults (`boxes`: the
-    /// number of particles `n`); returns the boxes.
-    fn resolve(&mut self, n: u64) -> Result<u64, ConfigError> {
+    /// number of particles `n`; with several sizes each case's `n`, not filled in, and
+    /// `boxes` given is refused); returns the boxes (`None`: each case's `n`).
+    fn resolve(&mut self, n: &Sizes) -> Result<Option<u64>, ConfigError> {
         let dt = *self.dt.get_or_insert(1.0);
-        let boxes = *self.boxes.get_or_insert(n);
-        if !(1..=1_000_000_000).contains(&boxes) {
-            return err(format!(
-                "observe.boxes = {boxes} is out of range: 1 <= boxes <= 1000000000"
-            ));
+        if n.several() && self.boxes.is_some() {
+            return err(
+                "observe.boxes cannot be given with several system.n: each case's boxes are its N; remove it",
+            );
+        }
+        if !n.several() {
+            let boxes = *self.boxes.get_or_insert(n.first());
+            if !(1..=1_000_000_000).contains(&boxes) {
+                return err(format!(
+                    "observe.boxes = {boxes} is out of range: 1 <= boxes <= 1000000000"
+                ));
+            }
         }
         let bins = *self.bins_per_octave.get_or_insert(4);
         if !(1..=64).contains(&bins) {
@@ -369,7 +413,7 @@ impl ObserveConfig {
         }
         let schedule = Schedule::new(&self.times, dt).map_err(schedule_error)?;
         self.resolve_rates(&schedule)?;
-        Ok(boxes)
+        Ok(self.boxes)
     }
 }
 
@@ -384,6 +428,9 @@ pub struct Case {
     /// `law = "tabulated"` from a soft contact given by `chi` and `delta`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact: Option<ContactScale>,
+    /// Its number of particles (`system.n`, or one of its sizes).
+    #[serde(default)]
+    pub particles: u64,
 }
 
 /// The `chi` and `delta` of a soft contact as the configuration gives them: a soft
@@ -445,15 +492,16 @@ impl Config {
         c.system.resolve()?;
         c.dynamics.resolve()?;
         c.ensemble.resolve()?;
-        let boxes = c.observe.resolve(c.system.n)?;
+        let boxes = c.observe.resolve(&c.system.n)?;
         if let Some(k) = c.correlations.as_mut() {
-            k.resolve(boxes)?;
+            k.resolve(boxes, &c.system.n)?;
         }
         c.cases()?;
         Ok(c)
     }
 
-    /// The cases of a (resolved) configuration, one per listed `delta` or `r`.
+    /// The cases of a (resolved) configuration, one per listed `delta` or `r` (and
+    /// `r0`, and `chi`), at every size ([`crate::sweep`]).
     pub fn cases(&self) -> Result<Vec<Case>, ConfigError> {
         let d = &self.dynamics;
         let list = |key: &str, v: &Option<OneOrMany>| -> Result<Vec<f64>, ConfigError> {
@@ -469,27 +517,31 @@ impl Config {
             Ok(values)
         };
         let fmt = |v: f64| format!("{v}");
+        let case = |name: String, law: Law| Case {
+            name,
+            law,
+            contact: None,
+            particles: 0,
+        };
         let mut cases = Vec::new();
         match d.law {
-            LawKind::Step => {
-                let r0 = d.r0.unwrap_or(f64::NAN);
-                for delta in list("delta", &d.delta)? {
-                    cases.push(Case {
-                        name: format!("delta_{}", fmt(delta)),
-                        law: Law::Step { r0, delta },
-                        contact: None,
-                    });
-                }
-            }
-            LawKind::Smooth => {
-                let r0 = d.r0.unwrap_or(f64::NAN);
-                for chi in list("chi", &d.chi)? {
-                    for delta in list("delta", &d.delta)? {
-                        cases.push(Case {
-                            name: format!("smooth_delta_{}_chi_{}", fmt(delta), fmt(chi)),
-                            law: Law::Smooth { r0, delta, chi },
-                            contact: None,
-                        });
+            LawKind::Step | LawKind::Smooth => {
+                let r0s = list("r0", &d.r0)?;
+                let several = r0s.len() > 1;
+                for &r0 in &r0s {
+                    let at = crate::sweep::r0_part(several, r0);
+                    if d.law == LawKind::Step {
+                        for delta in list("delta", &d.delta)? {
+                            let name = format!("{at}delta_{}", fmt(delta));
+                            cases.push(case(name, Law::Step { r0, delta }));
+                        }
+                        continue;
+                    }
+                    for chi in list("chi", &d.chi)? {
+                        for delta in list("delta", &d.delta)? {
+                            let name = format!("smooth_{at}delta_{}_chi_{}", fmt(delta), fmt(chi));
+                            cases.push(case(name, Law::Smooth { r0, delta, chi }));
+                        }
                     }
                 }
             }
@@ -498,32 +550,34 @@ impl Config {
             }
             LawKind::Constant => {
                 for r in list("r", &d.r)? {
-                    cases.push(Case {
-                        name: format!("constant_r_{}", fmt(r)),
-                        law: Law::Constant { r },
-                        contact: None,
-                    });
+                    cases.push(case(format!("constant_r_{}", fmt(r)), Law::Constant { r }));
                 }
             }
-            LawKind::Sticky => cases.push(Case {
-                name: "sticky".into(),
-                law: Law::Sticky,
-                contact: None,
-            }),
-        }
-        if d.sticky_control {
-            cases.push(Case {
-                name: "sticky".into(),
-                law: Law::Sticky,
-                contact: None,
-            });
+            LawKind::Sticky => cases.push(case("sticky".into(), Law::Sticky)),
         }
         for c in &cases {
             c.law
                 .validate()
                 .map_err(|e| ConfigError(format!("{}{e}", crate::soft::key_prefix(e.key))))?;
         }
-        Ok(cases)
+        if let Some(s) = d.smooth_control {
+            for delta in list("delta", &d.delta)? {
+                let law = Law::Smooth {
+                    r0: s.r0,
+                    delta,
+                    chi: s.chi,
+                };
+                law.validate().map_err(|e| {
+                    ConfigError(format!("dynamics.smooth_control at delta = {delta}: {e}"))
+                })?;
+                let name = format!("smooth_r0_{}_delta_{}_chi_{}", fmt(s.r0), fmt(delta), fmt(s.chi));
+                cases.push(case(name, law));
+            }
+        }
+        if d.sticky_control {
+            cases.push(case("sticky".into(), Law::Sticky));
+        }
+        Ok(crate::sweep::over_sizes(cases, &self.system.n))
     }
 
     /// The observation schedule of a resolved configuration.

@@ -45,10 +45,11 @@ pub enum RealizationError {
 pub fn observe<E: Engine>(
     mut engine: E,
     study: &Study,
+    case: usize,
     cancel: &AtomicBool,
 ) -> Result<(Tally, Counters), RealizationError> {
-    let mut observer = Observer::new(&study.schedule, &study.plan, study.boxes)
-        .with_correlations(study.correlations.as_ref());
+    let mut observer = Observer::new(&study.schedule, &study.plan, study.boxes_of(case))
+        .with_correlations(study.correlations_of(case).as_ref());
     for (k, stop) in study.plan.stops().iter().enumerate() {
         let t = stop.time;
         let slice = (t / 64.0).max(1.0);
@@ -69,13 +70,14 @@ pub fn observe<E: Engine>(
 
 struct Observe<'a> {
     study: &'a Study,
+    case: usize,
     cancel: &'a AtomicBool,
 }
 
 impl EngineVisitor for Observe<'_> {
     type Output = Result<(Tally, Counters), RealizationError>;
     fn visit<E: Engine + Send + 'static>(self, engine: E) -> Self::Output {
-        observe(engine, self.study, self.cancel)
+        observe(engine, self.study, self.case, self.cancel)
     }
 }
 
@@ -87,11 +89,16 @@ pub fn run_realization(
     cancel: &AtomicBool,
 ) -> Result<Outcome, RealizationError> {
     let start = Instant::now();
-    let ring = study.init.sample(study.seed(), r)?;
+    let ring = study.init_of(case).sample(study.seed(), r)?;
     let law = study.cases[case].law;
+    let observe = Observe {
+        study,
+        case,
+        cancel,
+    };
     let (tally, counters) = study
         .engine
-        .build_for(ring, &law, Observe { study, cancel })
+        .build_for(ring, &law, observe)
         .map_err(|e| RealizationError::Unsupported(e.to_string()))??;
     Ok(Outcome {
         tally,

@@ -145,6 +145,14 @@ pub struct CaseEntry {
     pub realizations_done: u64,
     /// Mean collisions per realization up to the last time.
     pub collisions_per_realization: f64,
+    /// Its `N` (0 in manifests written before it was recorded: the manifest's
+    /// `particles`).
+    #[serde(default)]
+    pub particles: u64,
+    /// Its boxes (0 in manifests written before it was recorded: the manifest's
+    /// `boxes`).
+    #[serde(default)]
+    pub boxes: u64,
 }
 
 /// The share of realizations a run covers.
@@ -298,11 +306,11 @@ pub struct Manifest {
     pub config: Config,
     /// The cases.
     pub cases: Vec<CaseEntry>,
-    /// `N`.
+    /// `N` (of the first size; each case's in [`CaseEntry::particles`]).
     pub particles: u64,
-    /// `L`.
+    /// `L` (of the first size).
     pub length: f64,
-    /// `B`.
+    /// `B` (of the first size).
     pub boxes: u64,
     /// Observation times.
     pub schedule: ScheduleInfo,
@@ -582,8 +590,8 @@ impl RunDir {
 
     /// Writes every case's tables.
     pub fn write_tables(&self, study: &Study, states: &[CaseState]) -> Result<(), RunDirError> {
-        let ctx = study.table_context();
-        for (case, state) in study.cases.iter().zip(states) {
+        for (k, (case, state)) in study.cases.iter().zip(states).enumerate() {
+            let ctx = study.table_context(k);
             let dir = self.path.join("tables").join(&case.name);
             fs::create_dir_all(&dir).map_err(io(&dir))?;
             for (id, table) in case_tables(&ctx, &state.blocks) {
@@ -644,7 +652,8 @@ pub fn manifest(
         .cases
         .iter()
         .zip(states)
-        .map(|(case, state)| {
+        .enumerate()
+        .map(|(k, (case, state))| {
             let (c, r) = state.blocks.iter().fold((0u64, 0u64), |(c, r), b| {
                 b.times
                     .get(last)
@@ -657,6 +666,8 @@ pub fn manifest(
                 tables: format!("tables/{}", case.name),
                 realizations_done: state.done.len(),
                 collisions_per_realization: if r > 0 { c as f64 / r as f64 } else { 0.0 },
+                particles: case.particles,
+                boxes: study.boxes_of(k) as u64,
             }
         })
         .collect();

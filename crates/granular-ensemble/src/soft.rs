@@ -249,6 +249,7 @@ pub(crate) fn cases(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<Case>, Con
             name: "tabulated".into(),
             law: Law::Tabulated(t),
             contact: None,
+            particles: 0, // each size's, from Config::cases
         }]);
     }
     let mut cases = Vec::new();
@@ -258,6 +259,7 @@ pub(crate) fn cases(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<Case>, Con
                 name: format!("soft{stem}"),
                 law: Law::Soft(law),
                 contact,
+                particles: 0,
             }
         } else {
             let t = tabulate(&law, TABLE_POINTS).map_err(|e| {
@@ -270,6 +272,7 @@ pub(crate) fn cases(d: &DynamicsConfig, list: List<'_>) -> Result<Vec<Case>, Con
                 name: format!("tabulated{stem}"),
                 law: Law::Tabulated(t),
                 contact,
+                particles: 0,
             }
         };
         cases.push(case);

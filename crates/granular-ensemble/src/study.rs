@@ -107,11 +107,13 @@ pub struct Study {
     /// Where a realization stops: the observation times and the transition intervals
     /// of the nominal rates and every coarse-graining variant.
     pub plan: RatePlan,
-    /// Initial conditions.
+    /// Initial conditions of the first size (a study of several sizes:
+    /// [`Study::init_of`] for each case's).
     pub init: InitialState,
-    /// Number of boxes.
+    /// Number of boxes of the first size ([`Study::boxes_of`] for each case's).
     pub boxes: usize,
-    /// The correlation grid (`[correlations]`), if the study measures correlations.
+    /// The correlation grid (`[correlations]`) of the first size, if the study
+    /// measures correlations ([`Study::correlations_of`] for each case's).
     pub correlations: Option<CorrelationSpec>,
     /// Engine for inelastic laws.
     pub engine: EngineKind,
@@ -139,13 +141,14 @@ impl Study {
         let schedule = config.schedule()?;
         let plan = config.rate_plan()?;
         let s = &config.system;
+        let n = s.n.first();
         let init = InitialState {
-            n: s.n as usize,
+            n: n as usize,
             density: s.density.unwrap_or(1.0),
             zero_momentum: s.zero_momentum.unwrap_or(true),
         };
-        let boxes = config.observe.boxes.unwrap_or(s.n) as usize;
-        let correlations = config.correlations.as_ref().map(|c| c.spec());
+        let boxes = config.observe.boxes.unwrap_or(n) as usize;
+        let correlations = config.correlations.as_ref().map(|c| c.spec(n));
         let engine = config.dynamics.engine.unwrap_or_default();
         let blocks = config.ensemble.blocks.unwrap_or(16) as usize;
         let fingerprint = format!(
@@ -190,19 +193,51 @@ impl Study {
         self.config.name.as_deref().unwrap_or("study")
     }
 
-    /// What the tables need.
+    /// The initial conditions of case `case` (its number of particles).
     #[must_use]
-    pub fn table_context(&self) -> Context<'_> {
+    pub fn init_of(&self, case: usize) -> InitialState {
+        InitialState {
+            n: self.particles_of(case),
+            ..self.init
+        }
+    }
+
+    /// The number of particles of case `case` (the first size for an index out of
+    /// range).
+    #[must_use]
+    pub fn particles_of(&self, case: usize) -> usize {
+        self.cases
+            .get(case)
+            .map_or(self.init.n, |c| c.particles as usize)
+    }
+
+    /// The boxes of case `case`: `observe.boxes`, else its number of particles.
+    #[must_use]
+    pub fn boxes_of(&self, case: usize) -> usize {
+        (self.config.observe.boxes).map_or_else(|| self.particles_of(case), |b| b as usize)
+    }
+
+    /// The correlation grid of case `case`, if the study measures correlations.
+    #[must_use]
+    pub fn correlations_of(&self, case: usize) -> Option<CorrelationSpec> {
+        let n = self.particles_of(case) as u64;
+        self.config.correlations.as_ref().map(|c| c.spec(n))
+    }
+
+    /// What the tables of case `case` need.
+    #[must_use]
+    pub fn table_context(&self, case: usize) -> Context<'_> {
+        let init = self.init_of(case);
         Context {
             times: self.schedule.times(),
             rates: Context::rate_rows(&self.plan),
-            boxes: self.boxes,
-            length: self.init.length(),
+            boxes: self.boxes_of(case),
+            length: init.length(),
             bins: SizeBins::new(self.config.observe.bins_per_octave.unwrap_or(4)),
-            correlations: self.correlations.clone().map(|spec| CorrelationContext {
+            correlations: self.correlations_of(case).map(|spec| CorrelationContext {
                 spec,
-                particles: self.init.n,
-                length: self.init.length(),
+                particles: init.n,
+                length: init.length(),
             }),
         }
     }
@@ -269,6 +304,29 @@ mod tests {
             ..p.clone()
         };
         assert_eq!(Study::new(&c, tarball).expect("study").fingerprint, base);
+    }
+
+    /// Each case of a study of several sizes starts from its own number of particles
+    /// and is observed on its own boxes; one size keeps `observe.boxes`.
+    #[test]
+    fn every_case_has_its_own_size_and_boxes() {
+        let text = "version = 1\n[system]\nn = [50, 120]\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
+                    delta = 0.01\nsticky_control = true\n[ensemble]\nrealizations = 2\nseed = 5\n\
+                    [observe]\ntimes = { kind = \"powers_of_two\", t_max = 4 }\n[correlations]\n";
+        let c = Config::from_toml(text, "t").expect("a valid configuration");
+        let s = Study::new(&c, program("1", "a")).expect("study");
+        let sizes: Vec<(usize, usize, usize)> = (0..s.cases.len())
+            .map(|k| {
+                let grid = s.correlations_of(k).map_or(0, |g| g.boxes);
+                (s.init_of(k).n, s.boxes_of(k), grid)
+            })
+            .collect();
+        assert_eq!(sizes, [(50, 50, 50), (50, 50, 50), (120, 120, 120), (120, 120, 120)]);
+        assert_eq!(s.table_context(2).boxes, 120);
+        assert_eq!(s.init_of(3).length(), 120.0);
+        let one = config("");
+        let s = Study::new(&one, program("1", "a")).expect("study");
+        assert_eq!((s.init_of(0).n, s.boxes_of(0)), (50, 50));
     }
 
     #[test]

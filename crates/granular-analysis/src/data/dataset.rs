@@ -195,9 +195,9 @@ impl Blocks {
         left_out: Option<usize>,
         variants: Variants,
     ) -> Result<StudyData, AnalysisError> {
-        let ctx = study.table_context();
         let mut cases = Vec::with_capacity(study.cases.len());
-        for (case, state) in study.cases.iter().zip(&self.states) {
+        for (k, (case, state)) in study.cases.iter().zip(&self.states).enumerate() {
+            let ctx = study.table_context(k);
             let list = match left_out {
                 None => case_tables(&ctx, &state.blocks),
                 Some(g) => replica_tables(&ctx, &state.blocks, g),

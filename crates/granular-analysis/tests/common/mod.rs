@@ -175,6 +175,8 @@ pub fn manifest_with(deltas: &[f64], k_max: i32, realizations: u64, extra: &str)
             tables: format!("tables/{}", c.name),
             realizations_done: realizations,
             collisions_per_realization: 0.0,
+            particles: c.particles,
+            boxes: study.boxes as u64,
         })
         .collect();
     m

@@ -101,6 +101,8 @@ pub struct ProjectedCase {
     pub name: String,
     /// Its law.
     pub law: Law,
+    /// Its number of particles.
+    pub particles: u64,
 }
 
 /// What the projection measured and what the study costs.
@@ -276,7 +278,7 @@ impl ProjectionPlan {
             "## projection: {what}, {} cases x {realizations} realizations, t = 0..{t_max}, \
              N = {}, one realization per case, {} clock",
             study.cases.len(),
-            study.init.n,
+            sizes(study),
             self.clock.name
         ));
         if self.engines.contains(&EngineKind::Soft) {
@@ -294,10 +296,10 @@ impl ProjectionPlan {
             "case", "engine", "collisions", "CPU s", "M/s", "x first", "state bytes"
         ));
         let mut comparisons = Vec::new();
-        for case in &study.cases {
+        for (k, case) in study.cases.iter().enumerate() {
             check_cancel(cancel)?;
             let workload = Workload {
-                initial: study.init,
+                initial: study.init_of(k),
                 seed: study.seed(),
                 realization: 0,
                 law: case.law,
@@ -322,6 +324,7 @@ impl ProjectionPlan {
                 .map(|c| ProjectedCase {
                     name: c.name.clone(),
                     law: c.law,
+                    particles: c.particles,
                 })
                 .collect(),
             realizations,
@@ -331,6 +334,14 @@ impl ProjectionPlan {
             engines: costs,
         })
     }
+}
+
+/// The study's sizes as the banner says them: `20000`, or `20000, 100000`.
+fn sizes(study: &Study) -> String {
+    let sizes = study.config.system.n.values();
+    (sizes.iter().map(u64::to_string))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]
