@@ -2,10 +2,16 @@
 //!
 //! The paper's family is the step law at one `r0` over several `delta`. A study may hold
 //! several families, e.g. soft contacts at `chi = 1/5, 1, 2`, each over several
-//! `delta` (the `chi` preset). [`StudyData::step_cases`] takes the step
+//! `delta` (the `chi` preset), the step law at several `r0` (the `universality` preset)
+//! or at several `N` (the `finite-size` preset). [`StudyData::step_cases`] takes the step
 //! family, or, without step cases, the largest other family; [`families`] lists them
 //! all, and `granular analyze` / `granular figures` write one analysis and one set of
 //! figures per family under `DIR/families/<key>/` when there is more than one.
+//!
+//! A study of several sizes keys its families by `N` too (`step_r0_0.1_n_100000`). A
+//! family's sticky control is the sticky case of its `N` ([`CaseFamily::control`]): it
+//! goes into the family's analysis ([`subset_family`]) so the family's estimates are
+//! measured again on the sticky gas of the same size.
 
 use granular_core::restitution::Law;
 
@@ -19,6 +25,24 @@ pub struct CaseFamily {
     pub key: String,
     /// Its cases, in study order.
     pub cases: Vec<String>,
+    /// The sticky case of the same `N`, its control, if the study has one.
+    pub control: Option<String>,
+    /// The `r0` of a step or smooth family.
+    pub r0: Option<f64>,
+    /// Its `N`, when the cases say it.
+    pub particles: Option<u64>,
+    /// Its law's name (`step`, `smooth`, `soft`, `tabulated`).
+    pub law: &'static str,
+}
+
+impl CaseFamily {
+    /// Its cases and its control: the cases of its analysis.
+    #[must_use]
+    pub fn members(&self) -> Vec<String> {
+        let mut m = self.cases.clone();
+        m.extend(self.control.iter().cloned());
+        m
+    }
 }
 
 /// The family key of a case with a velocity scale (`step_r0_0.1`, `soft_chi_0.2`);
@@ -38,19 +62,44 @@ pub fn key(case: &CaseData) -> Option<String> {
     }
 }
 
-/// The families of `data`, in the order their first case appears.
+/// Whether the cases of `data` have more than one `N`.
+fn several_sizes(data: &StudyData) -> bool {
+    let mut sizes: Vec<u64> = data.cases.iter().filter_map(|c| c.particles).collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    sizes.len() > 1
+}
+
+/// The families of `data`, in the order their first case appears, each with the
+/// sticky case of its `N` as its control.
 #[must_use]
 pub fn families(data: &StudyData) -> Vec<CaseFamily> {
+    let by_size = several_sizes(data);
     let mut out: Vec<CaseFamily> = Vec::new();
     for c in &data.cases {
-        let Some(k) = key(c) else { continue };
+        let Some(mut k) = key(c) else { continue };
+        if by_size && let Some(n) = c.particles {
+            k.push_str(&format!("_n_{n}"));
+        }
         match out.iter_mut().find(|f| f.key == k) {
             Some(f) => f.cases.push(c.name.clone()),
             None => out.push(CaseFamily {
                 key: k,
                 cases: vec![c.name.clone()],
+                control: None,
+                r0: c.r0(),
+                particles: c.particles,
+                law: c.law.kind().name(),
             }),
         }
+    }
+    let sticky: Vec<&CaseData> = (data.cases.iter())
+        .filter(|c| matches!(c.law, Law::Sticky))
+        .collect();
+    for f in &mut out {
+        let same = sticky.iter().find(|s| s.particles == f.particles);
+        let only = (sticky.len() == 1).then(|| &sticky[0]);
+        f.control = same.or(only).map(|s| s.name.clone());
     }
     out
 }
@@ -93,6 +142,12 @@ pub fn subset(data: &StudyData, names: &[String]) -> StudyData {
         dt: data.dt,
         schedule_dt: data.schedule_dt,
     }
+}
+
+/// The study restricted to a family and its control ([`CaseFamily::members`]).
+#[must_use]
+pub fn subset_family(data: &StudyData, family: &CaseFamily) -> StudyData {
+    subset(data, &family.members())
 }
 
 #[cfg(test)]
@@ -157,5 +212,61 @@ mod tests {
             },
         );
         assert_eq!(key(&step).as_deref(), Some("step_r0_0.1"));
+    }
+
+    fn sized(name: &str, law: Law, n: u64) -> CaseData {
+        let mut c = CaseData::empty(name, law);
+        c.particles = Some(n);
+        c
+    }
+
+    /// Several sizes key the families by N, each with the sticky case of its N; one
+    /// size keeps the old keys, and its one sticky case controls every family.
+    #[test]
+    fn families_of_several_sizes_take_the_sticky_case_of_their_size() {
+        let step = |r0, delta| Law::Step { r0, delta };
+        let data = StudyData {
+            cases: vec![
+                sized("n_100_delta_0.01", step(0.1, 0.01), 100),
+                sized("n_100_delta_0.02", step(0.1, 0.02), 100),
+                sized("sticky_n_100", Law::Sticky, 100),
+                sized("n_300_delta_0.01", step(0.1, 0.01), 300),
+                sized("n_300_delta_0.02", step(0.1, 0.02), 300),
+                sized("sticky_n_300", Law::Sticky, 300),
+            ],
+            dt: Some(1.0),
+            schedule_dt: None,
+        };
+        let f = families(&data);
+        let keys: Vec<(&str, Option<&str>)> = f
+            .iter()
+            .map(|f| (f.key.as_str(), f.control.as_deref()))
+            .collect();
+        assert_eq!(
+            keys,
+            [
+                ("step_r0_0.1_n_100", Some("sticky_n_100")),
+                ("step_r0_0.1_n_300", Some("sticky_n_300"))
+            ]
+        );
+        assert_eq!(f[1].particles, Some(300));
+        let sub = subset_family(&data, &f[1]);
+        assert_eq!(sub.cases.len(), 3);
+        // the paper's family is one size's, not every step case
+        let top: Vec<&str> = data.step_cases().iter().map(|(c, _)| c.name.as_str()).collect();
+        assert_eq!(top, ["n_100_delta_0.01", "n_100_delta_0.02"]);
+        let r0s = StudyData {
+            cases: vec![
+                sized("r0_0.1_delta_0.01", step(0.1, 0.01), 100),
+                sized("r0_0.3_delta_0.01", step(0.3, 0.01), 100),
+                sized("sticky", Law::Sticky, 100),
+            ],
+            dt: Some(1.0),
+            schedule_dt: None,
+        };
+        let f = families(&r0s);
+        assert_eq!(f[1].key, "step_r0_0.3");
+        assert_eq!(f[1].r0, Some(0.3));
+        assert!(f.iter().all(|f| f.control.as_deref() == Some("sticky")));
     }
 }

@@ -59,6 +59,9 @@ pub struct CaseData {
     /// The soft contact the law was made from (soft and tabulated cases given by
     /// `chi` and `delta`).
     pub contact: Option<ContactScale>,
+    /// Its number of particles `N`, when the run says it (every run directory's study
+    /// does; data built by hand may not).
+    pub particles: Option<u64>,
     /// `E(t)`.
     pub energy: Option<TimeSeries>,
     /// Cumulative collisions per realization.
@@ -117,6 +120,7 @@ impl CaseData {
             name: name.to_string(),
             law,
             contact: None,
+            particles: None,
             energy: None,
             collisions_total: None,
             collisions_elastic: None,
@@ -164,6 +168,15 @@ impl CaseData {
             Law::Soft(s) => Some(self.contact.map_or_else(|| s.chi(), |c| c.chi)),
             Law::Tabulated(_) => self.contact.map(|c| c.chi),
             Law::Step { .. } | Law::Constant { .. } | Law::Sticky => None,
+        }
+    }
+
+    /// The `r0` of a step or smooth law.
+    #[must_use]
+    pub fn r0(&self) -> Option<f64> {
+        match self.law {
+            Law::Step { r0, .. } | Law::Smooth { r0, .. } => Some(r0),
+            _ => None,
         }
     }
 
@@ -345,7 +358,8 @@ impl StudyData {
     }
 
     /// The step-law cases sorted by `delta`: the paper's family. When cases with
-    /// several `r0` are present, the `r0` shared by the most cases is taken. A study
+    /// several `r0` or several `N` are present, the `(r0, N)` shared by the most cases
+    /// is taken (the first of equal counts, in study order). A study
     /// without step cases analyses its largest family of other cases that differ only
     /// in `delta` (soft contacts of one `chi`, say; see [`families`]).
     #[must_use]
@@ -361,17 +375,18 @@ impl StudyData {
                 _ => None,
             })
             .collect();
-        let key = f64::to_bits;
-        let mut best: Option<(u64, usize)> = None;
-        for (_, _, r0) in &step {
-            let n = step.iter().filter(|(_, _, s)| key(*s) == key(*r0)).count();
+        let key = |c: &CaseData, r0: f64| (r0.to_bits(), c.particles);
+        let mut best: Option<((u64, Option<u64>), usize)> = None;
+        for (c, _, r0) in &step {
+            let k = key(c, *r0);
+            let n = step.iter().filter(|(d, _, s)| key(d, *s) == k).count();
             if best.is_none_or(|(_, b)| n > b) {
-                best = Some((key(*r0), n));
+                best = Some((k, n));
             }
         }
         let mut out: Vec<(&CaseData, f64)> = step
             .iter()
-            .filter(|(_, _, r0)| best.is_some_and(|(k, _)| key(*r0) == k))
+            .filter(|(c, _, r0)| best.is_some_and(|(k, _)| key(c, *r0) == k))
             .map(|(c, d, _)| (*c, *d))
             .collect();
         out.sort_by(|a, b| a.1.total_cmp(&b.1));

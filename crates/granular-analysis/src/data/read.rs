@@ -78,6 +78,7 @@ fn build_case(case: &Case, get: &Source<'_>) -> Result<CaseData, AnalysisError> 
         name: case.name.clone(),
         law: case.law,
         contact: case.contact,
+        particles: (case.particles > 0).then_some(case.particles),
         energy: ts(T::Energy)?,
         collisions_total: ts(T::CollisionsTotal)?,
         collisions_elastic: ts(T::CollisionsElastic)?,

@@ -23,9 +23,10 @@
 //! distribution ([`crate::theory::sticky_expected_largest_mass`]) over the times of each
 //! component of `m_max_slope`, combined with its weights: the extreme-value correction
 //! alone, from theory; each part also holds (`corrected_p`) what the `t^(-1/3)`-corrected
-//! fit of `m_max_slope_corrected` reads on that curve. `N` is read from the tables: the particles in the clusters of
-//! every size at one time, over the realizations (`sum_m m count(m)` of
-//! `cluster_number.csv`, divided by the realizations behind `energy.csv`).
+//! fit of `m_max_slope_corrected` reads on that curve. `N` is the case's, as the run records it (each
+//! case of a study of several sizes has its own), or, for data that do not say it, read from the
+//! tables: the particles in the clusters of every size at one time, over the realizations
+//! (`sum_m m count(m)` of `cluster_number.csv`, divided by the realizations behind `energy.csv`).
 //!
 //! **The free collapses' S**, `free_collapse_s[<test>]`: beside every paper's test
 //! (the full-data pass's `paper_test`) the measure at the free minimum, on the
@@ -107,12 +108,14 @@ pub(crate) fn estimate(a: &mut Pass<'_>) {
     expected_largest(a);
 }
 
-/// The name of the study's sticky case, if it has one.
+/// The name of the study's sticky case of the paper's family's `N` (the first sticky
+/// case when the cases do not say their `N`), if it has one.
 fn sticky_case(a: &Pass<'_>) -> Option<String> {
-    a.data
-        .cases
-        .iter()
-        .find(|c| matches!(c.law, Law::Sticky))
+    let n = a.data.step_cases().first().and_then(|(c, _)| c.particles);
+    let sticky = || a.data.cases.iter().filter(|c| matches!(c.law, Law::Sticky));
+    sticky()
+        .find(|c| n.is_some() && c.particles == n)
+        .or_else(|| sticky().next())
         .map(|c| c.name.clone())
 }
 
@@ -204,9 +207,12 @@ fn fixed_weight_se(parts: &[Part], rule: &Rule) -> f64 {
     var.sqrt() / sw
 }
 
-/// The particles of a case: `sum_m m count(m, t)` at its last time over the
-/// realizations behind its energy (module docs).
+/// The particles of a case: its `N` as the run says it, else `sum_m m count(m, t)` at
+/// its last time over the realizations behind its energy (module docs).
 fn particles(case: &CaseData) -> Option<f64> {
+    if let Some(n) = case.particles {
+        return Some(n as f64);
+    }
     let r = case.energy.as_ref()?.samples.last()?.count;
     let table = case.cluster_number.as_ref()?;
     let t = *table.times().last()?;
