@@ -133,7 +133,7 @@ pub fn analyze(
     let fams = if fams.len() > 1 { fams } else { Vec::new() };
     let fam_full: Vec<StudyData> = fams
         .iter()
-        .map(|f| families::subset(full, &f.cases))
+        .map(|f| families::subset_family(full, f))
         .collect();
     let fam_est: Vec<Estimates> = fam_full
         .iter()
@@ -150,11 +150,12 @@ pub fn analyze(
         }
         reps.push(est.selection.replay(r, cfg));
         for (k, f) in fams.iter().enumerate() {
-            let sub = families::subset(r, &f.cases);
+            let sub = families::subset_family(r, f);
             fam_reps[k].push(fam_est[k].selection.replay(&sub, cfg));
         }
         Ok(())
     })?;
+    let mut fam_outs = Vec::with_capacity(fams.len());
     for (k, f) in fams.iter().enumerate() {
         let syst = estimate::systematic::systematics(&fam_full[k], cfg, &fam_est[k]);
         let (e, u) = estimate::jackknife::combine(fam_est[k].clone(), &fam_reps[k]);
@@ -162,10 +163,17 @@ pub fn analyze(
         let fdir = dir.join("families").join(&f.key);
         std::fs::create_dir_all(&fdir).map_err(|e| AnalysisError::io(&fdir, e))?;
         output::write_outputs(&fdir, &out)?;
+        fam_outs.push(out);
     }
     let syst = estimate::systematic::systematics(full, cfg, &est);
     let (est, unc) = estimate::jackknife::combine(est, &reps);
-    let out = output::assemble(&set.run, full, &est, &unc, &syst);
+    let mut out = output::assemble(&set.run, full, &est, &unc, &syst);
+    // the families side by side: one place reads every family's estimates
+    let results: Vec<output::across::FamilyResult<'_>> = (fams.iter().zip(&fam_full))
+        .zip(&fam_outs)
+        .map(|((family, data), out)| output::across::FamilyResult { family, data, out })
+        .collect();
+    out.across = output::across::compare(&results);
     output::write_outputs(dir, &out)?;
     Ok(out)
 }
@@ -184,7 +192,7 @@ pub fn draw_figures(dir: &std::path::Path) -> Result<Vec<PathBuf>, AnalysisError
     let fams = families::families(data);
     if fams.len() > 1 {
         for f in &fams {
-            let sub = families::subset(data, &f.cases);
+            let sub = families::subset_family(data, f);
             let est = estimate_all(&sub);
             let fdir = dir.join("families").join(&f.key).join("figures");
             files.extend(figures::draw_all(&sub, &est, &fdir)?);

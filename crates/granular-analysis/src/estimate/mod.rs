@@ -101,6 +101,10 @@ pub struct Family {
     pub claims: &'static [Claim],
     /// Its own verdict rules and qualifiers ([`claims::judge`]).
     pub judges: &'static [Judge],
+    /// Its estimates compared across the families of a study (several `r0`, several
+    /// `N`, the smooth law beside the step law: `crate::output::across`); a per-case one
+    /// is compared at each `delta`.
+    pub compared: &'static [EstimateId],
 }
 
 /// The families in the order they run (one line per family module).
@@ -111,6 +115,7 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &sigma::ESTIMATES,
         claims: &sigma::CLAIMS,
         judges: &sigma::JUDGES,
+        compared: &[EstimateId::X1, EstimateId::X2_OVER_X1, EstimateId::X2],
     },
     Family {
         name: "growth",
@@ -118,6 +123,13 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &growth::ESTIMATES,
         claims: &growth::CLAIMS,
         judges: &[],
+        compared: &[
+            EstimateId::M_MAX_SLOPE,
+            EstimateId::M_MAX_SLOPE_CORRECTED,
+            EstimateId::ENERGY_SLOPE,
+            EstimateId::ENERGY_AMPLITUDE,
+            EstimateId::ENERGY_AMPLITUDE_CORRECTED,
+        ],
     },
     Family {
         name: "crossovers",
@@ -125,6 +137,7 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &crossovers::ESTIMATES,
         claims: &crossovers::CLAIMS,
         judges: &[],
+        compared: &[EstimateId::T1, EstimateId::T1_DELTA_EXPONENT],
     },
     Family {
         name: "fragmentation",
@@ -132,6 +145,7 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &fragmentation::ESTIMATES,
         claims: &fragmentation::CLAIMS,
         judges: &[],
+        compared: &[EstimateId::ETA],
     },
     Family {
         name: "sizes",
@@ -139,6 +153,12 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &sizes::ESTIMATES,
         claims: &sizes::CLAIMS,
         judges: &sizes::JUDGES,
+        compared: &[
+            EstimateId::TAU,
+            EstimateId::ALPHA,
+            EstimateId::LARGE_M_AMPLITUDE,
+            EstimateId::LARGE_M_EXPONENT,
+        ],
     },
     Family {
         name: "correlations",
@@ -146,6 +166,7 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &correlations::ESTIMATES,
         claims: &correlations::CLAIMS,
         judges: &[],
+        compared: &[],
     },
     Family {
         name: "controls",
@@ -153,6 +174,7 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &controls::ESTIMATES,
         claims: &controls::CLAIMS,
         judges: &[],
+        compared: &[],
     },
     Family {
         name: "checks",
@@ -160,6 +182,7 @@ pub const FAMILIES: [Family; 8] = [
         estimates: &checks::ESTIMATES,
         claims: &checks::CLAIMS,
         judges: &[],
+        compared: &[],
     },
 ];
 

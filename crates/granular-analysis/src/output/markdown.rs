@@ -99,6 +99,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     crossovers(&mut md, out);
     checks(&mut md, out);
     md.0.push_str(&super::control::section(out));
+    md.0.push_str(&super::across::section(out));
     moves(&mut md, out);
     details(&mut md, out);
     methods(&mut md, out);

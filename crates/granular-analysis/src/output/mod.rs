@@ -24,6 +24,7 @@ use crate::regime::AnalysisConfig;
 /// Format tag of `analysis.json`.
 pub const FORMAT: &str = "granular-analysis/1";
 
+pub mod across;
 mod claims_table;
 mod control;
 mod markdown;
@@ -51,6 +52,9 @@ pub struct CaseSummary {
     pub t_max: Option<f64>,
     /// Realizations behind the tables (from the manifest), if known.
     pub realizations: Option<f64>,
+    /// Its number of particles, if known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub particles: Option<u64>,
     /// The coarse-graining variants whose tables it has.
     pub variants: Vec<String>,
 }
@@ -151,6 +155,10 @@ pub struct AnalysisOutput {
     /// What a reader must know about the run before trusting its estimates: a run
     /// that is not complete, cases with too few realizations for some estimates.
     pub warnings: Vec<String>,
+    /// The comparison of the study's families, when it has several
+    /// ([`across::Across`]; the top-level analysis only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub across: Option<across::Across>,
 }
 
 impl AnalysisOutput {
@@ -217,6 +225,7 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
                 t_min: times.iter().copied().reduce(f64::min),
                 t_max: times.iter().copied().reduce(f64::max),
                 realizations,
+                particles: c.particles,
                 variants,
             }
         })
@@ -332,6 +341,7 @@ pub fn assemble(
             "The exact sticky-gas curves in the figures (f(z) and lim E t^(2/3) = 0.2214) are computed in crate::theory (Frachebourg; Frachebourg, Martin & Piasecki), not fitted.".into(),
         ],
         warnings,
+        across: None,
     }
 }
 
