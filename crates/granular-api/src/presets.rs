@@ -11,6 +11,11 @@ pub const PRESETS: &[(&str, &str)] = &[
         "chi-tabulated",
         include_str!("../../../presets/chi-tabulated.toml"),
     ),
+    (
+        "universality",
+        include_str!("../../../presets/universality.toml"),
+    ),
+    ("finite-size", include_str!("../../../presets/finite-size.toml")),
 ];
 
 /// The preset a bare `granular run` runs.
@@ -30,4 +35,22 @@ pub fn names() -> String {
         .map(|(n, _)| *n)
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every preset is a valid study named as it is listed, with a description.
+    #[test]
+    fn every_preset_loads_under_its_name() {
+        for (name, text) in PRESETS {
+            let config = granular_ensemble::config::Config::from_toml(text, name)
+                .and_then(|c| c.resolve())
+                .unwrap_or_else(|e| panic!("preset {name}: {e}"));
+            assert_eq!(config.name.as_deref(), Some(*name));
+            assert!(config.description.is_some(), "preset {name}");
+            assert!(!config.cases().unwrap_or_default().is_empty(), "{name}");
+        }
+    }
 }

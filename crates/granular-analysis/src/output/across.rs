@@ -84,6 +84,8 @@ pub enum Agreement {
         sigma: f64,
         /// The pair at that distance (family keys).
         between: [String; 2],
+        /// Families with a value but no statistical error, left out of the pairs.
+        left_out: Vec<String>,
     },
     /// Some pair farther apart.
     Differs {
@@ -91,6 +93,8 @@ pub enum Agreement {
         sigma: f64,
         /// The pair at that distance (family keys).
         between: [String; 2],
+        /// Families with a value but no statistical error, left out of the pairs.
+        left_out: Vec<String>,
     },
     /// Fewer than two families with a value and an error.
     NotComparable {
@@ -235,12 +239,6 @@ fn global_row(id: EstimateId, results: &[FamilyResult<'_>], by_size: bool) -> Ac
 
 /// One row per `delta` of a per-case estimate (`t1[<case>]`).
 fn per_delta_rows(id: EstimateId, results: &[FamilyResult<'_>]) -> Vec<AcrossRow> {
-    let cell_at = |r: &FamilyResult<'_>, delta: f64| {
-        let case = r.data.cases.iter().find(|c| {
-            r.family.cases.contains(&c.name) && c.delta().is_some_and(|d| d == delta)
-        })?;
-        r.out.row(Key::of_case(id, &case.name)).and_then(Cell::of)
-    };
     let mut deltas: Vec<f64> = results
         .iter()
         .flat_map(|r| (r.data.cases.iter()).filter(|c| r.family.cases.contains(&c.name)))
@@ -250,20 +248,28 @@ fn per_delta_rows(id: EstimateId, results: &[FamilyResult<'_>]) -> Vec<AcrossRow
     deltas.dedup();
     let mut out = Vec::new();
     for delta in deltas {
-        let values: Vec<Option<Cell>> = results.iter().map(|r| cell_at(r, delta)).collect();
+        let values: Vec<Option<Cell>> = (results.iter())
+            .map(|r| row_at(r, id, delta).and_then(Cell::of))
+            .collect();
         if values.iter().all(Option::is_none) {
             continue;
         }
         let symbol = (results.iter())
-            .flat_map(|r| r.out.rows.iter())
-            .find(|row| row.id.id == id)
-            .map(|row| row.symbol.clone())
+            .find_map(|r| row_at(r, id, delta).map(|row| row.symbol.clone()))
             .unwrap_or_default();
         let sticky = vec![None; results.len()];
         let name = format!("{}[delta={}]", id.name(), short(delta));
         out.push(finish(name, symbol, values, sticky, results, false));
     }
     out
+}
+
+/// Family `r`'s row of the per-case estimate `id` at `delta`.
+fn row_at<'a>(r: &FamilyResult<'a>, id: EstimateId, delta: f64) -> Option<&'a Row> {
+    let case = r.data.cases.iter().find(|c| {
+        r.family.cases.contains(&c.name) && c.delta().is_some_and(|d| d == delta)
+    })?;
+    r.out.row(Key::of_case(id, &case.name))
 }
 
 fn finish(
@@ -299,13 +305,22 @@ pub fn agreement(values: &[Option<Cell>], keys: &[&str]) -> Agreement {
             Some((k, c.value, c.combined()?))
         })
         .collect();
+    let valued = values.iter().filter(|c| c.is_some()).count();
+    let left_out: Vec<String> = (values.iter().zip(keys))
+        .filter(|(c, _)| c.as_ref().is_some_and(|c| c.combined().is_none()))
+        .map(|(_, k)| (*k).to_string())
+        .collect();
     if usable.len() < 2 {
         return Agreement::NotComparable {
-            reason: format!(
-                "{} of {} families have a value with an error",
-                usable.len(),
-                values.len()
-            ),
+            reason: if valued == 0 {
+                format!("no family has a value (of {})", values.len())
+            } else {
+                format!(
+                    "{valued} of {} families have a value, {} with a statistical error",
+                    values.len(),
+                    usable.len()
+                )
+            },
         };
     }
     let mut worst: Option<(f64, usize, usize)> = None;
@@ -331,9 +346,17 @@ pub fn agreement(values: &[Option<Cell>], keys: &[&str]) -> Agreement {
     };
     let between = [keys[i].to_string(), keys[j].to_string()];
     if sigma <= SAME_WITHIN {
-        Agreement::Same { sigma, between }
+        Agreement::Same {
+            sigma,
+            between,
+            left_out,
+        }
     } else {
-        Agreement::Differs { sigma, between }
+        Agreement::Differs {
+            sigma,
+            between,
+            left_out,
+        }
     }
 }
 
@@ -385,14 +408,33 @@ pub fn ln_n_slope(cells: &[Option<Cell>], sizes: &[Option<u64>]) -> Option<LnSlo
 /// The verdict in words.
 #[must_use]
 pub fn agreement_text(a: &Agreement) -> String {
+    let without = |left_out: &[String]| {
+        if left_out.is_empty() {
+            String::new()
+        } else {
+            format!("; without {} (no statistical error)", left_out.join(", "))
+        }
+    };
     match a {
-        Agreement::Same { sigma, between } => format!(
-            "the same within errors (largest distance {sigma:.1} sigma, {} vs {})",
-            between[0], between[1]
+        Agreement::Same {
+            sigma,
+            between,
+            left_out,
+        } => format!(
+            "the same within errors (largest distance {sigma:.1} sigma, {} vs {}{})",
+            between[0],
+            between[1],
+            without(left_out)
         ),
-        Agreement::Differs { sigma, between } => format!(
-            "differs: {sigma:.1} sigma between {} and {}",
-            between[0], between[1]
+        Agreement::Differs {
+            sigma,
+            between,
+            left_out,
+        } => format!(
+            "differs: {sigma:.1} sigma between {} and {}{}",
+            between[0],
+            between[1],
+            without(left_out)
         ),
         Agreement::NotComparable { reason } => format!("not comparable: {reason}"),
     }
@@ -474,7 +516,7 @@ mod tests {
         // 0.09 apart, combined sqrt(0.03^2 + 0.04^2 + 0 + 0) = 0.05: 1.8 sigma
         let same = agreement(&[cell(1.0, 0.03, 0.04), cell(1.09, 0.0, 0.0), None], &keys);
         assert!(
-            matches!(&same, Agreement::Same { sigma, between } if (sigma - 1.8).abs() < 1e-9 && between == &["a".to_string(), "b".to_string()]),
+            matches!(&same, Agreement::Same { sigma, between, .. } if (sigma - 1.8).abs() < 1e-9 && between == &["a".to_string(), "b".to_string()]),
             "{same:?}"
         );
         let differs = agreement(
@@ -482,11 +524,22 @@ mod tests {
             &keys,
         );
         assert!(
-            matches!(&differs, Agreement::Differs { sigma, between } if (sigma - 6.0).abs() < 1e-9 && between[1] == "c"),
+            matches!(&differs, Agreement::Differs { sigma, between, .. } if (sigma - 6.0).abs() < 1e-9 && between[1] == "c"),
             "{differs:?}"
         );
         let thin = agreement(&[cell(1.0, 0.1, 0.0), None, None], &keys);
         assert!(matches!(thin, Agreement::NotComparable { .. }));
+        // a value without a statistical error is left out of the pairs, and said so
+        let mut bare = cell(5.0, 0.0, 0.0);
+        if let Some(c) = bare.as_mut() {
+            c.stat = None;
+        }
+        let some = agreement(&[cell(1.0, 0.1, 0.0), bare, cell(1.1, 0.1, 0.0)], &keys);
+        assert!(
+            matches!(&some, Agreement::Same { left_out, .. } if left_out == &["b".to_string()]),
+            "{some:?}"
+        );
+        assert!(agreement_text(&some).ends_with("; without b (no statistical error))"));
     }
 
     /// A line through three sizes recovers its slope against ln N; two sizes give none.
