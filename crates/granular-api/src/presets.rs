@@ -15,7 +15,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "universality",
         include_str!("../../../presets/universality.toml"),
     ),
-    ("finite-size", include_str!("../../../presets/finite-size.toml")),
+    (
+        "finite-size",
+        include_str!("../../../presets/finite-size.toml"),
+    ),
 ];
 
 /// The preset a bare `granular run` runs.

@@ -570,7 +570,12 @@ impl Config {
                 law.validate().map_err(|e| {
                     ConfigError(format!("dynamics.smooth_control at delta = {delta}: {e}"))
                 })?;
-                let name = format!("smooth_r0_{}_delta_{}_chi_{}", fmt(s.r0), fmt(delta), fmt(s.chi));
+                let name = format!(
+                    "smooth_r0_{}_delta_{}_chi_{}",
+                    fmt(s.r0),
+                    fmt(delta),
+                    fmt(s.chi)
+                );
                 cases.push(case(name, law));
             }
         }

@@ -321,7 +321,10 @@ mod tests {
                 (s.init_of(k).n, s.boxes_of(k), grid)
             })
             .collect();
-        assert_eq!(sizes, [(50, 50, 50), (50, 50, 50), (120, 120, 120), (120, 120, 120)]);
+        assert_eq!(
+            sizes,
+            [(50, 50, 50), (50, 50, 50), (120, 120, 120), (120, 120, 120)]
+        );
         assert_eq!(s.table_context(2).boxes, 120);
         assert_eq!(s.init_of(3).length(), 120.0);
         let one = config("");

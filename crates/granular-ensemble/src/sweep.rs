@@ -278,7 +278,10 @@ mod tests {
     fn bad_sizes_and_controls_name_the_key() {
         let step = "law = \"step\"\nr0 = 0.1\ndelta = 0.01";
         let e = |s: &str, d: &str| config(s, d).unwrap_err();
-        assert_eq!(e("n = []", step), "system.n is empty: list at least one value");
+        assert_eq!(
+            e("n = []", step),
+            "system.n is empty: list at least one value"
+        );
         assert_eq!(e("n = [100, 100]", step), "system.n lists 100 twice");
         assert!(e("n = [100, 1]", step).starts_with("system.n = 1 is out of range"));
         assert!(e("n = -5", step).contains("invalid value: integer `-5`, expected u64"));

@@ -253,7 +253,11 @@ mod tests {
         let sub = subset_family(&data, &f[1]);
         assert_eq!(sub.cases.len(), 3);
         // the paper's family is one size's, not every step case
-        let top: Vec<&str> = data.step_cases().iter().map(|(c, _)| c.name.as_str()).collect();
+        let top: Vec<&str> = data
+            .step_cases()
+            .iter()
+            .map(|(c, _)| c.name.as_str())
+            .collect();
         assert_eq!(top, ["n_100_delta_0.01", "n_100_delta_0.02"]);
         let r0s = StudyData {
             cases: vec![

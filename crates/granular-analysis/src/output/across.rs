@@ -18,8 +18,8 @@
 use serde::Serialize;
 
 use super::{AnalysisOutput, Row};
-use crate::data::families::CaseFamily;
 use crate::data::StudyData;
+use crate::data::families::CaseFamily;
 use crate::data::text::short;
 use crate::estimate::{EstimateId, FAMILIES, Key, Status};
 
@@ -195,9 +195,8 @@ pub fn compare(results: &[FamilyResult<'_>]) -> Option<Across> {
 
 /// The attributes whose values are not all alike.
 fn differ_in(families: &[FamilyColumn]) -> Vec<String> {
-    let differs = |f: &dyn Fn(&FamilyColumn) -> String| {
-        families.iter().any(|c| f(c) != f(&families[0]))
-    };
+    let differs =
+        |f: &dyn Fn(&FamilyColumn) -> String| families.iter().any(|c| f(c) != f(&families[0]));
     let mut out = Vec::new();
     if differs(&|c| format!("{:?}", c.r0)) {
         out.push("r0".to_string());
@@ -234,7 +233,14 @@ fn global_row(id: EstimateId, results: &[FamilyResult<'_>], by_size: bool) -> Ac
     let symbol = (results.iter())
         .find_map(|r| r.out.row(id).map(|row| row.symbol.clone()))
         .unwrap_or_default();
-    finish(id.name().to_string(), symbol, values, sticky, results, by_size)
+    finish(
+        id.name().to_string(),
+        symbol,
+        values,
+        sticky,
+        results,
+        by_size,
+    )
 }
 
 /// One row per `delta` of a per-case estimate (`t1[<case>]`).
@@ -266,9 +272,11 @@ fn per_delta_rows(id: EstimateId, results: &[FamilyResult<'_>]) -> Vec<AcrossRow
 
 /// Family `r`'s row of the per-case estimate `id` at `delta`.
 fn row_at<'a>(r: &FamilyResult<'a>, id: EstimateId, delta: f64) -> Option<&'a Row> {
-    let case = r.data.cases.iter().find(|c| {
-        r.family.cases.contains(&c.name) && c.delta().is_some_and(|d| d == delta)
-    })?;
+    let case = r
+        .data
+        .cases
+        .iter()
+        .find(|c| r.family.cases.contains(&c.name) && c.delta().is_some_and(|d| d == delta))?;
     r.out.row(Key::of_case(id, &case.name))
 }
 
@@ -475,7 +483,9 @@ pub fn section(out: &AnalysisOutput) -> String {
         }
         cells.push(agreement_text(&r.agreement));
         if by_size {
-            let t = |x: Option<LnSlope>| x.map_or("—".into(), |x| super::pm(Some(x.slope), Some(x.se)));
+            let t = |x: Option<LnSlope>| {
+                x.map_or("—".into(), |x| super::pm(Some(x.slope), Some(x.se)))
+            };
             cells.push(format!("{}; {}", t(r.ln_n_slope), t(r.sticky_ln_n_slope)));
         }
         s.push_str(&format!("| {} |\n", cells.join(" | ")));
@@ -520,7 +530,11 @@ mod tests {
             "{same:?}"
         );
         let differs = agreement(
-            &[cell(1.0, 0.03, 0.0), cell(1.05, 0.03, 0.0), cell(1.3, 0.04, 0.0)],
+            &[
+                cell(1.0, 0.03, 0.0),
+                cell(1.05, 0.03, 0.0),
+                cell(1.3, 0.04, 0.0),
+            ],
             &keys,
         );
         assert!(
