@@ -38,7 +38,7 @@ impl Sizes {
     }
 
     /// The first size (the study's size when it has one); 0 for an empty list, which
-    /// [`Sizes::check`] refuses.
+    /// the configuration refuses.
     #[must_use]
     pub fn first(&self) -> u64 {
         self.values().first().copied().unwrap_or(0)
