@@ -1,2 +1,2 @@
 # command: granular bench --projection --preset nope
-# error: unknown preset 'nope' (presets: quick, paper, study, deep, chi, chi-tabulated)
+# error: unknown preset 'nope' (presets: quick, paper, study, deep, chi, chi-tabulated, universality, finite-size)

@@ -1,2 +1,2 @@
 # command: granular run --preset huge --out out
-# error: unknown preset 'huge' (presets: quick, paper, study, deep, chi, chi-tabulated)
+# error: unknown preset 'huge' (presets: quick, paper, study, deep, chi, chi-tabulated, universality, finite-size)
