@@ -200,3 +200,90 @@ pub fn draw_figures(dir: &std::path::Path) -> Result<Vec<PathBuf>, AnalysisError
     }
     Ok(files)
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use granular_ensemble::config::Config;
+    use granular_ensemble::driver::{Launch, run_new};
+    use granular_ensemble::pool::Silent;
+    use granular_ensemble::study::{ProgramInfo, Study};
+
+    /// A study of two sizes: one family per N, each analysed with the sticky case of
+    /// its N, and the top-level output compares them with the values the families'
+    /// own files hold.
+    #[test]
+    fn families_of_two_sizes_are_analysed_apart_and_compared() {
+        let text = "version = 1\n[system]\nn = [300, 600]\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
+                    delta = [0.01, 0.02]\nsticky_control = true\n[ensemble]\nrealizations = 12\n\
+                    seed = 3\nblocks = 3\n[observe]\ndt = 1.0\n\
+                    times = { kind = \"powers_of_two\", t_max = 64, per_octave = 2 }\n";
+        let program = ProgramInfo {
+            name: "granular".into(),
+            version: "0".into(),
+            git_revision: "unknown".into(),
+            build: "test".into(),
+            toolchain: String::new(),
+        };
+        let study = Study::new(&Config::from_toml(text, "t.toml").unwrap(), program).unwrap();
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("run");
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let launch = Launch {
+            threads: 1,
+            shard: None,
+            checkpoint: std::time::Duration::from_secs(3600),
+            cancel: &cancel,
+        };
+        run_new(&study, &dir, &launch, &Silent).unwrap();
+        let set = Dataset::open(&dir).unwrap();
+        let sizes: Vec<Option<u64>> = set.data.cases.iter().map(|c| c.particles).collect();
+        assert_eq!(sizes, [300, 300, 300, 600, 600, 600].map(Some));
+        let out = analyze_loaded(&set, &AnalysisConfig::default()).unwrap();
+        let across = out.across.clone().unwrap();
+        assert_eq!(across.differ_in, ["N"]);
+        let fams: Vec<(&str, Option<&str>)> = (across.families.iter())
+            .map(|f| (f.key.as_str(), f.control.as_deref()))
+            .collect();
+        assert_eq!(
+            fams,
+            [
+                ("step_r0_0.1_n_300", Some("sticky_n_300")),
+                ("step_r0_0.1_n_600", Some("sticky_n_600"))
+            ]
+        );
+        // every compared value is the family's own, as its analysis.json has it
+        let mut compared = 0;
+        for (k, f) in across.families.iter().enumerate() {
+            let path = dir.join("families").join(&f.key).join("analysis.json");
+            let own: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+            let cases: Vec<&str> = own["cases"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter_map(|c| c["name"].as_str())
+                .collect();
+            assert!(cases.contains(&f.control.as_deref().unwrap()), "{cases:?}");
+            for row in across.rows.iter().filter(|r| !r.estimate.contains('[')) {
+                let value = own["rows"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|r| r["id"] == row.estimate.as_str())
+                    .and_then(|r| r["value"].as_f64());
+                assert_eq!(
+                    row.values[k].as_ref().map(|c| c.value),
+                    value,
+                    "{}",
+                    row.estimate
+                );
+                compared += usize::from(value.is_some());
+            }
+        }
+        assert!(compared > 0, "{:?}", across.rows);
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        assert!(report.contains("## Across families"));
+    }
+}
