@@ -133,7 +133,7 @@ pub fn analyze(
     let fams = if fams.len() > 1 { fams } else { Vec::new() };
     let fam_full: Vec<StudyData> = fams
         .iter()
-        .map(|f| families::subset(full, &f.cases))
+        .map(|f| families::subset_family(full, f))
         .collect();
     let fam_est: Vec<Estimates> = fam_full
         .iter()
@@ -155,11 +155,12 @@ pub fn analyze(
             master_reps.push(m.replay(r));
         }
         for (k, f) in fams.iter().enumerate() {
-            let sub = families::subset(r, &f.cases);
+            let sub = families::subset_family(r, f);
             fam_reps[k].push(fam_est[k].selection.replay(&sub, cfg));
         }
         Ok(())
     })?;
+    let mut fam_outs = Vec::with_capacity(fams.len());
     for (k, f) in fams.iter().enumerate() {
         let syst = estimate::systematic::systematics(&fam_full[k], cfg, &fam_est[k]);
         let (e, u) = estimate::jackknife::combine(fam_est[k].clone(), &fam_reps[k]);
@@ -167,11 +168,18 @@ pub fn analyze(
         let fdir = dir.join("families").join(&f.key);
         std::fs::create_dir_all(&fdir).map_err(|e| AnalysisError::io(&fdir, e))?;
         output::write_outputs(&fdir, &out)?;
+        fam_outs.push(out);
     }
     let syst = estimate::systematic::systematics(full, cfg, &est);
     let (est, unc) = estimate::jackknife::combine(est, &reps);
     let mut out = output::assemble(&set.run, full, &est, &unc, &syst);
     out.master_equation = master.map(|m| m.with_errors(&master_reps));
+    // the families side by side: one place reads every family's estimates
+    let results: Vec<output::across::FamilyResult<'_>> = (fams.iter().zip(&fam_full))
+        .zip(&fam_outs)
+        .map(|((family, data), out)| output::across::FamilyResult { family, data, out })
+        .collect();
+    out.across = output::across::compare(&results);
     output::write_outputs(dir, &out)?;
     Ok(out)
 }
@@ -190,11 +198,98 @@ pub fn draw_figures(dir: &std::path::Path) -> Result<Vec<PathBuf>, AnalysisError
     let fams = families::families(data);
     if fams.len() > 1 {
         for f in &fams {
-            let sub = families::subset(data, &f.cases);
+            let sub = families::subset_family(data, f);
             let est = estimate_all(&sub);
             let fdir = dir.join("families").join(&f.key).join("figures");
             files.extend(figures::draw_all(&sub, &est, &fdir)?);
         }
     }
     Ok(files)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use granular_ensemble::config::Config;
+    use granular_ensemble::driver::{Launch, run_new};
+    use granular_ensemble::pool::Silent;
+    use granular_ensemble::study::{ProgramInfo, Study};
+
+    /// A study of two sizes: one family per N, each analysed with the sticky case of
+    /// its N, and the top-level output compares them with the values the families'
+    /// own files hold.
+    #[test]
+    fn families_of_two_sizes_are_analysed_apart_and_compared() {
+        let text = "version = 1\n[system]\nn = [300, 600]\n[dynamics]\nlaw = \"step\"\nr0 = 0.1\n\
+                    delta = [0.01, 0.02]\nsticky_control = true\n[ensemble]\nrealizations = 12\n\
+                    seed = 3\nblocks = 3\n[observe]\ndt = 1.0\n\
+                    times = { kind = \"powers_of_two\", t_max = 64, per_octave = 2 }\n";
+        let program = ProgramInfo {
+            name: "granular".into(),
+            version: "0".into(),
+            git_revision: "unknown".into(),
+            build: "test".into(),
+            toolchain: String::new(),
+        };
+        let study = Study::new(&Config::from_toml(text, "t.toml").unwrap(), program).unwrap();
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("run");
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let launch = Launch {
+            threads: 1,
+            shard: None,
+            checkpoint: std::time::Duration::from_secs(3600),
+            cancel: &cancel,
+        };
+        run_new(&study, &dir, &launch, &Silent).unwrap();
+        let set = Dataset::open(&dir).unwrap();
+        let sizes: Vec<Option<u64>> = set.data.cases.iter().map(|c| c.particles).collect();
+        assert_eq!(sizes, [300, 300, 300, 600, 600, 600].map(Some));
+        let out = analyze_loaded(&set, &AnalysisConfig::default()).unwrap();
+        let across = out.across.clone().unwrap();
+        assert_eq!(across.differ_in, ["N"]);
+        let fams: Vec<(&str, Option<&str>)> = (across.families.iter())
+            .map(|f| (f.key.as_str(), f.control.as_deref()))
+            .collect();
+        assert_eq!(
+            fams,
+            [
+                ("step_r0_0.1_n_300", Some("sticky_n_300")),
+                ("step_r0_0.1_n_600", Some("sticky_n_600"))
+            ]
+        );
+        // every compared value is the family's own, as its analysis.json has it
+        let mut compared = 0;
+        for (k, f) in across.families.iter().enumerate() {
+            let path = dir.join("families").join(&f.key).join("analysis.json");
+            let own: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+            let cases: Vec<&str> = own["cases"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter_map(|c| c["name"].as_str())
+                .collect();
+            assert!(cases.contains(&f.control.as_deref().unwrap()), "{cases:?}");
+            for row in across.rows.iter().filter(|r| !r.estimate.contains('[')) {
+                let value = own["rows"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|r| r["id"] == row.estimate.as_str())
+                    .and_then(|r| r["value"].as_f64());
+                assert_eq!(
+                    row.values[k].as_ref().map(|c| c.value),
+                    value,
+                    "{}",
+                    row.estimate
+                );
+                compared += usize::from(value.is_some());
+            }
+        }
+        assert!(compared > 0, "{:?}", across.rows);
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        assert!(report.contains("## Across families"));
+    }
 }

@@ -25,6 +25,7 @@ use crate::regime::AnalysisConfig;
 /// Format tag of `analysis.json`.
 pub const FORMAT: &str = "granular-analysis/1";
 
+pub mod across;
 mod claims_table;
 mod control;
 mod markdown;
@@ -53,6 +54,9 @@ pub struct CaseSummary {
     pub t_max: Option<f64>,
     /// Realizations behind the tables (from the manifest), if known.
     pub realizations: Option<f64>,
+    /// Its number of particles, if known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub particles: Option<u64>,
     /// The coarse-graining variants whose tables it has.
     pub variants: Vec<String>,
 }
@@ -159,6 +163,10 @@ pub struct AnalysisOutput {
     /// (and in the per-family outputs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub master_equation: Option<MasterEquation>,
+    /// The comparison of the study's families, when it has several
+    /// ([`across::Across`]; the top-level analysis only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub across: Option<across::Across>,
 }
 
 impl AnalysisOutput {
@@ -225,6 +233,7 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
                 t_min: times.iter().copied().reduce(f64::min),
                 t_max: times.iter().copied().reduce(f64::max),
                 realizations,
+                particles: c.particles,
                 variants,
             }
         })
@@ -341,6 +350,7 @@ pub fn assemble(
         ],
         warnings,
         master_equation: None,
+        across: None,
     }
 }
 
