@@ -345,7 +345,7 @@ mod tests {
         let text = |x: &dyn std::fmt::Debug| format!("{x:?}");
         let grid = &case.correlation_grids[0].data;
         assert!(
-            grid.field(super::super::correlations::Field::Occupation)
+            grid.field(crate::data::correlations::Field::Occupation)
                 .c
                 .is_some()
         );
