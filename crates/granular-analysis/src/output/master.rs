@@ -55,6 +55,20 @@ pub fn section(out: &AnalysisOutput) -> String {
         me,
         &cases,
         &starts,
+        "D_M with the fragments born, over bins of sizes (noise)",
+        |p| {
+            format!(
+                "{} ({})",
+                measured(&p.born_binned),
+                short(p.mass_binned_noise)
+            )
+        },
+    );
+    table(
+        &mut s,
+        me,
+        &cases,
+        &starts,
         "D_M over bins of sizes (noise)",
         |p| {
             format!(
