@@ -22,6 +22,7 @@ use crate::data::StudyData;
 use crate::data::families::CaseFamily;
 use crate::data::text::short;
 use crate::estimate::{EstimateId, FAMILIES, Key, Status};
+use crate::fit::{LogPoint, wls};
 
 /// Combined standard deviations within which two families' values are the same.
 pub const SAME_WITHIN: f64 = 2.0;
@@ -387,28 +388,14 @@ pub fn ln_n_slope(cells: &[Option<Cell>], sizes: &[Option<u64>]) -> Option<LnSlo
     if xs.len() < 3 {
         return None;
     }
-    let (mut s, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for &(x, y, sd) in &pts {
-        let w = 1.0 / (sd * sd);
-        s += w;
-        sx += w * x;
-        sy += w * y;
-        sxx += w * x * x;
-        sxy += w * x * y;
-    }
-    let det = s * sxx - sx * sx;
-    if !(det.is_finite() && det > 0.0) {
-        return None;
-    }
-    let slope = (s * sxy - sx * sy) / det;
-    let intercept = (sxx * sy - sx * sxy) / det;
-    let chi2: f64 = (pts.iter())
-        .map(|&(x, y, sd)| ((y - intercept - slope * x) / sd).powi(2))
-        .sum();
-    let birge = (chi2 / (pts.len() - 2) as f64).max(1.0);
+    // the weighted line of the fit layer (its error scaled by the Birge ratio)
+    let line: Vec<LogPoint> = (pts.iter())
+        .map(|&(lx, ly, sd)| LogPoint { lx, ly, sd })
+        .collect();
+    let f = wls(&line)?;
     Some(LnSlope {
-        slope,
-        se: (s / det * birge).sqrt(),
+        slope: f.slope,
+        se: f.slope_se,
         points: pts.len(),
     })
 }
