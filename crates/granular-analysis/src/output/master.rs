@@ -50,6 +50,13 @@ pub fn section(out: &AnalysisOutput) -> String {
         me.replicas
     );
     s.push_str(&crossover_line(out, &cases));
+    if let Some(t) = me.partial_rates_from {
+        let _ = write!(
+            s,
+            "**From t = {} on, each rate row averages fewer intervals than the gap to the next observation time** (`observe.rates.max_intervals`): its rates stand for a longer span than they were measured over, and the closure from there on measures that sampling too (a study with `max_intervals = 0` counts every interval).\n\n",
+            short(t)
+        );
+    }
     table(
         &mut s,
         me,

@@ -121,6 +121,12 @@ pub struct MasterEquation {
     pub closures: Vec<Closure>,
     /// Jackknife replicas behind the errors.
     pub replicas: usize,
+    /// The first base time from which a rate row's span covers less than the gap to
+    /// the next base time (`observe.rates.max_intervals` capped it): from there on the
+    /// rows' rates stand for longer spans than they were measured over, and the
+    /// closure measures that sampling too. `None`: every row covers its gap.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub partial_rates_from: Option<f64>,
 }
 
 /// The master equation on the full data: every case with `N(m, t)` and transition
@@ -133,10 +139,26 @@ pub fn master_equation(data: &StudyData) -> Option<MasterEquation> {
         .filter_map(|c| Some(Prepared::new(c)?.closures(&c.name, dt, &start_times(c))))
         .flatten()
         .collect();
+    let partial_rates_from = (data.cases.iter())
+        .filter_map(partial_rates_from)
+        .reduce(f64::min);
     (!closures.is_empty()).then_some(MasterEquation {
         dt,
         closures,
         replicas: 0,
+        partial_rates_from,
+    })
+}
+
+/// The first base time of `case` whose rate rows span less than the gap to the next
+/// base time (rows without spans are taken to cover their gaps).
+fn partial_rates_from(case: &CaseData) -> Option<f64> {
+    let times = case.cluster_number.as_ref()?.times();
+    let rows = &case.transitions.as_ref()?.rows;
+    times.windows(2).find_map(|w| {
+        let (t, next) = (w[0], w[1]);
+        let (from, to) = rows.iter().find(|r| same(r.t, t))?.span?;
+        (to - from < (next - t) * (1.0 - 1e-9)).then_some(t)
     })
 }
 
@@ -622,6 +644,21 @@ mod tests {
         assert_eq!(n[3], 1.0);
         assert_eq!(n[1], 0.0);
         assert!((born[1] - 1.0).abs() < 1e-12 && (born[3] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rows_that_cover_part_of_their_gap_are_found() {
+        let mut c = relabelling(0.1, 1.0, true);
+        // rows at t = 1, 2 span their gaps, the row at 4 spans 4..6 of 4..8
+        let spans = [(1.0, 2.0), (2.0, 4.0), (4.0, 6.0), (8.0, 9.0)];
+        if let Some(w) = c.transitions.as_mut() {
+            for r in &mut w.rows {
+                r.span = spans.iter().copied().find(|s| same(s.0, r.t));
+            }
+        }
+        assert_eq!(partial_rates_from(&c), Some(4.0));
+        let full = relabelling(0.1, 1.0, true);
+        assert_eq!(partial_rates_from(&full), None);
     }
 
     #[test]
