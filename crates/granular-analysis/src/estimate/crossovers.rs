@@ -22,7 +22,7 @@ use super::id::{Declaration, EstimateId, paper};
 use super::id::{EstimateId as I, Key};
 use super::pass::{Draft, Pass};
 use super::selection::{Measure, Rule, line_through};
-use super::types::{Estimate, Flaw, Kind, Part, Range};
+use super::types::{Estimate, Flaw, Kind, Part};
 use crate::fit::{self, LogPoint};
 use crate::regime::rules::{coherence_time, crossover_time};
 use crate::regime::series::{Qty, Source, size_series, usable};
@@ -332,15 +332,7 @@ fn t1_delta_exponent(a: &mut Pass<'_>) {
         a.push(d.e, Rule::Nothing);
         return;
     };
-    let mut p = Part::new(None, Some(a.cfg.m_ref()), f.slope, f.slope_se);
-    p.range = Some(Range {
-        variable: "delta".into(),
-        lo: points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
-        hi: points.iter().map(|p| p.0).fold(0.0, f64::max),
-        points: points.len(),
-    });
-    p.quality = Some(f.chi2_dof());
-    p.other.push(("amplitude_ln".into(), f.intercept));
+    let mut p = Part::delta_line(&points, &f, Some(a.cfg.m_ref()));
     if points.len() < 3 {
         p.unreliable(
             Flaw::TooFewCurves,

@@ -8,6 +8,7 @@ use super::id::{Key, PaperValue};
 use super::selection::Selection;
 use crate::data::same;
 use crate::data::text::short;
+use crate::fit::LineFit;
 use crate::regime::AnalysisConfig;
 
 /// Whether an estimate is a result.
@@ -169,6 +170,23 @@ impl Part {
             flaws: Vec::new(),
             xs: Vec::new(),
         }
+    }
+
+    /// The slope of a line through `ln t` against `ln delta` (crossover times at the
+    /// deltas of `points`) as a component: its error, range in delta, chi2/dof and
+    /// intercept (`amplitude_ln`).
+    #[must_use]
+    pub fn delta_line(points: &[(f64, Key, f64)], f: &LineFit, size: Option<f64>) -> Self {
+        let mut p = Part::new(None, size, f.slope, f.slope_se);
+        p.range = Some(Range {
+            variable: "delta".into(),
+            lo: points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
+            hi: points.iter().map(|p| p.0).fold(0.0, f64::max),
+            points: points.len(),
+        });
+        p.quality = Some(f.chi2_dof());
+        p.other.push(("amplitude_ln".into(), f.intercept));
+        p
     }
 
     /// Marks the component as not a result, with the flaw and the reason.

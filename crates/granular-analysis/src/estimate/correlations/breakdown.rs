@@ -30,7 +30,7 @@ use crate::estimate::choices::{Choice, Knob};
 use crate::estimate::id::{EstimateId as I, Key};
 use crate::estimate::pass::{Draft, Pass, derived};
 use crate::estimate::selection::{Measure, Outcome, Rule};
-use crate::estimate::types::{Flaw, Part, Range};
+use crate::estimate::types::{Flaw, Part};
 
 /// The Porod breakdown estimates on every grid (module docs).
 pub(super) fn breakdowns(a: &mut Pass<'_>) {
@@ -184,15 +184,7 @@ fn breakdown_exponent(a: &mut Pass<'_>, points: &[(f64, Key, f64)], grid: Option
     };
     let values = |k: &Key| a.value(k.clone());
     if let Ok(Outcome::Fit(f, _)) = m.evaluate(a.data, a.cfg, &values) {
-        let mut p = Part::new(None, None, f.slope, f.slope_se);
-        p.range = Some(Range {
-            variable: "delta".into(),
-            lo: points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
-            hi: points.iter().map(|p| p.0).fold(0.0, f64::max),
-            points: points.len(),
-        });
-        p.quality = Some(f.chi2_dof());
-        p.other.push(("amplitude_ln".into(), f.intercept));
+        let mut p = Part::delta_line(points, &f, None);
         if points.len() < 3 {
             p.unreliable(
                 Flaw::TooFewCurves,
