@@ -148,6 +148,9 @@ pub enum Qualifier {
         s_free_se: f64,
         /// Its systematic error (how far the alternative rules move it), when known.
         s_free_syst: Option<f64>,
+        /// The case the collapse was made on, when it is one case's (`eta`'s is the
+        /// collapse over sizes of the fragmentation delta's case).
+        on: Option<String>,
     },
     /// The dependence on `delta` at fixed `m` that one scaling form would make one
     /// exponent differs between sizes beyond its errors.
@@ -182,14 +185,16 @@ impl Qualifier {
                 s_free,
                 s_free_se,
                 s_free_syst,
+                on,
             } => {
+                let on = on.as_deref().map_or(String::new(), |c| format!(" on {c}"));
                 let syst = s_free_syst
                     .filter(|y| y.is_finite() && *y > 0.0)
                     .map_or(String::new(), |y| {
                         format!("; the alternative rules move it by up to {}", short(y))
                     });
                 format!(
-                    "the best collapse fails (S = {} at its free minimum{syst}): the form itself does not hold within errors",
+                    "the best collapse fails (S = {} at its free minimum{on}{syst}): the form itself does not hold within errors",
                     pm(Some(*s_free), Some(*s_free_se))
                 )
             }
@@ -399,6 +404,7 @@ fn form_fails(e: &Estimate, all: &[Measured<'_>]) -> Option<Qualifier> {
         s_free,
         s_free_se,
         s_free_syst: s.syst,
+        on: s.estimate.parts.first().and_then(|p| p.case.clone()),
     })
 }
 
@@ -584,5 +590,20 @@ mod tests {
         );
         // S = 2.5 ± 0.4 is not above 2 by twice its error: no qualifier
         assert_eq!(text(2.5, 0.4), "agrees (0.9 σ)");
+        // a collapse made on one case names it
+        let mut free = valued(s_key.clone(), 7.5, &[]);
+        free.parts.push(crate::estimate::Part::new(
+            Some("delta_0.008"),
+            None,
+            7.5,
+            0.4,
+        ));
+        let all = [measured(&estimate, 0.0205), measured(&free, 0.4)];
+        let (v, q) = judge(&all[0], &all);
+        let t = verdict_text(&v.unwrap(), &q);
+        assert!(
+            t.contains("(S = 7.50 ± 0.40 at its free minimum on delta_0.008)"),
+            "{t}"
+        );
     }
 }

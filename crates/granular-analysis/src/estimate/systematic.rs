@@ -146,6 +146,63 @@ pub const ALTERNATIVE_RULES: [AlternativeRule; 26] = [
     },
 ];
 
+/// The crossover times an alternative rule defines another way, each with a label of
+/// its definition under the rule (read off the knobs the rule changes): the level,
+/// rule and reference size of `t1`; the reference size and compactness ratio of `t_c`;
+/// the rise rule and reference size of `t_f`; the placing of `t_P` in its bracket.
+#[must_use]
+pub fn definitions(rule: &AlternativeRule) -> Vec<(super::EstimateId, String)> {
+    use super::EstimateId as I;
+    use crate::data::text::short;
+    let nominal = AnalysisConfig::default();
+    let mut c = nominal.clone();
+    (rule.apply)(&mut c);
+    let mut out = Vec::new();
+    if c.t1_level != nominal.t1_level {
+        out.push((I::T1, format!("sigma = {} delta^2", short(c.t1_level))));
+    }
+    if c.t1_rule != nominal.t1_rule {
+        out.push((I::T1, "knee".to_string()));
+    }
+    if c.coherence_ratio != nominal.coherence_ratio {
+        let ratio = format!("sigma = {} <u_c^2>", short(c.coherence_ratio));
+        out.push((I::TC, ratio));
+    }
+    if c.m_ref() != nominal.m_ref() {
+        let m = format!("m_ref = {}", short(c.m_ref()));
+        out.extend([I::TC, I::T1, I::TF].map(|id| (id, m.clone())));
+    }
+    if c.rise_rule != nominal.rise_rule {
+        out.push((I::TF, "midpoint of the rise".to_string()));
+    }
+    if c.breakdown_crossing != nominal.breakdown_crossing {
+        let end = match c.breakdown_crossing {
+            crate::regime::CrossingRule::Before => "bracket start",
+            crate::regime::CrossingRule::After => "bracket end",
+            crate::regime::CrossingRule::LogLog => "log-log",
+        };
+        out.push((I::POROD_BREAKDOWN, end.to_string()));
+    }
+    out
+}
+
+/// The nominal definition of a crossover time, in the words of [`definitions`].
+#[must_use]
+pub fn nominal_definition(id: super::EstimateId) -> Option<String> {
+    use super::EstimateId as I;
+    let c = AnalysisConfig::default();
+    let m = crate::data::text::short(c.m_ref());
+    let ratio = crate::data::text::short(c.coherence_ratio);
+    [
+        (I::TC, format!("sigma = {ratio} <u_c^2>, m_ref = {m}")),
+        (I::T1, format!("sigma = delta^2, m_ref = {m}")),
+        (I::TF, format!("onset (minimum of W_f), m_ref = {m}")),
+        (I::POROD_BREAKDOWN, "log-log in its bracket".to_string()),
+    ]
+    .into_iter()
+    .find_map(|(i, words)| (i == id).then_some(words))
+}
+
 /// What kind of alternative an estimate was made again under.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -279,4 +336,45 @@ pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> V
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimate::EstimateId as I;
+
+    fn of(id: I) -> Vec<String> {
+        (ALTERNATIVE_RULES.iter())
+            .flat_map(definitions)
+            .filter(|(of, _)| *of == id)
+            .map(|(_, words)| words)
+            .collect()
+    }
+
+    #[test]
+    fn every_crossover_time_has_its_other_definitions_among_the_rules() {
+        assert_eq!(
+            of(I::T1),
+            [
+                "sigma = 0.3333 delta^2",
+                "sigma = 3 delta^2",
+                "knee",
+                "m_ref = 10",
+                "m_ref = 38"
+            ]
+        );
+        assert_eq!(
+            of(I::TF),
+            ["m_ref = 10", "m_ref = 38", "midpoint of the rise"]
+        );
+        assert_eq!(of(I::POROD_BREAKDOWN), ["bracket start", "bracket end"]);
+        assert_eq!(of(I::TC).len(), 4);
+        // a rule that defines no crossover time another way
+        assert!(definitions(&ALTERNATIVE_RULES[0]).is_empty());
+        assert_eq!(
+            nominal_definition(I::T1).as_deref(),
+            Some("sigma = delta^2, m_ref = 19")
+        );
+        assert_eq!(nominal_definition(I::ETA), None);
+    }
 }

@@ -97,6 +97,7 @@ pub fn report_markdown(out: &AnalysisOutput) -> String {
     claims(&mut md, out);
     exponents(&mut md, out);
     crossovers(&mut md, out);
+    md.0.push_str(&super::definitions::section(out));
     checks(&mut md, out);
     md.0.push_str(&super::control::section(out));
     md.0.push_str(&super::master::section(out));

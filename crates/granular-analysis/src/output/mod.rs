@@ -28,6 +28,7 @@ pub const FORMAT: &str = "granular-analysis/1";
 pub mod across;
 mod claims_table;
 mod control;
+mod definitions;
 mod markdown;
 mod master;
 mod moves_table;
@@ -241,7 +242,7 @@ fn summarize(data: &StudyData, run: &SavedRun) -> Vec<CaseSummary> {
 }
 
 /// The exponent table's row of one estimate, judged among all of them.
-fn row(
+pub(super) fn row(
     m: &Measured<'_>,
     all: &[Measured<'_>],
     unc: &Uncertainties,
