@@ -11,7 +11,11 @@
 //! a decay would still admit a slope of zero). [`scan`] returns the widest flat window in `ln x`
 //! (ties: more points, then the smaller `|slope| / se`), and, for the report when
 //! there is none, the *flattest* resolved window of at least [`FlatRule::min_span`]:
-//! the one with the smallest `|slope| / se`.
+//! the one with the smallest `|slope|` (ties: the smaller `|slope| / se`). The
+//! flattest window need not be straight: well-measured data bend within any window of
+//! an octave (the `chi2/dof` of the shoulder of sigma after `t1` at 2000 realizations
+//! fails), and by `|slope| / se` alone a noisy steep stretch would win over a
+//! well-measured flat one; its slope error is Birge-scaled like every fit's.
 //!
 //! ```
 //! use granular_analysis::fit::{LogPoint, flat::{scan, FlatRule}};
@@ -94,8 +98,8 @@ impl FlatWindow {
 pub struct FlatScan {
     /// The widest flat window.
     pub longest: Option<FlatWindow>,
-    /// The resolved straight window of at least `min_span` with the smallest
-    /// `|slope| / se` (flat or not).
+    /// The resolved window of at least `min_span` with the smallest `|slope|` (flat
+    /// or not, straight or not: module docs).
     pub flattest: Option<FlatWindow>,
 }
 
@@ -111,7 +115,7 @@ pub fn scan(points: &[LogPoint], rule: &FlatRule) -> FlatScan {
                 continue;
             };
             let straight = !fit.weighted || fit.chi2_dof() <= chi2_dof_limit(fit.dof);
-            if !(fit.slope_se.is_finite() && fit.slope_se <= rule.max_slope_se && straight) {
+            if !(fit.slope_se.is_finite() && fit.slope_se <= rule.max_slope_se) {
                 continue;
             }
             let w = FlatWindow {
@@ -121,10 +125,11 @@ pub fn scan(points: &[LogPoint], rule: &FlatRule) -> FlatScan {
                 x_hi: points[hi].x(),
                 fit,
             };
-            if w.span() >= rule.min_span - 1e-9 && out.flattest.is_none_or(|f| w.z() < f.z()) {
+            if w.span() >= rule.min_span - 1e-9 && out.flattest.is_none_or(|f| flatter(&w, &f)) {
                 out.flattest = Some(w);
             }
-            if w.fit.slope.abs() <= rule.k_sigma * w.fit.slope_se
+            if straight
+                && w.fit.slope.abs() <= rule.k_sigma * w.fit.slope_se
                 && out.longest.is_none_or(|b| wider(&w, &b))
             {
                 out.longest = Some(w);
@@ -132,6 +137,15 @@ pub fn scan(points: &[LogPoint], rule: &FlatRule) -> FlatScan {
         }
     }
     out
+}
+
+/// Whether `a` is flatter than `b`: a smaller `|slope|`, then a smaller `|slope| / se`.
+fn flatter(a: &FlatWindow, b: &FlatWindow) -> bool {
+    let (sa, sb) = (a.fit.slope.abs(), b.fit.slope.abs());
+    if (sa - sb).abs() > 1e-12 {
+        return sa < sb;
+    }
+    a.z() < b.z()
 }
 
 /// Whether `a` beats `b`: wider in `ln x`, then more points, then flatter.
@@ -170,6 +184,26 @@ mod tests {
         assert!(s.longest.is_none(), "{:?}", s.longest);
         let f = s.flattest.unwrap();
         assert!((f.fit.slope + 1.9).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_flattest_window_is_the_one_of_smallest_slope_not_the_noisiest() {
+        // a well-measured shoulder of slope -0.5 over two octaves, wiggling by 3% on
+        // 1% errors (not straight), then a steeper decay of slope -1.5 known to 10%
+        let shoulder = |x: f64| x.powf(-0.5) * (1.0 + 0.03 * (3.0 * x.ln()).sin());
+        let mut pts = curve(shoulder, 8.0, 2.0, 0.01);
+        let end = pts.last().unwrap().x();
+        let y_end = shoulder(end);
+        pts.extend(curve(|x| x, 8.0, 2.0, 0.1).into_iter().skip(1).map(|p| {
+            let x = end * p.x() / 16.0;
+            let y = y_end * (x / end).powf(-1.5);
+            LogPoint::new(x, y, 0.1 * y)
+        }));
+        let s = scan(&pts, &FlatRule::default());
+        assert!(s.longest.is_none(), "{:?}", s.longest);
+        let f = s.flattest.unwrap();
+        assert!(f.x_hi <= end * 1.2, "{f:?}");
+        assert!((f.fit.slope + 0.5).abs() < 0.2, "{f:?}");
     }
 
     #[test]

@@ -27,9 +27,18 @@ fn under(r: &Row, rule: &str) -> String {
         .find(|s| s.kind == ChoiceKind::Rule && s.choice == rule)
         .map(|s| s.shift);
     match (r.value, shift) {
-        (Some(v), Some(s)) => short(v + s),
+        (Some(v), Some(s)) => four(v + s),
         _ => "—".into(),
     }
+}
+
+/// `v` to four significant digits (`190.4`, `21.52`, `6.847`).
+fn four(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return short(v);
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).max(0);
+    format!("{v:.*}", digits as usize)
 }
 
 /// The section's markdown, empty when no crossover time was estimated.
@@ -72,7 +81,7 @@ fn tables(all: &[Row]) -> String {
         for r in rows {
             let mut cells = vec![format!("{}: {}", r.symbol, pm(r.value, r.uncertainty))];
             cells.extend(defs.iter().map(|(rule, _)| under(r, rule)));
-            cells.push(r.systematic.map_or("—".into(), short));
+            cells.push(r.systematic.map_or("—".into(), four));
             let _ = writeln!(s, "| {} |", cells.join(" | "));
         }
         s.push('\n');
@@ -138,11 +147,15 @@ mod tests {
         );
         // the rules that gave no value read as a dash
         assert!(
-            text.contains("| t1(delta=0.008): 115.4 ± 2.2 | 155 | — | 105 | — | — | 40 |"),
+            text.contains("| t1(delta=0.008): 115.4 ± 2.2 | 155.4 | — | 104.8 | — | — | 40.00 |"),
             "{text}"
         );
         // no t_c, t_f or t_P rows: no table of theirs
         assert!(!text.contains("**t_c**"), "{text}");
         assert!(tables(&[]).is_empty());
+        assert_eq!(
+            [four(21.5221), four(190.41), four(6.84741), four(12345.6)],
+            ["21.52", "190.4", "6.847", "12346"]
+        );
     }
 }
