@@ -135,7 +135,7 @@ mod tests {
             items: Vec::new(),
             replicas: 0,
         };
-        let row = super::super::row(&m, &[], &unc, &[syst], &cfg);
+        let row = crate::output::row(&m, &[], &unc, &[syst], &cfg);
         let text = tables(&[row]);
         assert!(
             text.starts_with("## Crossover times by definition"),
