@@ -32,6 +32,18 @@ pub trait Restitution: Copy + Send + Sync + std::fmt::Debug + 'static {
     fn elastic_up_to(&self) -> f64 {
         0.0
     }
+
+    /// Whether collisions become elastic as the approach speed goes to zero (`r -> 1`
+    /// as `g -> 0`, read at the smallest positive `g`): true for the step law with
+    /// `delta > 0`, the smooth law and the tabulated soft-contact laws, false for a
+    /// constant `r < 1`. A law that is elastic at rest cannot collapse (infinitely many
+    /// collisions in a finite time); its clusters can still be compressed below the
+    /// floating-point resolution of positions, and the engines' collapse guard allows
+    /// them far more collisions at one floating-point time (see
+    /// [`crate::engine::CollapseGuard`]).
+    fn elastic_at_rest(&self) -> bool {
+        self.coefficient(f64::MIN_POSITIVE) == 1.0
+    }
 }
 
 /// The paper's eq. 2: `r = r0` if `g > delta`, `r = 1` (elastic) if `g <= delta`.

@@ -260,7 +260,12 @@ fn inelastic_collapse_is_reported_not_hung() {
     let e = FastEngine::new(random_ring(100, 1), Constant { r: 0.5 });
     let (_, res, e) = run(e, 1e9);
     let time = match res {
-        Err(EngineError::Collapse { events, time }) => {
+        Err(EngineError::Collapse {
+            events,
+            time,
+            elastic_at_rest,
+        }) => {
+            assert!(!elastic_at_rest);
             assert!(events > 1000);
             time
         }
@@ -270,6 +275,7 @@ fn inelastic_collapse_is_reported_not_hung() {
     let collapse = Err(EngineError::Collapse {
         time,
         events: 10_001,
+        elastic_at_rest: false,
     });
     let o = OracleEngine::new(random_ring(100, 1), Constant { r: 0.5 });
     assert_eq!(run(o, 1e9).1, collapse);
@@ -277,6 +283,70 @@ fn inelastic_collapse_is_reported_not_hung() {
     assert_eq!(run(r, 1e9).1, collapse);
     let h = HeapEngine::new(random_ring(100, 1), Constant { r: 0.5 });
     assert_eq!(run(h, 1e9).1, collapse);
+}
+
+/// A cluster below the floating-point resolution of positions: 300 particles at one
+/// position, approaching each other (each faster than its right neighbour), under the
+/// smooth law with speeds far below `delta` (nearly elastic). Every collision happens at
+/// t = 0, about `n (n - 1) / 2` of them (more than the `max(10_000, 10 n)` a collapsing
+/// law is allowed): for a law elastic at rest the engines resolve it, ending with the
+/// velocities in ring order and the momentum kept; under a constant `r` the same cluster
+/// is a collapse.
+#[test]
+fn a_cluster_below_the_resolution_of_positions_resolves_under_a_law_elastic_at_rest() {
+    let n = 300;
+    let x = vec![5000.0; n];
+    let u: Vec<f64> = (0..n)
+        .map(|i| 1e-3 * (n - 1 - i) as f64 / n as f64)
+        .collect();
+    let p0: f64 = u.iter().sum();
+    let law = Smooth {
+        r0: 0.1,
+        delta: 1.0,
+        chi: 2.0,
+    };
+    assert!(law.elastic_at_rest() && !Constant { r: 0.9 }.elastic_at_rest());
+    assert!(
+        Step {
+            r0: 0.1,
+            delta: 0.004
+        }
+        .elastic_at_rest()
+    );
+    fn check<E: Engine>(e: E, n: usize, p0: f64) {
+        let name = e.name();
+        let (log, res, e) = run(e, 1.0);
+        res.unwrap_or_else(|err| panic!("{name}: {err}"));
+        assert!(
+            log.len() > 10_000 && log.len() > 10 * n,
+            "{name}: {}",
+            log.len()
+        );
+        assert!(log.iter().all(|c| c.time == 0.0), "{name}: time advanced");
+        let s = e.snapshot();
+        assert!(
+            s.u.windows(2).all(|w| w[0] <= w[1]),
+            "{name}: not in ring order"
+        );
+        let p: f64 = s.u.iter().sum();
+        assert!((p - p0).abs() < 1e-12, "{name}: momentum {p} vs {p0}");
+    }
+    check(FastEngine::new(ring(1e4, &x, &u), law), n, p0);
+    check(HeapEngine::new(ring(1e4, &x, &u), law), n, p0);
+    check(OracleEngine::new(ring(1e4, &x, &u), law), n, p0);
+    check(GhostEngine::new(ring(1e4, &x, &u), law), n, p0);
+    check(HybridEngine::new(ring(1e4, &x, &u), law), n, p0);
+    let (_, res, _) = run(FastEngine::new(ring(1e4, &x, &u), Constant { r: 0.9 }), 1.0);
+    assert!(
+        matches!(
+            res,
+            Err(EngineError::Collapse {
+                elastic_at_rest: false,
+                ..
+            })
+        ),
+        "{res:?}"
+    );
 }
 
 #[test]

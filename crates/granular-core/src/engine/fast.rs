@@ -338,7 +338,7 @@ impl<R: Restitution> FastEngine<R> {
             tree,
             now: 0.0,
             counters: Counters::default(),
-            guard: CollapseGuard::new(n),
+            guard: CollapseGuard::new(n, law.elastic_at_rest()),
         }
     }
 

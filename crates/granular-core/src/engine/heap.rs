@@ -151,7 +151,7 @@ impl<R: Restitution, O: EventOrder> HeapEngine<R, O> {
             version: vec![0; n],
             now: 0.0,
             counters: Counters::default(),
-            guard: CollapseGuard::new(n),
+            guard: CollapseGuard::new(n, law.elastic_at_rest()),
         };
         for k in 0..n {
             engine.schedule(k);

@@ -115,15 +115,17 @@ impl Counters {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EngineError {
     /// Inelastic collapse: collisions pile up while time stands still.
-    #[error(
-        "inelastic collapse at t = {time}: {events} collisions without time advancing \
-         (use a restitution law that becomes elastic at small approach speed, e.g. step with delta > 0)"
-    )]
+    /// For a law that is elastic at rest the guard allows `N^2` collisions at one time,
+    /// so meeting it there means a cluster below the resolution of positions that does
+    /// not resolve (see [`CollapseGuard`]).
+    #[error("{}", collapse_message(*.time, *.events, *.elastic_at_rest))]
     Collapse {
         /// Time at which the dynamics stalled.
         time: f64,
         /// Number of collisions executed while stalled.
         events: u64,
+        /// Whether the law is elastic at rest ([`Restitution::elastic_at_rest`]).
+        elastic_at_rest: bool,
     },
     /// Soft contacts: two particles would pass through each other (their overlap
     /// reached the diameter, or the state is no longer finite).
@@ -294,25 +296,65 @@ pub fn gap_particles(k: usize, n: usize, length: f64) -> (usize, usize, f64) {
     }
 }
 
+/// The one-line message of [`EngineError::Collapse`].
+fn collapse_message(time: f64, events: u64, elastic_at_rest: bool) -> String {
+    if elastic_at_rest {
+        format!(
+            "time stands still at t = {time}: {events} collisions at one floating-point time \
+             without resolving (a cluster compressed below the floating-point resolution of \
+             positions, or inelastic collapse: a law with 1 - r ~ g^chi, chi < 1, needs the \
+             soft engine)"
+        )
+    } else {
+        format!(
+            "inelastic collapse at t = {time}: {events} collisions without time advancing \
+             (use a restitution law that becomes elastic at small approach speed, e.g. step \
+             with delta > 0)"
+        )
+    }
+}
+
 /// Detects inelastic collapse: too many consecutive collisions at which time does not
 /// advance (in floating point). A healthy gas sees at most a handful in a row; a
 /// collapsing cluster sees an unbounded number, so the engine stops after `limit`.
+///
+/// Time also stands still, without any collapse, when a cluster has been compressed
+/// below the floating-point resolution of positions (about `1.8e-12` at `x ~ 10^4`):
+/// its particles sit at one computed position, every gap inside it is zero, and its
+/// collisions are executed one after another at one floating-point time (their real
+/// order is set by sub-resolution gaps, so it is the engine's tie-break). The smooth law
+/// does this at late times (at `N = 20000`, `r0 = 0.1`, `delta = 0.004`, `chi = 2`, a
+/// cluster of about 160 particles at `t = 3306` needs 389519 collisions at one time to
+/// resolve). For a law that is elastic at rest ([`Restitution::elastic_at_rest`]) such a
+/// run ends (an elastic point cluster of `k` particles needs at most `k (k - 1) / 2`
+/// collisions; a nearly elastic one a few times more), so the guard allows
+/// `max(10_000, N^2)` collisions in a row for it; for a law that is not (a constant `r <
+/// 1`), `max(10_000, 10 N)`.
 #[derive(Debug, Clone, Copy)]
 pub struct CollapseGuard {
     last: f64,
     stalled: u64,
     limit: u64,
+    elastic_at_rest: bool,
 }
 
 impl CollapseGuard {
-    /// A guard for `n` particles: at most `max(10_000, 10 n)` collisions in a row without
-    /// time advancing.
+    /// A guard for `n` particles under a law that is (`elastic_at_rest`) or is not
+    /// elastic as the approach speed goes to zero: at most `max(10_000, n^2)` or
+    /// `max(10_000, 10 n)` collisions in a row without time advancing.
     #[must_use]
-    pub fn new(n: usize) -> Self {
+    pub fn new(n: usize, elastic_at_rest: bool) -> Self {
+        let n = n as u64;
+        let limit = if elastic_at_rest {
+            n.saturating_mul(n)
+        } else {
+            n.saturating_mul(10)
+        };
         CollapseGuard {
             last: 0.0,
             stalled: 0,
-            limit: (10 * n as u64).max(10_000),
+            limit: limit.max(10_000),
+            elastic_at_rest,
         }
     }
 
@@ -329,6 +371,7 @@ impl CollapseGuard {
                 Err(EngineError::Collapse {
                     time,
                     events: self.stalled,
+                    elastic_at_rest: self.elastic_at_rest,
                 })
             } else {
                 Ok(())

@@ -54,7 +54,7 @@ impl<R: Restitution> OracleEngine<R> {
             particles,
             now: 0.0,
             counters: Counters::default(),
-            guard: CollapseGuard::new(n),
+            guard: CollapseGuard::new(n, law.elastic_at_rest()),
         }
     }
 

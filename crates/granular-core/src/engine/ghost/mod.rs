@@ -209,7 +209,7 @@ impl<R: Restitution> GhostEngine<R> {
             now,
             counters,
             stats: GhostStats::default(),
-            guard: CollapseGuard::new(n),
+            guard: CollapseGuard::new(n, law.elastic_at_rest()),
             touched: Vec::new(),
             vacant: Vec::new(),
             scratch: Vec::new(),
