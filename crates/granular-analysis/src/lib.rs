@@ -43,6 +43,7 @@ pub use output::AnalysisOutput;
 pub use regime::AnalysisConfig;
 
 use data::families;
+use rayon::prelude::*;
 
 /// The jackknife replicas of an analysis.
 #[derive(Clone, Copy)]
@@ -136,7 +137,7 @@ pub fn analyze(
         .map(|f| families::subset_family(full, f))
         .collect();
     let fam_est: Vec<Estimates> = fam_full
-        .iter()
+        .par_iter()
         .map(|d| estimate::estimate_with(d, cfg))
         .collect();
     let master = estimate::fragmentation::master::master_equation(full);
@@ -150,19 +151,39 @@ pub fn analyze(
                 message: format!("case '{}' is missing", c.name),
             });
         }
-        reps.push(est.selection.replay(r, cfg));
-        if let Some(m) = &master {
-            master_reps.push(m.replay(r));
-        }
-        for (k, f) in fams.iter().enumerate() {
-            let sub = families::subset_family(r, f);
-            fam_reps[k].push(fam_est[k].selection.replay(&sub, cfg));
+        // the replays of one replica are independent: in parallel, kept in order
+        let ((rep, master_rep), fam_rep) = rayon::join(
+            || {
+                rayon::join(
+                    || est.selection.replay(r, cfg),
+                    || master.as_ref().map(|m| m.replay(r)),
+                )
+            },
+            || {
+                (fams.par_iter().zip(fam_est.par_iter()))
+                    .map(|(f, e)| e.selection.replay(&families::subset_family(r, f), cfg))
+                    .collect::<Vec<_>>()
+            },
+        );
+        reps.push(rep);
+        master_reps.extend(master_rep);
+        for (k, rep) in fam_rep.into_iter().enumerate() {
+            fam_reps[k].push(rep);
         }
         Ok(())
     })?;
+    // the systematic errors (a pass per alternative rule and variant) of the whole
+    // study and of every family, in parallel
+    let (syst, fam_syst) = rayon::join(
+        || estimate::systematic::systematics(full, cfg, &est),
+        || {
+            (fam_full.par_iter().zip(fam_est.par_iter()))
+                .map(|(d, e)| estimate::systematic::systematics(d, cfg, e))
+                .collect::<Vec<_>>()
+        },
+    );
     let mut fam_outs = Vec::with_capacity(fams.len());
-    for (k, f) in fams.iter().enumerate() {
-        let syst = estimate::systematic::systematics(&fam_full[k], cfg, &fam_est[k]);
+    for (k, (f, syst)) in fams.iter().zip(fam_syst).enumerate() {
         let (e, u) = estimate::jackknife::combine(fam_est[k].clone(), &fam_reps[k]);
         let out = output::assemble(&set.run, &fam_full[k], &e, &u, &syst);
         let fdir = dir.join("families").join(&f.key);
@@ -170,7 +191,6 @@ pub fn analyze(
         output::write_outputs(&fdir, &out)?;
         fam_outs.push(out);
     }
-    let syst = estimate::systematic::systematics(full, cfg, &est);
     let (est, unc) = estimate::jackknife::combine(est, &reps);
     let mut out = output::assemble(&set.run, full, &est, &unc, &syst);
     out.master_equation = master.map(|m| m.with_errors(&master_reps));
@@ -246,7 +266,20 @@ mod tests {
         let set = Dataset::open(&dir).unwrap();
         let sizes: Vec<Option<u64>> = set.data.cases.iter().map(|c| c.particles).collect();
         assert_eq!(sizes, [300, 300, 300, 600, 600, 600].map(Some));
-        let out = analyze_loaded(&set, &AnalysisConfig::default()).unwrap();
+        // the analysis runs its passes in parallel; its output does not depend on the
+        // number of threads
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        let out = (pool(3).install(|| analyze_loaded(&set, &AnalysisConfig::default()))).unwrap();
+        let one = (pool(1).install(|| analyze_loaded(&set, &AnalysisConfig::default()))).unwrap();
+        assert_eq!(
+            serde_json::to_string(&out).unwrap(),
+            serde_json::to_string(&one).unwrap()
+        );
         let across = out.across.clone().unwrap();
         assert_eq!(across.differ_in, ["N"]);
         let fams: Vec<(&str, Option<&str>)> = (across.families.iter())

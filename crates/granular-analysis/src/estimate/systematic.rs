@@ -21,6 +21,7 @@
 
 use std::collections::BTreeMap;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::choices::{Choice, depends};
@@ -290,13 +291,13 @@ pub fn systematics(data: &StudyData, cfg: &AnalysisConfig, est: &Estimates) -> V
             c
         })
         .collect();
-    let mut alts: Vec<Alternative> = ALTERNATIVE_RULES
-        .iter()
-        .zip(&rules)
+    // every alternative is an independent pass over the same data: in parallel, in
+    // their order (the result does not depend on the number of threads)
+    let mut alts: Vec<Alternative> = (ALTERNATIVE_RULES.par_iter().zip(rules.par_iter()))
         .map(|(v, c)| Alternative::of(v.name.into(), ChoiceKind::Rule, &estimate_with(data, c)))
         .collect();
     let coarse = data.variants();
-    alts.extend(coarse.iter().map(|v| {
+    alts.par_extend(coarse.par_iter().map(|v| {
         let e = estimate_with(&data.variant(*v), cfg);
         Alternative::of(v.name(), ChoiceKind::CoarseGraining, &e)
     }));
