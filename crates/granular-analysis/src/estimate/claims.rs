@@ -96,6 +96,26 @@ pub enum Verdict {
         /// The combined (statistical and systematic) error of the difference.
         offset_se: f64,
     },
+    /// More than two combined standard deviations from an asymptotic law of the sticky
+    /// gas, and from the sticky control by more than two combined standard deviations
+    /// of their difference, but by less than half the distance to the law (the sticky
+    /// control deviates the same way, between half and one and a half times as far):
+    /// most of the distance is a correction to scaling the two share, the difference
+    /// the inelastic gas's own.
+    DisagreesMostlyLikeSticky {
+        /// The distance to the paper's value in combined standard deviations.
+        sigma: f64,
+        /// The sticky control's estimate.
+        sticky: f64,
+        /// Its statistical error.
+        sticky_se: Option<f64>,
+        /// This estimate minus the sticky one.
+        offset: f64,
+        /// The combined (statistical and systematic) error of the difference.
+        offset_se: f64,
+        /// The sticky control's distance to the law as a fraction of this estimate's.
+        share: f64,
+    },
     /// A statement that is not a number, borne out by the data.
     Holds {
         /// What the data show, in words.
@@ -125,6 +145,21 @@ impl Verdict {
             } => format!(
                 "**disagrees** with the asymptotic law ({:.1} σ), as the sticky gas does at the same N and t (sticky: {}; difference {}, {:.1} σ)",
                 sigma.abs(),
+                pm(Some(*sticky), *sticky_se),
+                pm(Some(*offset), Some(*offset_se)),
+                (offset / offset_se).abs()
+            ),
+            Verdict::DisagreesMostlyLikeSticky {
+                sigma,
+                sticky,
+                sticky_se,
+                offset,
+                offset_se,
+                share,
+            } => format!(
+                "**disagrees** with the asymptotic law ({:.1} σ); the sticky gas at the same N and t deviates the same way, {:.0}% as far (sticky: {}): a correction to scaling the two share, and the inelastic gas differs from it by {} ({:.1} σ)",
+                sigma.abs(),
+                100.0 * share,
                 pm(Some(*sticky), *sticky_se),
                 pm(Some(*offset), Some(*offset_se)),
                 (offset / offset_se).abs()
@@ -341,7 +376,9 @@ pub fn judge(m: &Measured<'_>, all: &[Measured<'_>]) -> (Option<Verdict>, Vec<Qu
 }
 
 /// A disagreement becomes [`Verdict::DisagreesLikeSticky`] when the sticky control's
-/// offset from `e` is zero within two combined standard deviations.
+/// offset from `e` is zero within two combined standard deviations, and
+/// [`Verdict::DisagreesMostlyLikeSticky`] when it is not but the offset is less than
+/// half the distance to the paper's value.
 fn like_sticky(v: Verdict, e: &Estimate, all: &[Measured<'_>]) -> Verdict {
     let Verdict::Disagrees { sigma } = v else {
         return v;
@@ -361,23 +398,33 @@ fn like_sticky(v: Verdict, e: &Estimate, all: &[Measured<'_>]) -> Verdict {
         .and_then(|s| Some((s.estimate.value?, s.stat)));
     // the comparison must resolve the disagreement: twice the difference's error below
     // the distance to the paper's value, else matching the sticky gas means nothing
-    let gap = e
-        .value
-        .zip(e.paper)
-        .map_or(0.0, |(v, p)| (v - p.value).abs());
-    match sticky {
-        Some((sticky, sticky_se))
-            if offset.abs() <= 2.0 * offset_se && offset_se > 0.0 && 2.0 * offset_se < gap =>
-        {
-            Verdict::DisagreesLikeSticky {
-                sigma,
-                sticky,
-                sticky_se,
-                offset,
-                offset_se,
-            }
+    let deviation = e.value.zip(e.paper).map_or(0.0, |(v, p)| v - p.value);
+    let gap = deviation.abs();
+    let Some((sticky, sticky_se)) = sticky.filter(|_| offset_se > 0.0 && 2.0 * offset_se < gap)
+    else {
+        return v;
+    };
+    // the sticky control's own deviation from the law, as a fraction of this one's
+    let share = (deviation - offset) / deviation;
+    if offset.abs() <= 2.0 * offset_se {
+        Verdict::DisagreesLikeSticky {
+            sigma,
+            sticky,
+            sticky_se,
+            offset,
+            offset_se,
         }
-        _ => v,
+    } else if offset.abs() < 0.5 * gap {
+        Verdict::DisagreesMostlyLikeSticky {
+            sigma,
+            sticky,
+            sticky_se,
+            offset,
+            offset_se,
+            share,
+        }
+    } else {
+        v
     }
 }
 
@@ -555,9 +602,23 @@ mod tests {
             v.text()
                 .contains("as the sticky gas does at the same N and t")
         );
-        // a difference of 5 of its errors: a plain disagreement
+        // a difference of 5 of its errors, small beside the distance to 2/3 (0.078):
+        // the sticky gas deviates 94% as far, most of it is shared
         let v = judged(-0.005, 0.001);
-        assert!(matches!(v, Verdict::Disagrees { .. }), "{v:?}");
+        assert!(
+            matches!(v, Verdict::DisagreesMostlyLikeSticky { share, .. } if (share - 0.9356).abs() < 1e-3),
+            "{v:?}"
+        );
+        assert!(
+            v.text().contains("deviates the same way, 94% as far"),
+            "{}",
+            v.text()
+        );
+        // a difference of more than half the distance: a plain disagreement, either way
+        for offset in [-0.05, 0.05] {
+            let v = judged(offset, 0.001);
+            assert!(matches!(v, Verdict::Disagrees { .. }), "{offset}: {v:?}");
+        }
         // without a sticky control nothing changes
         let all = [measured(&inelastic, 0.002)];
         assert!(matches!(

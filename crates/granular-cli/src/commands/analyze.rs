@@ -57,6 +57,9 @@ fn print_rows(out: &AnalysisOutput) {
                 Verdict::DisagreesLikeSticky { sigma, .. } => {
                     format!("DISAGREES like sticky ({:.1} sigma)", sigma.abs())
                 }
+                Verdict::DisagreesMostlyLikeSticky { sigma, .. } => {
+                    format!("DISAGREES mostly like sticky ({:.1} sigma)", sigma.abs())
+                }
                 Verdict::Holds { .. } => "holds".to_string(),
                 Verdict::Fails { .. } => "DOES NOT HOLD".to_string(),
             },
