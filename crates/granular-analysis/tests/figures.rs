@@ -175,6 +175,25 @@ fn all_figures_are_valid_png_and_svg_with_their_series() {
             .iter()
             .any(|s| s.label.starts_with("Haff"))
     );
+    // the largest cluster: every case by name, its fit, the exact sticky guide per N
+    let fl = by("fig16_largest_cluster");
+    assert_eq!(fl.panels[0].data_series(), 4);
+    assert!(fl.panels[0].fit_lines() >= 1);
+    let labels: Vec<&str> = fl.panels[0]
+        .series
+        .iter()
+        .map(|s| s.label.as_str())
+        .collect();
+    assert!(
+        labels
+            .iter()
+            .any(|l| l.starts_with("exact sticky gas E[M_max]")),
+        "{labels:?}"
+    );
+    assert!(
+        labels.iter().any(|l| l.starts_with("fit M_max ~ t^")),
+        "{labels:?}"
+    );
     // fitted lines are drawn with the program's own exponents
     assert!(
         by("fig04_sigma_max").panels[0]

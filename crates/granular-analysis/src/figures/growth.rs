@@ -1,4 +1,5 @@
-//! Figs. 3-4 and the energy figure: `<u_c^2>`, `sigma_max` and `E t^(2/3)` against `t`.
+//! Figs. 3-4, the energy figure and the largest cluster: `<u_c^2>`, `sigma_max`,
+//! `E t^(2/3)` and `M_max t^(-2/3)` against `t`.
 
 use super::panel::{Figure, Legend, Panel, Style};
 use super::{
@@ -12,7 +13,7 @@ use crate::theory;
 use granular_core::restitution::Law;
 
 /// The figures of this family.
-pub const FIGURES: [FigureInfo; 3] = [
+pub const FIGURES: [FigureInfo; 4] = [
     FigureInfo {
         name: "fig03_uc2",
         caption: "Fig. 3: <u_c^2> vs t for several delta, (a) m = 19, (b) m = 76; lines: own fits; dashed black: the paper's slope -2/3",
@@ -25,11 +26,15 @@ pub const FIGURES: [FigureInfo; 3] = [
         name: "fig10_energy",
         caption: "Energy: E t^(2/3) vs t for every delta: Haff's law at early times, t^(-2/3), the sticky-gas constant",
     },
+    FigureInfo {
+        name: "fig16_largest_cluster",
+        caption: "The largest cluster: M_max t^(-2/3) vs t for every case (the sticky control too); lines: own fits of M_max ~ t^mu; dashed: the exact sticky gas's expected largest of N t^(-2/3) independent aggregates at each N",
+    },
 ];
 
 /// Builds the figures of this family.
 pub(crate) fn build(b: &Builder<'_>) -> Vec<Figure> {
-    vec![b.fig3(), b.fig4(), b.energy()]
+    vec![b.fig3(), b.fig4(), b.energy(), b.largest()]
 }
 
 impl Builder<'_> {
@@ -164,6 +169,67 @@ impl Builder<'_> {
 
 /// The energy figure's guides over the data's time range: the sticky gas's
 /// `E t^(2/3)` and Haff's law of the first case with a known `r0`.
+impl Builder<'_> {
+    /// `M_max t^(-2/3)` of every case, labelled by case (a study over `N` or `r0` has
+    /// several cases of one delta), with its fit of `M_max ~ t^mu` and, per `N`, the
+    /// exact sticky gas's expected largest aggregate.
+    pub(crate) fn largest(&self) -> Figure {
+        let mc = self.mc();
+        let mut p = Panel::new(
+            "M_max t^(-2/3) vs t",
+            T_AXIS,
+            "M_max t^(-2/3)  [particles / t^(2/3)]",
+        );
+        for (i, case) in self.data.cases.iter().enumerate() {
+            let Some(m) = &case.largest_size else {
+                continue;
+            };
+            let part = self.est.part(I::M_MAX_SLOPE, Some(&case.name), None);
+            let range = part.and_then(|p| p.range.clone());
+            let used = |x: f64| range.as_ref().is_none_or(|r| in_range(x, r.lo, r.hi));
+            let data: Vec<(f64, f64, f64)> = pts(&m.samples, mc)
+                .into_iter()
+                .map(|(t, y, s)| {
+                    let f = t.powf(-2.0 / 3.0);
+                    (t, y * f, s * f)
+                })
+                .collect();
+            p.data(case.name.clone(), data, i, &used);
+            if let Some(part) = part {
+                // M_max t^(-2/3) = exp(A) t^(mu - 2/3)
+                let mut shifted = part.clone();
+                shifted.other.retain(|o| o.0 != "slope");
+                let mu = part.get("slope").unwrap_or(f64::NAN);
+                shifted.other.push(("slope".into(), mu - 2.0 / 3.0));
+                let label = format!("fit M_max ~ t^{}", short(mu));
+                part_line(&mut p, &shifted, 0.0, 0.0, None, label, Some(i));
+            }
+        }
+        let mut sizes: Vec<u64> = self.data.cases.iter().filter_map(|c| c.particles).collect();
+        sizes.sort_unstable();
+        sizes.dedup();
+        if let Some((lo, hi)) = p.xrange() {
+            for n in sizes {
+                let curve: Vec<(f64, f64)> = (0..=60)
+                    .map(|i| lo * (hi / lo).powf(f64::from(i) / 60.0))
+                    .map(|t| {
+                        let m = theory::sticky_expected_largest_mass(n as f64, t);
+                        (t, m * t.powf(-2.0 / 3.0))
+                    })
+                    .filter(|&(_, y)| y.is_finite() && y > 0.0)
+                    .collect();
+                let label = format!("exact sticky gas E[M_max] t^(-2/3), N = {n}");
+                p.line(label, curve, Style::Guide, None);
+            }
+        }
+        if !p.has_data() {
+            p.missing("no largest_size.csv points with enough realizations (min_count)".into());
+        }
+        p.legend = Legend::LowerLeft;
+        figure(&FIGURES[3], vec![p])
+    }
+}
+
 fn energy_guides(p: &mut Panel, data: &StudyData) {
     if let Some((lo, hi)) = p.xrange() {
         let k = theory::sticky_energy();
