@@ -85,7 +85,7 @@ pub enum Agreement {
         sigma: f64,
         /// The pair at that distance (family keys).
         between: [String; 2],
-        /// Families with a value but no statistical error, left out of the pairs.
+        /// Families with a value left out of the pairs, each with why.
         left_out: Vec<String>,
     },
     /// Some pair farther apart.
@@ -94,7 +94,7 @@ pub enum Agreement {
         sigma: f64,
         /// The pair at that distance (family keys).
         between: [String; 2],
-        /// Families with a value but no statistical error, left out of the pairs.
+        /// Families with a value left out of the pairs, each with why.
         left_out: Vec<String>,
     },
     /// Fewer than two families with a value and an error.
@@ -303,21 +303,39 @@ fn finish(
     }
 }
 
-/// The largest pairwise distance in combined standard deviations, and its verdict.
+/// Why a family's value does not enter the pairs: no statistical error, a value its
+/// own analysis did not determine, or a combined error wider than
+/// `max(25% of the value, 0.1)` (the claims' rule: agreement within it would mean
+/// nothing). `None` when it enters.
+fn left_out_because(c: &Cell) -> Option<&'static str> {
+    let Some(sd) = c.combined() else {
+        return Some("no statistical error");
+    };
+    if c.status != Status::Ok {
+        Some("unreliable")
+    } else if sd > (0.25 * c.value.abs()).max(0.1) {
+        Some("error above max(25% of the value, 0.1)")
+    } else {
+        None
+    }
+}
+
+/// The largest pairwise distance in combined standard deviations, and its verdict,
+/// over the families whose values are determined and resolved (see
+/// [`left_out_because`]; the others are named).
 #[must_use]
 pub fn agreement(values: &[Option<Cell>], keys: &[&str]) -> Agreement {
     let usable: Vec<(usize, f64, f64)> = values
         .iter()
         .enumerate()
         .filter_map(|(k, c)| {
-            let c = c.as_ref()?;
+            let c = c.as_ref().filter(|c| left_out_because(c).is_none())?;
             Some((k, c.value, c.combined()?))
         })
         .collect();
     let valued = values.iter().filter(|c| c.is_some()).count();
     let left_out: Vec<String> = (values.iter().zip(keys))
-        .filter(|(c, _)| c.as_ref().is_some_and(|c| c.combined().is_none()))
-        .map(|(_, k)| (*k).to_string())
+        .filter_map(|(c, k)| Some(format!("{k} ({})", left_out_because(c.as_ref()?)?)))
         .collect();
     if usable.len() < 2 {
         return Agreement::NotComparable {
@@ -325,9 +343,14 @@ pub fn agreement(values: &[Option<Cell>], keys: &[&str]) -> Agreement {
                 format!("no family has a value (of {})", values.len())
             } else {
                 format!(
-                    "{valued} of {} families have a value, {} with a statistical error",
+                    "{valued} of {} families have a value, {} determined with a resolving error{}",
                     values.len(),
-                    usable.len()
+                    usable.len(),
+                    if left_out.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (without {})", left_out.join(", "))
+                    }
                 )
             },
         };
@@ -407,7 +430,7 @@ pub fn agreement_text(a: &Agreement) -> String {
         if left_out.is_empty() {
             String::new()
         } else {
-            format!("; without {} (no statistical error)", left_out.join(", "))
+            format!("; without {}", left_out.join(", "))
         }
     };
     match a {
@@ -444,7 +467,7 @@ pub fn section(out: &AnalysisOutput) -> String {
     let by_size = a.differ_in.iter().any(|d| d == "N");
     let mut s = String::from("## Across families\n\n");
     s.push_str(&format!(
-        "The study's families differ in {}; each is analysed on its own under `families/<key>/`. Every estimate below is one family's value ± its statistical error ± its systematic error. *Verdict*: the largest distance between two families' values in combined standard deviations (the statistical and systematic errors of both in quadrature), *the same within errors* up to {SAME_WITHIN}, else *differs*; *unreliable* marks a value its own analysis did not determine.",
+        "The study's families differ in {}; each is analysed on its own under `families/<key>/`. Every estimate below is one family's value ± its statistical error ± its systematic error. *Verdict*: the largest distance between two families' values in combined standard deviations (the statistical and systematic errors of both in quadrature), *the same within errors* up to {SAME_WITHIN}, else *differs*, over the families whose value is determined with a combined error below max(25% of it, 0.1) (agreement within a wider error would mean nothing; the others are named after the verdict); *unreliable* marks a value its own analysis did not determine.",
         a.differ_in.join(", ")
     ));
     if by_size {
@@ -537,10 +560,24 @@ mod tests {
         }
         let some = agreement(&[cell(1.0, 0.1, 0.0), bare, cell(1.1, 0.1, 0.0)], &keys);
         assert!(
-            matches!(&some, Agreement::Same { left_out, .. } if left_out == &["b".to_string()]),
+            matches!(&some, Agreement::Same { left_out, .. } if left_out == &["b (no statistical error)".to_string()]),
             "{some:?}"
         );
         assert!(agreement_text(&some).ends_with("; without b (no statistical error))"));
+        // an unreliable value, or one whose error is wider than a quarter of it, is left
+        // out too: two values 1.3 apart within errors of 1.0 are not "the same"
+        let mut unreliable = cell(5.0, 0.1, 0.0);
+        if let Some(c) = unreliable.as_mut() {
+            c.status = Status::Unreliable;
+        }
+        let wide = agreement(
+            &[cell(1.0, 0.1, 0.0), cell(2.3, 0.3, 1.0), unreliable],
+            &keys,
+        );
+        assert!(
+            matches!(&wide, Agreement::NotComparable { reason } if reason.contains("b (error above max(25% of the value, 0.1)), c (unreliable)")),
+            "{wide:?}"
+        );
     }
 
     /// A line through three sizes recovers its slope against ln N; two sizes give none.
