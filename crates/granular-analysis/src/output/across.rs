@@ -322,7 +322,7 @@ fn left_out_because(c: &Cell) -> Option<&'static str> {
 
 /// The largest pairwise distance in combined standard deviations, and its verdict,
 /// over the families whose values are determined and resolved (see
-/// [`left_out_because`]; the others are named).
+/// `left_out_because`; the others are named).
 #[must_use]
 pub fn agreement(values: &[Option<Cell>], keys: &[&str]) -> Agreement {
     let usable: Vec<(usize, f64, f64)> = values
