@@ -323,11 +323,12 @@ fn collapse_message(time: f64, events: u64, elastic_at_rest: bool) -> String {
 /// its particles sit at one computed position, every gap inside it is zero, and its
 /// collisions are executed one after another at one floating-point time (their real
 /// order is set by sub-resolution gaps, so it is the engine's tie-break). The smooth law
-/// does this at late times (at `N = 20000`, `r0 = 0.1`, `delta = 0.004`, `chi = 2`, a
-/// cluster of about 160 particles at `t = 3306` needs 389519 collisions at one time to
-/// resolve). For a law that is elastic at rest ([`Restitution::elastic_at_rest`]) such a
-/// run ends (an elastic point cluster of `k` particles needs at most `k (k - 1) / 2`
-/// collisions; a nearly elastic one a few times more), so the guard allows
+/// does this at late times (at `N = 20000`, `r0 = 0.1`, `delta = 0.004`, `chi = 2`,
+/// clusters of 160 particles or so near `t = 3306` hold time still for up to 389519
+/// collisions in a row). For a law that is elastic at rest
+/// ([`Restitution::elastic_at_rest`]) such a run ends (an elastic point cluster of `k`
+/// particles needs at most `k (k - 1) / 2` collisions; a nearly elastic one more, but
+/// finitely many), so the guard allows
 /// `max(10_000, N^2)` collisions in a row for it; for a law that is not (a constant `r <
 /// 1`), `max(10_000, 10 N)`.
 #[derive(Debug, Clone, Copy)]
