@@ -7,7 +7,7 @@ use super::{
 };
 use crate::data::StudyData;
 use crate::data::text::short;
-use crate::estimate::{EstimateId as I, Status};
+use crate::estimate::{EstimateId as I, Part, Status};
 use crate::regime::series::Qty;
 use crate::theory;
 use granular_core::restitution::Law;
@@ -122,10 +122,8 @@ impl Builder<'_> {
             p.data(label, data, i, &used);
             if let Some(part) = part {
                 // E t^(2/3) = exp(A) t^(s + 2/3)
-                let mut shifted = part.clone();
-                shifted.other.retain(|o| o.0 != "slope");
                 let s = part.get("slope").unwrap_or(f64::NAN);
-                shifted.other.push(("slope".into(), s + 2.0 / 3.0));
+                let shifted = steeper(part, 2.0 / 3.0);
                 part_line(
                     &mut p,
                     &shifted,
@@ -167,8 +165,6 @@ impl Builder<'_> {
     }
 }
 
-/// The energy figure's guides over the data's time range: the sticky gas's
-/// `E t^(2/3)` and Haff's law of the first case with a known `r0`.
 impl Builder<'_> {
     /// `M_max t^(-2/3)` of every case, labelled by case (a study over `N` or `r0` has
     /// several cases of one delta), with its fit of `M_max ~ t^mu` and, per `N`, the
@@ -197,10 +193,8 @@ impl Builder<'_> {
             p.data(case.name.clone(), data, i, &used);
             if let Some(part) = part {
                 // M_max t^(-2/3) = exp(A) t^(mu - 2/3)
-                let mut shifted = part.clone();
-                shifted.other.retain(|o| o.0 != "slope");
                 let mu = part.get("slope").unwrap_or(f64::NAN);
-                shifted.other.push(("slope".into(), mu - 2.0 / 3.0));
+                let shifted = steeper(part, -2.0 / 3.0);
                 let label = format!("fit M_max ~ t^{}", short(mu));
                 part_line(&mut p, &shifted, 0.0, 0.0, None, label, Some(i));
             }
@@ -230,6 +224,18 @@ impl Builder<'_> {
     }
 }
 
+/// A power-law fit's part with its slope raised by `by`: the line of `y t^by` for a fit
+/// of `y`.
+fn steeper(part: &Part, by: f64) -> Part {
+    let mut shifted = part.clone();
+    let slope = part.get("slope").unwrap_or(f64::NAN);
+    shifted.other.retain(|o| o.0 != "slope");
+    shifted.other.push(("slope".into(), slope + by));
+    shifted
+}
+
+/// The energy figure's guides over the data's time range: the sticky gas's
+/// `E t^(2/3)` and Haff's law of the first case with a known `r0`.
 fn energy_guides(p: &mut Panel, data: &StudyData) {
     if let Some((lo, hi)) = p.xrange() {
         let k = theory::sticky_energy();
